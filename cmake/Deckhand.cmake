@@ -1,0 +1,93 @@
+# Project-wide build rules shared by every flavour.
+
+# Debian ships Eigen, toml++ and CLI11 as headers under /usr/include. A cross compiler must not
+# see the rest of /usr/include (host glibc headers), so only these trees are exposed, through a
+# directory of symlinks in the build tree.
+function(deckhand_host_headers)
+  set(dir ${CMAKE_BINARY_DIR}/_hostinc)
+  file(MAKE_DIRECTORY ${dir})
+  foreach(sub toml++ CLI)
+    if(NOT EXISTS /usr/include/${sub})
+      message(FATAL_ERROR "/usr/include/${sub} missing: run tools/install-deps.sh")
+    endif()
+    file(CREATE_LINK /usr/include/${sub} ${dir}/${sub} SYMBOLIC)
+  endforeach()
+  if(NOT EXISTS /usr/include/eigen3/Eigen)
+    message(FATAL_ERROR "/usr/include/eigen3 missing: run tools/install-deps.sh")
+  endif()
+  add_library(deckhand_thirdparty INTERFACE)
+  target_include_directories(deckhand_thirdparty SYSTEM INTERFACE ${dir} /usr/include/eigen3)
+  # toml++ as header-only; Eigen must never allocate behind our back on the real-time path.
+  target_compile_definitions(deckhand_thirdparty INTERFACE TOML_HEADER_ONLY=1 TOML_EXCEPTIONS=1
+                             EIGEN_MPL2_ONLY=1)
+endfunction()
+
+function(deckhand_project_flags)
+  # Flags for our own code only (GoogleTest is configured before this runs).
+  add_compile_options(-Wall -Wextra -Werror -Wshadow -Wnon-virtual-dtor -Wcast-align
+                      -Wdouble-promotion -Wformat=2 -Wimplicit-fallthrough)
+  # Bit-identical floating point on every architecture: no fused multiply-add contraction
+  # (GCC contracts by default in GNU mode and aarch64 has FMA), no x87 (see the i686 toolchain).
+  add_compile_options(-ffp-contract=off -fno-math-errno)
+  if(DECKHAND_SANITIZE STREQUAL "address")
+    add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+    add_link_options(-fsanitize=address,undefined)
+  elseif(DECKHAND_SANITIZE STREQUAL "thread")
+    add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+    add_link_options(-fsanitize=thread)
+  elseif(NOT DECKHAND_SANITIZE STREQUAL "")
+    message(FATAL_ERROR "DECKHAND_SANITIZE must be '', 'address' or 'thread'")
+  endif()
+endfunction()
+
+# deckhand_static_executable(target): fully static (no PT_INTERP) unless sanitizers are on;
+# sanitizer runtimes exist only as shared objects.
+function(deckhand_static_executable target)
+  if(DECKHAND_STATIC AND DECKHAND_SANITIZE STREQUAL "")
+    target_link_options(${target} PRIVATE -static)
+  endif()
+endfunction()
+
+# deckhand_add_test(NAME name SOURCES ... LIBS ... [LABELS ...] [TIMEOUT s] [OPENCV])
+# One gtest executable registered with ctest; labels select suites (unit, integration, system,
+# slow). Cross flavours run it through CMAKE_CROSSCOMPILING_EMULATOR (qemu-user), so those
+# executables are static; host ones may link OpenCV and are dynamic.
+function(deckhand_add_test)
+  cmake_parse_arguments(T "OPENCV" "NAME;TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
+  if(T_OPENCV AND NOT DECKHAND_HAVE_OPENCV)
+    return()
+  endif()
+  add_executable(${T_NAME} ${T_SOURCES})
+  target_link_libraries(${T_NAME} PRIVATE ${T_LIBS} GTest::gmock GTest::gtest_main)
+  if(T_OPENCV)
+    target_link_libraries(${T_NAME} PRIVATE ${OpenCV_LIBS})
+    target_include_directories(${T_NAME} SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+  endif()
+  if(CMAKE_CROSSCOMPILING)
+    deckhand_static_executable(${T_NAME})
+  endif()
+  target_compile_definitions(${T_NAME} PRIVATE
+    DECKHAND_SOURCE_DIR="${PROJECT_SOURCE_DIR}" DECKHAND_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  if(NOT T_LABELS)
+    set(T_LABELS unit)
+  endif()
+  if(NOT T_TIMEOUT)
+    set(T_TIMEOUT 300)
+  endif()
+  add_test(NAME ${T_NAME} COMMAND ${T_NAME})
+  set_tests_properties(${T_NAME} PROPERTIES LABELS "${T_LABELS}" TIMEOUT ${T_TIMEOUT})
+endfunction()
+
+# Adds every immediate subdirectory of the current source dir that has a CMakeLists.txt, so a
+# new component is one new folder and no shared list needs editing.
+function(deckhand_add_subdirectories)
+  file(GLOB children LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}
+       ${CMAKE_CURRENT_SOURCE_DIR}/*)
+  list(SORT children)
+  foreach(child ${children})
+    if(IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${child}
+       AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${child}/CMakeLists.txt)
+      add_subdirectory(${child})
+    endif()
+  endforeach()
+endfunction()

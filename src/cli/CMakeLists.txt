@@ -1,0 +1,28 @@
+# The one executable. Subcommands are files cmd_<name>.cpp compiled straight into it; each
+# registers itself (static registration is safe here because the objects are not in an archive).
+find_package(Git QUIET)
+set(DECKHAND_GIT_DESCRIBE "unknown")
+if(GIT_FOUND)
+  execute_process(COMMAND ${GIT_EXECUTABLE} describe --always --dirty --tags
+                  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} OUTPUT_VARIABLE DECKHAND_GIT_DESCRIBE
+                  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+  if(NOT DECKHAND_GIT_DESCRIBE)
+    set(DECKHAND_GIT_DESCRIBE "unknown")
+  endif()
+endif()
+if(NOT DECKHAND_FLAVOUR)
+  set(DECKHAND_FLAVOUR "custom")
+endif()
+configure_file(build_info.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/cli/build_info.h @ONLY)
+
+file(GLOB DECKHAND_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
+add_executable(deckhand main.cpp command_registry.cpp ${DECKHAND_COMMAND_SOURCES})
+target_include_directories(deckhand PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_link_libraries(deckhand PRIVATE deckhand_alloc_counter deckhand_cli_deps)
+deckhand_static_executable(deckhand)
+set_target_properties(deckhand PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+
+# Everything the subcommands use; later components add themselves here.
+add_library(deckhand_cli_deps INTERFACE)
+target_link_libraries(deckhand_cli_deps INTERFACE deckhand_core deckhand_config deckhand_geometry
+                      deckhand_targets)

@@ -1,0 +1,54 @@
+#pragma once
+// The daemon's own settings (config/deckhand.toml). Camera and target files are read by their
+// own modules. Value type; reentrant.
+#include <string>
+#include <vector>
+
+#include "config/toml_reader.h"
+#include "core/log.h"
+#include "core/rt_thread.h"
+
+namespace deckhand {
+
+// The pipeline's threads, highest priority first. Why this order: the PPM emitter's deadline is
+// the hardest (a late frame is a glitch on the transmitter), the estimator+control loop runs at
+// IMU rate and feeds it, capture must dequeue before the driver runs out of buffers, vision is
+// the heaviest and may overrun without harming the others, telemetry and the log drain are
+// best-effort.
+enum class ThreadRole { kPpm, kEstimator, kCapture, kImu, kVision, kTelemetry, kLog };
+inline constexpr ThreadRole kAllThreadRoles[] = {
+    ThreadRole::kPpm,    ThreadRole::kEstimator, ThreadRole::kCapture, ThreadRole::kImu,
+    ThreadRole::kVision, ThreadRole::kTelemetry, ThreadRole::kLog};
+const char* thread_role_name(ThreadRole role) noexcept;
+ThreadSpec default_thread_spec(ThreadRole role);
+
+struct RealtimeConfig {
+  bool lock_memory = true;
+  // Allows arming without SCHED_FIFO / mlockall (bench and simulation only).
+  bool bench_mode = false;
+};
+
+struct LogConfig {
+  LogLevel level = LogLevel::kInfo;
+  int rate_burst = 20;
+  double rate_per_s = 5.0;
+};
+
+struct DaemonConfig {
+  std::string source;  // file it came from, for messages
+  RealtimeConfig realtime;
+  LogConfig log;
+  std::vector<ThreadSpec> threads;  // indexed by ThreadRole
+  const ThreadSpec& thread(ThreadRole role) const {
+    return threads[static_cast<std::size_t>(role)];
+  }
+};
+
+DaemonConfig default_daemon_config();
+// Reads every section of the daemon file; unknown keys anywhere are errors. Each section's
+// struct and reader live in this folder, one file per section, so the daemon's whole parameter
+// set is declared in one place.
+DaemonConfig load_daemon_config(const std::string& path);
+DaemonConfig read_daemon_config(TableReader& root);
+
+}  // namespace deckhand

@@ -1,0 +1,61 @@
+#pragma once
+// Pixel formats of SPEC §5 and a non-owning view of one frame. Value types, reentrant.
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <string_view>
+
+namespace deckhand {
+
+enum class PixelFormat : std::uint8_t { kGrey, kYuyv, kRgb24 };
+
+constexpr std::string_view to_string(PixelFormat f) noexcept {
+  switch (f) {
+    case PixelFormat::kGrey: return "GREY";
+    case PixelFormat::kYuyv: return "YUYV";
+    case PixelFormat::kRgb24: return "RGB24";
+  }
+  return "?";
+}
+// Accepts the V4L2 fourcc spellings (GREY, YUYV, RGB24/RGB3), case-insensitive.
+std::optional<PixelFormat> parse_pixel_format(std::string_view text) noexcept;
+
+// Bytes per pixel in a packed row; YUYV is 2 (4 bytes per pixel pair).
+constexpr std::size_t bytes_per_pixel(PixelFormat f) noexcept {
+  switch (f) {
+    case PixelFormat::kGrey: return 1;
+    case PixelFormat::kYuyv: return 2;
+    case PixelFormat::kRgb24: return 3;
+  }
+  return 0;
+}
+constexpr std::size_t frame_bytes(PixelFormat f, int width, int height) noexcept {
+  return bytes_per_pixel(f) * static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
+}
+
+struct ImageView {
+  const std::uint8_t* data = nullptr;
+  int width = 0;
+  int height = 0;
+  std::size_t stride_bytes = 0;  // bytes from one row to the next
+  PixelFormat format = PixelFormat::kGrey;
+
+  const std::uint8_t* row(int y) const noexcept {
+    return data + static_cast<std::size_t>(y) * stride_bytes;
+  }
+  bool valid() const noexcept { return data != nullptr && width > 0 && height > 0; }
+};
+
+inline ImageView make_view(std::span<const std::uint8_t> bytes, PixelFormat f, int width,
+                           int height) noexcept {
+  ImageView v;
+  v.data = bytes.data();
+  v.width = width;
+  v.height = height;
+  v.stride_bytes = bytes_per_pixel(f) * static_cast<std::size_t>(width);
+  v.format = f;
+  return v;
+}
+
+}  // namespace deckhand

@@ -1,0 +1,77 @@
+#include "geometry/camera_file.h"
+
+#include <sstream>
+
+namespace deckhand {
+
+CameraFile read_camera_file(TableReader& root) {
+  CameraFile f;
+  f.source = root.source();
+  const std::string name = root.string("name");
+  const int width = static_cast<int>(root.integer("width_px", 16, 16384));
+  const int height = static_cast<int>(root.integer("height_px", 16, 16384));
+  const std::string fmt = root.choice("pixel_format", {"GREY", "YUYV", "RGB24"});
+  Intrinsics k;
+  {
+    TableReader t = root.table("intrinsics");
+    k.fx = t.number("fx_px", 1.0, 1e6);
+    k.fy = t.number("fy_px", 1.0, 1e6);
+    k.cx = t.number("cx_px", -1e5, 1e5);
+    k.cy = t.number("cy_px", -1e5, 1e5);
+    t.finish();
+  }
+  Distortion d;
+  if (auto t = root.optional_table("distortion")) {
+    d.k1 = t->number_or("k1", 0.0, -100.0, 100.0);
+    d.k2 = t->number_or("k2", 0.0, -100.0, 100.0);
+    d.p1 = t->number_or("p1", 0.0, -10.0, 10.0);
+    d.p2 = t->number_or("p2", 0.0, -10.0, 10.0);
+    d.k3 = t->number_or("k3", 0.0, -1000.0, 1000.0);
+    t->finish();
+  }
+  if (auto t = root.optional_table("sensor")) {
+    SensorModel& s = f.sensor;
+    s.read_noise_dn = t->number_or("read_noise_dn", s.read_noise_dn, 0.0, 50.0);
+    s.full_well_e = t->number_or("full_well_e", s.full_well_e, 10.0, 1e7);
+    s.psf_sigma_px = t->number_or("psf_sigma_px", s.psf_sigma_px, 0.0, 10.0);
+    s.gamma = t->number_or("gamma", s.gamma, 0.2, 5.0);
+    s.exposure_s = t->number_or("exposure_s", s.exposure_s, 1e-6, 1.0);
+    t->finish();
+  }
+  root.finish();
+  f.model = CameraModel(name, width, height, *parse_pixel_format(fmt), k, d);
+  return f;
+}
+
+CameraFile load_camera_file(const std::string& path) {
+  TomlDocument doc = TomlDocument::load(path);
+  TableReader root = doc.root();
+  return read_camera_file(root);
+}
+
+std::string camera_file_text(const CameraModel& m, const SensorModel& s,
+                             const std::string& comment) {
+  std::ostringstream os;
+  os.precision(17);
+  if (!comment.empty()) {
+    os << "# " << comment << "\n";
+  }
+  const auto& k = m.intrinsics();
+  const auto& d = m.distortion();
+  os << "name = \"" << m.name() << "\"\n"
+     << "width_px = " << m.width() << "\n"
+     << "height_px = " << m.height() << "\n"
+     << "pixel_format = \"" << to_string(m.pixel_format()) << "\"  # GREY | YUYV | RGB24\n"
+     << "\n[intrinsics]\n"
+     << "fx_px = " << k.fx << "\nfy_px = " << k.fy << "\ncx_px = " << k.cx << "\ncy_px = " << k.cy
+     << "\n\n[distortion]  # OpenCV radial-tangential\n"
+     << "k1 = " << d.k1 << "\nk2 = " << d.k2 << "\np1 = " << d.p1 << "\np2 = " << d.p2
+     << "\nk3 = " << d.k3 << "\n"
+     << "\n[sensor]  # photometric model (renderer, noise figures)\n"
+     << "read_noise_dn = " << s.read_noise_dn << "\nfull_well_e = " << s.full_well_e
+     << "\npsf_sigma_px = " << s.psf_sigma_px << "\ngamma = " << s.gamma
+     << "\nexposure_s = " << s.exposure_s << "\n";
+  return os.str();
+}
+
+}  // namespace deckhand

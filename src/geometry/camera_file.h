@@ -1,0 +1,33 @@
+#pragma once
+// Camera files (config/cameras/*.toml, SPEC §7): identity, image size and format, intrinsics,
+// distortion, plus optional sections other modules read (e.g. [sensor] for the renderer's
+// noise model). Errors name the file, line and key.
+#include <string>
+
+#include "config/toml_reader.h"
+#include "geometry/camera_model.h"
+
+namespace deckhand {
+
+struct SensorModel {
+  // Photometric model used by the renderer and by estimators that need a noise figure.
+  double read_noise_dn = 2.0;   // σ of read noise in 8-bit DN
+  double full_well_e = 6000.0;  // electrons at DN 255 (shot noise scales with it)
+  double psf_sigma_px = 0.7;    // Gaussian optical blur
+  double gamma = 1.0;           // output encoding gamma (2.2 for webcams)
+  double exposure_s = 0.008;    // exposure time (motion blur)
+};
+
+struct CameraFile {
+  CameraModel model;
+  SensorModel sensor;
+  std::string source;
+};
+
+CameraFile load_camera_file(const std::string& path);
+CameraFile read_camera_file(TableReader& root);
+// Writes a camera file that load_camera_file reads back identically (17 significant digits).
+std::string camera_file_text(const CameraModel& model, const SensorModel& sensor,
+                             const std::string& comment);
+
+}  // namespace deckhand

@@ -1,0 +1,2 @@
+add_library(deckhand_targets STATIC target_file.cpp)
+target_link_libraries(deckhand_targets PUBLIC deckhand_geometry deckhand_config)

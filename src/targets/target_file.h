@@ -1,0 +1,78 @@
+#pragma once
+// Landing-target definitions (config/targets/*.toml; SPEC §3 MT-1, §4 H-1). Every dimension
+// is a file parameter, so a user's own build of a target (or a different marker) is a new
+// file, not new code. All coordinates in the target frame T, metres. Value types; reentrant.
+#include <array>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "config/toml_reader.h"
+#include "geometry/pose.h"
+
+namespace deckhand {
+
+// ---- moiré target (seed 000) -------------------------------------------------------------
+struct MoireLight {
+  char id = '?';  // 'A'..'E'
+  Vec2 position_m = Vec2::Zero();
+  double radius_m = 0.005;
+};
+
+enum class MoireAxis { kX, kY };
+
+struct MoireWindow {
+  std::string name;         // FX, CX, FY, CY
+  double wavelength_m = 0;  // λ of both rulings
+  MoireAxis axis = MoireAxis::kX;
+  Vec2 min_m = Vec2::Zero();  // x range [min.x, max.x], y range [min.y, max.y]
+  Vec2 max_m = Vec2::Zero();
+  double start_m = 0;         // s0: the window's start along its axis
+  double misalignment_m = 0;  // δ: bottom ruling shift along s (calibrated per target)
+  bool fine = true;
+};
+
+struct MoireTarget {
+  std::string name;
+  double board_size_m = 0.26;
+  double gap_m = 0.012;                // d: top ruling at z = 0, bottom at z = +d
+  double refractive_index = 1.49;      // of the gap filler (acrylic)
+  std::array<MoireLight, 5> lights{};  // A, B, C, D, E in that order
+  std::vector<MoireWindow> windows;    // FX, CX, FY, CY
+  const MoireLight& light(char id) const;
+  const MoireWindow* window(const std::string& name) const;
+};
+
+// ---- "H" landing marker (seed 001) ---------------------------------------------------------
+enum class MarkerPolarity { kLightOnDark, kDarkOnLight };
+
+struct HMarkerTarget {
+  std::string name;
+  // The H: two uprights along x and a crossbar, centred on the origin.
+  double length_m = 0.30;           // along x
+  double width_m = 0.18;            // along y, outer edges of the uprights
+  double stroke_m = 0.04;           // upright width
+  double crossbar_height_m = 0.04;  // crossbar extent along x
+  // Ring around it (outer radius 0; width 0 = no ring).
+  double ring_outer_radius_m = 0.30;
+  double ring_width_m = 0.04;
+  MarkerPolarity polarity = MarkerPolarity::kLightOnDark;
+  // The 12 outline vertices of the H in walking order, starting at the (-x, -y) corner: seen
+  // from above with x up and y right, the walk runs clockwise (up the outer edge of the -y
+  // upright first).
+  std::array<Vec2, 12> vertices() const;
+};
+
+using TargetDefinition = std::variant<MoireTarget, HMarkerTarget>;
+
+struct TargetFile {
+  TargetDefinition target;
+  std::string source;
+  bool is_moire() const { return std::holds_alternative<MoireTarget>(target); }
+  bool is_h_marker() const { return std::holds_alternative<HMarkerTarget>(target); }
+};
+
+TargetFile load_target_file(const std::string& path);
+TargetFile read_target_file(TableReader& root);
+
+}  // namespace deckhand

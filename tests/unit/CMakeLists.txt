@@ -1,0 +1,1 @@
+deckhand_add_subdirectories()

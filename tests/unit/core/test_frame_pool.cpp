@@ -1,0 +1,108 @@
+#include <gtest/gtest.h>
+
+#include <thread>
+#include <vector>
+
+#include "core/frame_pool.h"
+#include "core/spsc_ring.h"
+
+namespace deckhand {
+namespace {
+
+FrameRef claim_and_lend(FramePool& pool, std::uint64_t seq) {
+  auto idx = pool.try_claim();
+  EXPECT_TRUE(idx.has_value());
+  auto& info = pool.writable_info(*idx);
+  info.sequence = seq;
+  info.width = 4;
+  info.height = 2;
+  info.stride_bytes = 4;
+  info.used_bytes = 8;
+  pool.writable(*idx)[0] = static_cast<std::uint8_t>(seq);
+  return pool.lend(*idx);
+}
+
+TEST(FramePool, BufferReturnsWhenLastReferenceGoes) {
+  FramePool pool(2, 8);
+  FrameRef a = claim_and_lend(pool, 1);
+  FrameRef b = claim_and_lend(pool, 2);
+  EXPECT_FALSE(pool.try_claim().has_value());  // both lent: the owner must drop a frame
+  FrameRef a2 = a;                             // a second stage holds frame 1 too
+  a.reset();
+  EXPECT_FALSE(pool.try_claim().has_value());  // still referenced by a2
+  std::vector<std::uint32_t> returned;
+  a2.reset();
+  EXPECT_EQ(pool.reclaim([&](std::uint32_t i) { returned.push_back(i); }), 1u);
+  ASSERT_EQ(returned.size(), 1u);
+  auto again = pool.try_claim();
+  ASSERT_TRUE(again.has_value());
+  EXPECT_EQ(*again, returned[0]);
+  EXPECT_EQ(b.info().sequence, 2u);
+  EXPECT_EQ(b.bytes()[0], 2);
+  EXPECT_EQ(b.view().width, 4);
+}
+
+TEST(FramePool, AdoptedMemoryIsNotCopied) {
+  std::vector<std::uint8_t> a(16, 1), b(16, 2);
+  FramePool pool({std::span<std::uint8_t>(a), std::span<std::uint8_t>(b)});
+  pool.mark_external(0);
+  pool.mark_external(1);
+  EXPECT_FALSE(pool.try_claim().has_value());  // both "in the kernel"
+  pool.writable_info(1).used_bytes = 16;
+  FrameRef r = pool.lend(1);
+  EXPECT_EQ(r.bytes().data(), b.data());
+  r.reset();
+  std::vector<std::uint32_t> requeued;
+  pool.reclaim([&](std::uint32_t i) {
+    requeued.push_back(i);
+    pool.mark_external(i);  // what the V4L2 driver does after VIDIOC_QBUF
+  });
+  ASSERT_EQ(requeued, std::vector<std::uint32_t>{1});
+  EXPECT_FALSE(pool.try_claim().has_value());
+}
+
+// Frames cross to a consumer thread, which drops them; the owner keeps reclaiming. Nothing is
+// lost or leaked, and the data a consumer sees is what the owner wrote before lending.
+TEST(FramePool, CrossThreadReleaseNeverLeaks) {
+  FramePool pool(4, 64);
+  static SpscRing<FrameRef, 8> queue;
+  constexpr std::uint64_t kFrames = 200'000;
+  std::atomic<std::uint64_t> bad{0};
+  std::thread consumer([&] {
+    std::uint64_t seen = 0;
+    while (seen < kFrames) {
+      FrameRef f;
+      if (!queue.try_pop(f)) {
+        std::this_thread::yield();
+      } else {
+        if (f.bytes()[0] != static_cast<std::uint8_t>(f.info().sequence)) {
+          bad.fetch_add(1);
+        }
+        ++seen;
+      }
+    }
+  });
+  std::uint64_t sent = 0, dropped = 0;
+  while (sent < kFrames) {
+    auto idx = pool.try_claim();
+    if (!idx) {
+      ++dropped;
+      std::this_thread::yield();
+      continue;
+    }
+    pool.writable(*idx)[0] = static_cast<std::uint8_t>(sent);
+    pool.writable_info(*idx).sequence = sent;
+    pool.writable_info(*idx).used_bytes = 64;
+    FrameRef f = pool.lend(*idx);
+    while (!queue.try_push(std::move(f))) {
+    }
+    ++sent;
+  }
+  consumer.join();
+  pool.reclaim([](std::uint32_t) {});
+  EXPECT_EQ(bad.load(), 0u);
+  EXPECT_EQ(pool.lent_count(), 0u);
+}
+
+}  // namespace
+}  // namespace deckhand

@@ -1,0 +1,15 @@
+# 64-bit ARM (Cortex-A53/A72 class boards: Raspberry Pi 3/4/5, Jetson, RK3399) with Debian's cross GCC.
+set(CMAKE_SYSTEM_NAME Linux)
+set(CMAKE_SYSTEM_PROCESSOR aarch64)
+set(DECKHAND_TRIPLE aarch64-linux-gnu)
+set(CMAKE_C_COMPILER ${DECKHAND_TRIPLE}-gcc)
+set(CMAKE_CXX_COMPILER ${DECKHAND_TRIPLE}-g++)
+set(CMAKE_FIND_ROOT_PATH /usr/${DECKHAND_TRIPLE})
+set(CMAKE_FIND_ROOT_PATH_MODE_PROGRAM NEVER)
+set(CMAKE_FIND_ROOT_PATH_MODE_LIBRARY ONLY)
+set(CMAKE_FIND_ROOT_PATH_MODE_INCLUDE ONLY)
+set(CMAKE_FIND_ROOT_PATH_MODE_PACKAGE ONLY)
+set(CMAKE_C_FLAGS_INIT "-mcpu=cortex-a53")
+set(CMAKE_CXX_FLAGS_INIT "-mcpu=cortex-a53")
+# Tests are static binaries; qemu-user runs them with no sysroot.
+set(CMAKE_CROSSCOMPILING_EMULATOR qemu-aarch64-static)

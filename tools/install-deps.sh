@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# Installs every Debian package deckhand needs, by name, from tools/deps/*.txt.
+# Used by the README's Quick start and by .ci/run, so a new machine and CI install the same set.
+#   tools/install-deps.sh            all groups
+#   tools/install-deps.sh build      only tools/deps/build.txt
+set -euo pipefail
+here=$(cd "$(dirname "$0")" && pwd)
+groups=("$@")
+if [ ${#groups[@]} -eq 0 ]; then
+  groups=()
+  for f in "$here"/deps/*.txt; do groups+=("$(basename "$f" .txt)"); done
+fi
+pkgs=()
+for g in "${groups[@]}"; do
+  f="$here/deps/$g.txt"
+  [ -f "$f" ] || { echo "install-deps: no package list $f" >&2; exit 2; }
+  while read -r line; do
+    line=${line%%#*}; line=$(echo "$line" | xargs)
+    [ -n "$line" ] && pkgs+=("$line")
+  done < "$f"
+done
+missing=()
+for p in "${pkgs[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#pkgs[@]} packages present"
+  exit 0
+fi
+sudo=""
+[ "$(id -u)" -eq 0 ] || sudo="sudo"
+echo "install-deps: installing ${#missing[@]} packages: ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+$sudo apt-get update -qq
+$sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+echo "install-deps: done"
