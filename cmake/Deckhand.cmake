@@ -91,3 +91,12 @@ function(deckhand_add_subdirectories)
     endif()
   endforeach()
 endfunction()
+
+# deckhand_library(name sources...): a static library of the project. Every such library is
+# linked into the deckhand executable (see the top-level CMakeLists), so adding a component
+# never means editing a shared list.
+function(deckhand_library name)
+  add_library(${name} STATIC ${ARGN})
+  target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR})
+  set_property(GLOBAL APPEND PROPERTY DECKHAND_LIBRARIES ${name})
+endfunction()

@@ -22,7 +22,6 @@ target_link_libraries(deckhand PRIVATE deckhand_alloc_counter deckhand_cli_deps)
 deckhand_static_executable(deckhand)
 set_target_properties(deckhand PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 
-# Everything the subcommands use; later components add themselves here.
+# Everything the subcommands use: filled in by the top-level CMakeLists with every library
+# declared through deckhand_library().
 add_library(deckhand_cli_deps INTERFACE)
-target_link_libraries(deckhand_cli_deps INTERFACE deckhand_core deckhand_config deckhand_geometry
-                      deckhand_targets)

@@ -1,6 +1,6 @@
 find_package(Threads REQUIRED)
 
-add_library(deckhand_core STATIC
+deckhand_library(deckhand_core
   clock.cpp
   frame_pool.cpp
   image.cpp

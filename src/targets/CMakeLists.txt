@@ -1,2 +1,2 @@
-add_library(deckhand_targets STATIC target_file.cpp)
+deckhand_library(deckhand_targets target_file.cpp)
 target_link_libraries(deckhand_targets PUBLIC deckhand_geometry deckhand_config)

@@ -1,0 +1,83 @@
+#pragma once
+// The interface every vision estimator implements (moiré, H marker, ...): one frame in, one
+// measurement of the body pose in the target frame out. Replay, the daemon's vision thread and
+// the simulator all drive estimators through this interface only.
+//
+// Thread model: an estimator instance is thread-bound to the thread that calls process()
+// (the vision thread); it keeps tracking state between frames. process() must not allocate,
+// lock or block (the allocation-guard tests check it) — size everything at construction.
+#include <Eigen/Core>
+#include <array>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <string_view>
+
+#include "core/image.h"
+#include "geometry/pose.h"
+
+namespace deckhand {
+
+enum class VisionStatus : std::uint8_t {
+  kOk,    // a pose was measured from this frame
+  kLost,  // no pose from this frame
+};
+
+// Bits saying what degraded or how the pose was obtained (CSV column `flags`, hex).
+enum VisionFlag : std::uint32_t {
+  kFlagAttitudeFromVision = 1u << 0,  // roll/pitch are measured (else copied/levelled)
+  kFlagYawAmbiguous = 1u << 1,        // yaw known modulo 180° only (H marker)
+  kFlagYawFromContinuity = 1u << 2,   // 180° ambiguity resolved by continuity
+  kFlagYawFromImu = 1u << 3,          // ... or by the IMU heading
+  kFlagTracking = 1u << 4,            // searched the previous frame's region first
+  kFlagPartialTarget = 1u << 5,       // part of the target out of view / occluded
+  kFlagWrapDisagreement = 1u << 6,    // coarse/fine wrap disagreement detected and handled
+  kFlagDegradedWindow = 1u << 7,      // a grating window unusable (occluded, saturated)
+  kFlagLightMissing = 1u << 8,        // fewer than all feature lights found
+  kFlagReconstructed = 1u << 9,       // occluded features reconstructed from the model
+  kFlagNotBimodal = 1u << 10,         // histogram threshold fell back
+};
+
+struct VisionMeasurement {
+  static constexpr std::size_t kMaxExtra = 48;
+
+  std::int64_t t_capture_ns = 0;
+  std::uint64_t frame = 0;
+  VisionStatus status = VisionStatus::kLost;
+  std::uint32_t flags = 0;
+  Pose target_from_body;  // p_TB [m], R_TB
+  // 1σ² of x, y, z [m²] and roll, pitch, yaw [rad²] (the estimator's own quality figure, used
+  // as measurement noise by the EKF). Only the diagonal is required.
+  Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Identity();
+  // Estimator-specific values for the CSV's extra columns (names from extra_column_names()).
+  // NaN prints as an empty cell.
+  std::array<double, kMaxExtra> extra{};
+  // Per-stage processing time [ns] (names from stage_names()), for the replay summary.
+  std::array<std::int64_t, 8> stage_ns{};
+
+  bool ok() const noexcept { return status == VisionStatus::kOk; }
+};
+
+class PoseEstimator {
+ public:
+  virtual ~PoseEstimator() = default;
+  // One frame. `frame` and `t_capture_ns` are copied into the result.
+  virtual VisionMeasurement process(const ImageView& image, std::uint64_t frame,
+                                    std::int64_t t_capture_ns) = 0;
+  // Forget tracking state (e.g. after a long loss or a seek in replay).
+  virtual void reset() = 0;
+  // Names of the extra CSV columns, in order; at most VisionMeasurement::kMaxExtra.
+  virtual std::span<const std::string_view> extra_column_names() const = 0;
+  // Names of the timed stages, in order; at most 8.
+  virtual std::span<const std::string_view> stage_names() const = 0;
+  // Short name for messages ("moire", "h-marker").
+  virtual std::string_view name() const = 0;
+  // Optional attitude aid (SPEC §4: the IMU heading resolves the H's 180° ambiguity). Called
+  // before process() when an IMU is present; estimators that don't use it ignore it.
+  virtual void set_attitude_hint(const EulerZyx& /*imu_attitude*/, std::int64_t /*t_ns*/) {}
+};
+
+// Short text for a status (CSV column `status`).
+std::string_view to_string(VisionStatus s) noexcept;
+
+}  // namespace deckhand
