@@ -25,3 +25,18 @@ set_target_properties(deckhand PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BIN
 # Everything the subcommands use: filled in by the top-level CMakeLists with every library
 # declared through deckhand_library().
 add_library(deckhand_cli_deps INTERFACE)
+
+if(DECKHAND_TESTS)
+  if(DECKHAND_STATIC AND DECKHAND_SANITIZE STREQUAL "")
+    add_test(NAME deckhand_is_static
+             COMMAND ${PROJECT_SOURCE_DIR}/tools/check-static.sh $<TARGET_FILE:deckhand>)
+    set_tests_properties(deckhand_is_static PROPERTIES LABELS unit)
+  endif()
+  # Run through CMAKE_CROSSCOMPILING_EMULATOR on cross flavours (the command is the target).
+  add_test(NAME deckhand_self_check COMMAND deckhand version --self-check)
+  add_test(NAME deckhand_help COMMAND deckhand --help)
+  set_tests_properties(deckhand_help PROPERTIES PASS_REGULAR_EXPRESSION "run.*version")
+  add_test(NAME deckhand_check_config
+           COMMAND deckhand run --check-config --config ${PROJECT_SOURCE_DIR}/config/deckhand.toml)
+  set_tests_properties(deckhand_self_check deckhand_help deckhand_check_config PROPERTIES LABELS unit)
+endif()

@@ -260,6 +260,7 @@ std::vector<std::string> TableReader::keys() const {
                                         : a.first.column < b.first.column;
   });
   std::vector<std::string> out;
+  out.reserve(ordered.size());
   for (auto& [pos, k] : ordered) {
     out.push_back(std::move(k));
   }

@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# clang-tidy over the project's own sources (src/, drivers/) with the repo's .clang-tidy.
+# Usage: tools/run-clang-tidy.sh [BUILD_DIR]   (needs compile_commands.json; default build/release)
+# Exits non-zero on any finding.
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+build=${1:-$root/build/release}
+[ -f "$build/compile_commands.json" ] || { echo "run-clang-tidy: no $build/compile_commands.json (configure first)" >&2; exit 2; }
+tidy=$(command -v clang-tidy || command -v clang-tidy-14)
+mapfile -t files < <(cd "$root" && git ls-files 'src/*.cpp' 'drivers/*.cpp' | grep -v '^drivers/camera/libcamera/' | sed "s#^#$root/#")
+# GCC-only flags in the compile database that clang does not know.
+extra=(--extra-arg=-Wno-unknown-warning-option --extra-arg=-Wno-unused-command-line-argument)
+status=0
+printf '%s\n' "${files[@]}" | xargs -P "$(nproc)" -n 4 "$tidy" -p "$build" --quiet "${extra[@]}" 2>/dev/null > "$build/clang-tidy.log" || status=$?
+if grep -qE "(warning|error):" "$build/clang-tidy.log"; then
+  grep -E -A3 "(warning|error):" "$build/clang-tidy.log" | head -200
+  echo "run-clang-tidy: findings above" >&2
+  exit 1
+fi
+[ $status -eq 0 ] || { cat "$build/clang-tidy.log" | tail -50; echo "run-clang-tidy: clang-tidy failed ($status)" >&2; exit 1; }
+echo "run-clang-tidy: ${#files[@]} files clean"
