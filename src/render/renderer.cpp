@@ -1,0 +1,625 @@
+#include "render/renderer.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+#include "render/det_math.h"
+#include "render/polygon.h"
+#include "render/pose_math.h"
+#include "render/random.h"
+#include "render/sensor.h"
+#include "render/shaders.h"
+#include "render/texture.h"
+
+namespace deckhand::render {
+namespace {
+
+constexpr int kMaxClutter = 256;
+
+FrameGeometry geometry_of(const Pose& target_from_body, const CameraMount& mount) {
+  const Pose T_TC = compose(target_from_body, mount.body_from_camera);
+  FrameGeometry g{};
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) {
+      g.R[3 * i + j] = T_TC.R(i, j);
+    }
+    g.o[i] = T_TC.p(i);
+  }
+  return g;
+}
+
+// Distorted pixel of a target point for the camera pose, if in front of the camera.
+std::optional<Vec2> project_point(const CameraModel& cam, const Pose& T_TC, const Vec3& p_T) {
+  const Vec3 rel(p_T.x() - T_TC.p.x(), p_T.y() - T_TC.p.y(), p_T.z() - T_TC.p.z());
+  return cam.project(rotate_transposed(T_TC.R, rel));
+}
+
+// Centroid (as a fraction of the radius) and mean of exp(κ·s) over the unit disc, where s is
+// the coordinate along the tilt: the disc's marginal along s has weight sqrt(1 − s²).
+void tilt_moments(double kappa, double& centroid, double& mean) {
+  constexpr int kN = 256;
+  double w_sum = 0, e_sum = 0, se_sum = 0;
+  for (int i = 0; i < kN; ++i) {
+    const double s = -1.0 + (i + 0.5) * (2.0 / kN);
+    const double w = std::sqrt(1.0 - s * s);
+    const double e = det::exp(kappa * s);
+    w_sum += w;
+    e_sum += w * e;
+    se_sum += w * e * s;
+  }
+  centroid = se_sum / e_sum;
+  mean = e_sum / w_sum;
+}
+
+// κ whose tilted profile puts the brightness centroid at `fraction` of the radius.
+double kappa_for_centroid(double fraction) {
+  if (fraction <= 0) {
+    return 0;
+  }
+  double lo = 0, hi = 200;
+  for (int i = 0; i < 80; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    double c = 0, m = 0;
+    tilt_moments(mid, c, m);
+    (c < fraction ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+void check_request(const RenderRequest& req) {
+  const auto bad = [](const std::string& what) {
+    throw std::invalid_argument("render request: " + what);
+  };
+  if (req.supersample < 1 || req.supersample > 8) {
+    bad("supersample " + std::to_string(req.supersample) + " outside 1..8");
+  }
+  if (!(req.exposure_gain > 0) || !std::isfinite(req.exposure_gain)) {
+    bad("exposure_gain must be positive");
+  }
+  if (req.max_time_samples < 1 || req.max_time_samples > 256) {
+    bad("max_time_samples outside 1..256");
+  }
+  if (req.h.clutter_count < 0 || req.h.clutter_count > kMaxClutter) {
+    bad("clutter_count outside 0.." + std::to_string(kMaxClutter));
+  }
+  if (req.h.rain_streaks < 0 || req.h.rain_streaks > 10000) {
+    bad("rain_streaks outside 0..10000");
+  }
+  if (!(req.h.wear >= 0 && req.h.wear <= 1)) {
+    bad("wear outside 0..1");
+  }
+  for (const auto& poly : req.h.occluders) {
+    if (poly.size() < 3) {
+      bad("an H occluder needs at least 3 vertices");
+    }
+  }
+  if (!(req.h.occluder_height_m >= 0)) {
+    bad("occluder_height_m must be >= 0 (above the deck)");
+  }
+  for (const auto& l : req.moire.lights) {
+    if (!(l.brightness >= 0) || !std::isfinite(l.brightness)) {
+      bad("light brightness must be >= 0");
+    }
+  }
+}
+
+}  // namespace
+
+std::array<LightAppearance, 5> random_light_appearance(std::uint64_t seed, double max_offset_m,
+                                                       double brightness_spread) {
+  Xoshiro256 rng(mix64(seed ^ 0x6c69676874735fULL));
+  std::array<LightAppearance, 5> out{};
+  for (auto& l : out) {
+    // Uniform in the disc by rejection (no trigonometry, no bias).
+    double x = 0, y = 0;
+    do {
+      x = rng.uniform(-1.0, 1.0);
+      y = rng.uniform(-1.0, 1.0);
+    } while (x * x + y * y > 1.0);
+    l.hotspot_offset_m = Vec2(x * max_offset_m, y * max_offset_m);
+    l.brightness = 1.0 + rng.uniform(-brightness_spread, brightness_spread);
+  }
+  return out;
+}
+
+struct Renderer::Impl {
+  CameraFile camera;
+  TargetFile target;
+  int W, H, C;
+  PixelFormat format;
+  int S = 0;
+  std::vector<Ray> rays;     // (W·S) × (H·S) sub-pixel rays, row-major
+  std::vector<float> frame;  // C planes of W × H, linear radiance integrated over the exposure
+  SensorChain sensor;
+  TextureTile texture;
+  GaussianSampler gauss{1};
+  Xoshiro256 rain_rng{1};
+  PolygonCoverage coverage;
+
+  // Caches keyed by the request, so a steady request costs nothing extra per frame.
+  std::array<LightAppearance, 5> lights_key{};
+  std::array<double, 5> kappa{}, tilt_mean{};
+  bool lights_valid = false;
+  std::vector<ClutterShape> clutter;
+  int clutter_key_count = -1;
+  std::uint64_t clutter_key_seed = 0;
+  std::vector<AxisBox> occluder_bounds;
+  std::vector<std::vector<Vec2>> shadows;  // H occluders projected onto the deck from the camera
+
+  Impl(const CameraFile& cam, const TargetFile& tgt)
+      : camera(cam),
+        target(tgt),
+        W(cam.model.width()),
+        H(cam.model.height()),
+        C(cam.model.pixel_format() == PixelFormat::kGrey ? 1 : 3),
+        format(cam.model.pixel_format()),
+        sensor(cam.sensor, cam.model.width(), cam.model.height()) {
+    if (format == PixelFormat::kYuyv && W % 2 != 0) {
+      throw std::invalid_argument("YUYV needs an even image width, camera " + cam.model.name() +
+                                  " has " + std::to_string(W));
+    }
+    frame.resize(static_cast<std::size_t>(C) * static_cast<std::size_t>(W) *
+                 static_cast<std::size_t>(H));
+    clutter.reserve(kMaxClutter);
+    occluder_bounds.reserve(16);
+    shadows.reserve(16);
+    build_rays(2);
+  }
+
+  void build_rays(int s) {
+    S = s;
+    const int SW = W * S, SH = H * S;
+    rays.assign(static_cast<std::size_t>(SW) * static_cast<std::size_t>(SH), Ray{0, 0});
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    for (int sy = 0; sy < SH; ++sy) {
+      const double py = (sy + 0.5) / S - 0.5;
+      for (int sx = 0; sx < SW; ++sx) {
+        const double px = (sx + 0.5) / S - 0.5;
+        const auto xn = camera.model.undistort_pixel(Vec2(px, py));
+        Ray& r = rays[static_cast<std::size_t>(sy) * SW + static_cast<std::size_t>(sx)];
+        r = xn ? Ray{static_cast<float>(xn->x()), static_cast<float>(xn->y())} : Ray{nan, nan};
+      }
+    }
+  }
+
+  // Adds weight × (mean radiance over each pixel's sub-pixel rays) to `frame`.
+  template <class Shader>
+  void rasterize(const Shader& shade, float weight) {
+    const int SW = W * S, SH = H * S;
+    const float w = weight / static_cast<float>(S * S);
+    const std::size_t plane = static_cast<std::size_t>(W) * static_cast<std::size_t>(H);
+    for (int sy = 0; sy < SH; ++sy) {
+      const Ray* row = &rays[static_cast<std::size_t>(sy) * SW];
+      const Ray* next = sy + 1 < SH ? row + SW : row - SW;  // neighbour row for the footprint
+      const std::size_t out_row = static_cast<std::size_t>(sy / S) * static_cast<std::size_t>(W);
+      float* R = &frame[out_row];
+      for (int px = 0; px < W; ++px) {
+        float sr = 0, sg = 0, sb = 0;
+        for (int i = 0; i < S; ++i) {
+          const int sx = px * S + i;
+          const Ray& r = row[sx];
+          if (std::isnan(r.x)) {
+            continue;
+          }
+          // Neighbouring rays give the sub-pixel footprint (used by the moiré windows only).
+          const Ray& ru = sx + 1 < SW ? row[sx + 1] : row[sx - 1];
+          const Rgb c = shade(r, ru, next[sx]);
+          sr += c.r;
+          sg += c.g;
+          sb += c.b;
+        }
+        if (C == 1) {
+          R[px] += w * ((sr + sg + sb) * (1.0f / 3.0f));
+        } else {
+          R[px] += w * sr;
+          R[px + plane] += w * sg;
+          R[px + 2 * plane] += w * sb;
+        }
+      }
+    }
+  }
+
+  void update_lights(const MoireSceneOptions& o, const MoireTarget& m) {
+    bool same = lights_valid;
+    for (std::size_t i = 0; i < 5 && same; ++i) {
+      same = o.lights[i].hotspot_offset_m == lights_key[i].hotspot_offset_m;
+    }
+    if (same) {
+      return;
+    }
+    for (std::size_t i = 0; i < 5; ++i) {
+      const double r = m.lights[i].radius_m;
+      const double off = o.lights[i].hotspot_offset_m.norm();
+      // The tilted profile can move the centroid anywhere inside the disc; 0.9 r is the cap.
+      kappa[i] = kappa_for_centroid(std::min(off / r, 0.9));
+      double c = 0, mean = 1;
+      tilt_moments(kappa[i], c, mean);
+      tilt_mean[i] = mean;
+    }
+    lights_key = o.lights;
+    lights_valid = true;
+  }
+
+  MoireShader moire_shader(const RenderRequest& req, const FrameGeometry& g) {
+    const MoireTarget& m = std::get<MoireTarget>(target.target);
+    update_lights(req.moire, m);
+    MoireShader s;
+    s.g = g;
+    s.half = 0.5 * m.board_size_m;
+    s.n2 = m.refractive_index * m.refractive_index;
+    s.n2m1 = s.n2 - 1.0;
+    s.gap = m.gap_m;
+    for (std::size_t i = 0; i < 5; ++i) {
+      const MoireLight& l = m.lights[i];
+      const LightAppearance& a = req.moire.lights[i];
+      MoireShader::Light& L = s.lights[i];
+      L.cx = l.position_m.x();
+      L.cy = l.position_m.y();
+      L.r = l.radius_m;
+      L.r2 = l.radius_m * l.radius_m;
+      L.inv_r = 1.0 / l.radius_m;
+      const double off = a.hotspot_offset_m.norm();
+      L.kappa = off > 0 ? kappa[i] : 0.0;
+      L.ux = off > 0 ? a.hotspot_offset_m.x() / off : 0.0;
+      L.uy = off > 0 ? a.hotspot_offset_m.y() / off : 0.0;
+      L.scale = static_cast<float>(a.brightness / (off > 0 ? tilt_mean[i] : 1.0));
+    }
+    s.window_count = 0;
+    for (const MoireWindow& w : m.windows) {
+      if (s.window_count == 4) {
+        break;
+      }
+      MoireShader::Window& W4 = s.windows[static_cast<std::size_t>(s.window_count++)];
+      W4 = {w.min_m.x(),
+            w.max_m.x(),
+            w.min_m.y(),
+            w.max_m.y(),
+            w.axis == MoireAxis::kX ? 0 : 1,
+            1.0 / w.wavelength_m,
+            w.start_m,
+            w.misalignment_m};
+    }
+    s.occluders = req.moire.occluders;
+    s.texture = &texture;
+    s.backlight = kBacklight * req.moire.backlight_gain;
+    s.gradient_per_m = req.moire.backlight_gradient / s.half;
+    s.optics = RulingOptics(camera.sensor.psf_sigma_px, S);
+    return s;
+  }
+
+  void update_clutter(const RenderRequest& req, const HMarkerTarget& hm) {
+    if (clutter_key_count == req.h.clutter_count && clutter_key_seed == req.scene_seed) {
+      return;
+    }
+    clutter.clear();
+    Xoshiro256 rng(mix64(req.scene_seed ^ 0x636c7574746572ULL));
+    const double inner = std::max({hm.ring_outer_radius_m, 0.5 * hm.length_m, 0.5 * hm.width_m});
+    for (int i = 0; i < req.h.clutter_count; ++i) {
+      ClutterShape c{};
+      const double size = rng.uniform(0.02, 0.15);
+      const double radius = rng.uniform(inner + 0.05 + size, inner + 1.2);
+      const double angle = rng.uniform(0.0, 2.0 * kPi);
+      c.cx = radius * det::cos(angle);
+      c.cy = radius * det::sin(angle);
+      c.disc = rng.uniform() < 0.4;
+      if (c.disc) {
+        c.r2 = 0.25 * size * size;
+        c.bound_r2 = c.r2;
+      } else {
+        const double rot = rng.uniform(0.0, kPi);
+        c.ca = det::cos(rot);
+        c.sa = det::sin(rot);
+        c.hx = 0.5 * size;
+        c.hy = 0.5 * size * rng.uniform(0.2, 1.0);
+        c.bound_r2 = c.hx * c.hx + c.hy * c.hy;
+      }
+      const bool bright = rng.uniform() < 0.5;
+      const double dn = bright ? rng.uniform(150.0, 250.0) : rng.uniform(3.0, 30.0);
+      c.radiance = static_cast<float>(sensor.linear_from_dn(dn));
+      clutter.push_back(c);
+    }
+    clutter_key_count = req.h.clutter_count;
+    clutter_key_seed = req.scene_seed;
+  }
+
+  HShader h_shader(const RenderRequest& req, const FrameGeometry& g) {
+    const HMarkerTarget& hm = std::get<HMarkerTarget>(target.target);
+    update_clutter(req, hm);
+    HShader s;
+    s.g = g;
+    s.L = 0.5 * hm.length_m;
+    s.W = 0.5 * hm.width_m;
+    s.I = s.W - hm.stroke_m;
+    s.C = 0.5 * hm.crossbar_height_m;
+    const double rin = hm.ring_outer_radius_m - hm.ring_width_m;
+    s.rin2 = rin * rin;
+    s.rout2 = hm.ring_outer_radius_m * hm.ring_outer_radius_m;
+    s.draw_marker = req.h.draw_marker;
+    s.draw_ring = req.h.draw_ring && hm.ring_width_m > 0;
+    const bool light_on_dark = hm.polarity == MarkerPolarity::kLightOnDark;
+    const float paint = static_cast<float>(sensor.linear_from_dn(req.h.paint_dn));
+    const float deck = static_cast<float>(sensor.linear_from_dn(req.h.deck_dn));
+    s.marker = light_on_dark ? paint : deck;
+    s.deck = light_on_dark ? deck : paint;
+    s.occluder = static_cast<float>(sensor.linear_from_dn(req.h.occluder_dn));
+    s.wear = req.h.wear;
+    s.texture = &texture;
+    s.occluders = req.h.occluders;
+    occluder_bounds.clear();
+    for (const auto& poly : req.h.occluders) {
+      AxisBox b{poly[0].x(), poly[0].x(), poly[0].y(), poly[0].y()};
+      for (const Vec2& v : poly) {
+        b.x0 = std::min(b.x0, v.x());
+        b.x1 = std::max(b.x1, v.x());
+        b.y0 = std::min(b.y0, v.y());
+        b.y1 = std::max(b.y1, v.y());
+      }
+      occluder_bounds.push_back(b);
+    }
+    s.occluder_bounds = occluder_bounds;
+    s.occluder_z = -req.h.occluder_height_m;
+    s.clutter = clutter;
+    return s;
+  }
+
+  // Fraction of the H's area that the occluders hide from the camera at T_TC: each occluder,
+  // at its height above the deck, casts a central projection from the camera centre onto the
+  // deck; the union of those shadows is intersected with the H's three rectangles.
+  double occluded_fraction(const RenderRequest& req, const Pose& T_TC) {
+    const HMarkerTarget& hm = std::get<HMarkerTarget>(target.target);
+    if (req.h.occluders.empty()) {
+      return 0.0;
+    }
+    const double cz = T_TC.p.z();
+    const double hz = -req.h.occluder_height_m;
+    if (!(cz < hz)) {
+      return 1.0;  // the camera is at or below the occluders' plane: nothing of the H is seen
+    }
+    const double scale = cz / (cz - hz);  // from the camera through a vertex to z = 0
+    shadows.resize(req.h.occluders.size());
+    for (std::size_t i = 0; i < req.h.occluders.size(); ++i) {
+      const auto& poly = req.h.occluders[i];
+      auto& sh = shadows[i];
+      sh.resize(poly.size());
+      for (std::size_t k = 0; k < poly.size(); ++k) {
+        sh[k] = Vec2(T_TC.p.x() + scale * (poly[k].x() - T_TC.p.x()),
+                     T_TC.p.y() + scale * (poly[k].y() - T_TC.p.y()));
+      }
+    }
+    const double L = 0.5 * hm.length_m, Wd = 0.5 * hm.width_m, I = Wd - hm.stroke_m;
+    const double C2 = 0.5 * hm.crossbar_height_m;
+    const AxisBox boxes[3] = {{-L, L, -Wd, -I}, {-C2, C2, -I, I}, {-L, L, I, Wd}};
+    const double area_h = 2.0 * (2.0 * L) * hm.stroke_m + (2.0 * C2) * (2.0 * I);
+    return coverage.covered_area(shadows, boxes) / area_h;
+  }
+
+  int time_samples(const RenderRequest& req) const {
+    if (!req.target_from_body_end) {
+      return 1;
+    }
+    // Largest image motion of the target's key points between the exposure's ends; one time
+    // sample per half pixel keeps the blur smooth.
+    const Pose start_body = interpolate(req.target_from_body, *req.target_from_body_end, -1.0);
+    const Pose a = compose(start_body, req.mount.body_from_camera);
+    const Pose b = compose(*req.target_from_body_end, req.mount.body_from_camera);
+    double worst = 0;
+    const KeyPoints keys = key_points();
+    for (std::size_t i = 0; i < keys.n; ++i) {
+      const Vec3& p = keys.p[i];
+      const auto pa = project_point(camera.model, a, p);
+      const auto pb = project_point(camera.model, b, p);
+      if (pa && pb) {
+        worst = std::max(worst, (*pa - *pb).norm());
+      }
+    }
+    const int n = static_cast<int>(std::ceil(2.0 * worst));
+    return std::clamp(n, 1, req.max_time_samples);
+  }
+
+  // Target points whose image motion sets the number of motion-blur time samples.
+  struct KeyPoints {
+    std::array<Vec3, 16> p;
+    std::size_t n = 0;
+    void add(double x, double y) { p[n++] = Vec3(x, y, 0.0); }
+  };
+  KeyPoints key_points() const {
+    KeyPoints k;
+    if (const auto* m = std::get_if<MoireTarget>(&target.target)) {
+      const double h = 0.5 * m->board_size_m;
+      for (const auto& l : m->lights) {
+        k.add(l.position_m.x(), l.position_m.y());
+      }
+      k.add(h, h);
+      k.add(-h, -h);
+      k.add(h, -h);
+      k.add(-h, h);
+    } else {
+      const auto& hm = std::get<HMarkerTarget>(target.target);
+      const auto v = hm.vertices();
+      for (std::size_t i = 0; i < v.size(); i += 2) {
+        k.add(v[i].x(), v[i].y());
+      }
+      const double r = std::max(hm.ring_outer_radius_m, 0.5 * hm.length_m);
+      k.add(r, 0.0);
+      k.add(-r, 0.0);
+      k.add(0.0, r);
+      k.add(0.0, -r);
+    }
+    return k;
+  }
+
+  void add_image_effects(const RenderRequest& req) {
+    const std::size_t plane = static_cast<std::size_t>(W) * static_cast<std::size_t>(H);
+    const HSceneOptions& o = req.h;
+    if (o.illumination_gradient != 0.0) {
+      for (int c = 0; c < C; ++c) {
+        for (int y = 0; y < H; ++y) {
+          float* row = &frame[c * plane + static_cast<std::size_t>(y) * W];
+          for (int x = 0; x < W; ++x) {
+            const double f = 1.0 + o.illumination_gradient * ((x + 0.5) / W - 0.5);
+            row[x] *= static_cast<float>(std::max(f, 0.0));
+          }
+        }
+      }
+    }
+    if (o.glare_strength > 0 && o.glare_radius_px > 0) {
+      const double R = o.glare_radius_px;
+      const int x0 = std::max(0, static_cast<int>(std::floor(o.glare_center_px.x() - R)));
+      const int x1 = std::min(W - 1, static_cast<int>(std::ceil(o.glare_center_px.x() + R)));
+      const int y0 = std::max(0, static_cast<int>(std::floor(o.glare_center_px.y() - R)));
+      const int y1 = std::min(H - 1, static_cast<int>(std::ceil(o.glare_center_px.y() + R)));
+      for (int y = y0; y <= y1; ++y) {
+        for (int x = x0; x <= x1; ++x) {
+          const double dx = x - o.glare_center_px.x(), dy = y - o.glare_center_px.y();
+          const double q = 1.0 - (dx * dx + dy * dy) / (R * R);
+          if (q <= 0) {
+            continue;
+          }
+          const float add = static_cast<float>(o.glare_strength * q * q);
+          for (int c = 0; c < C; ++c) {
+            frame[c * plane + static_cast<std::size_t>(y) * W + x] += add;
+          }
+        }
+      }
+    }
+    if (o.rain_streaks > 0) {
+      // Drops falling past the lens: short soft bright streaks, a common wind direction per
+      // scene and a per-frame layout.
+      rain_rng.reseed(mix64(req.seed ^ 0x7261696e00ULL));
+      Xoshiro256 wind(mix64(req.scene_seed ^ 0x77696e64ULL));
+      const double base = wind.uniform(-0.6, 0.6) + 0.5 * kPi;
+      for (int i = 0; i < o.rain_streaks; ++i) {
+        const double cx = rain_rng.uniform(0.0, W), cy = rain_rng.uniform(0.0, H);
+        const double len = rain_rng.uniform(15.0, 60.0);
+        const double ang = base + rain_rng.uniform(-0.12, 0.12);
+        const double strength = rain_rng.uniform(0.05, 0.25);
+        const double ux = det::cos(ang), uy = det::sin(ang);
+        const double hl = 0.5 * len, width = 1.2;
+        const int bx0 = std::max(0, static_cast<int>(cx - hl - 2));
+        const int bx1 = std::min(W - 1, static_cast<int>(cx + hl + 2));
+        const int by0 = std::max(0, static_cast<int>(cy - hl - 2));
+        const int by1 = std::min(H - 1, static_cast<int>(cy + hl + 2));
+        for (int y = by0; y <= by1; ++y) {
+          for (int x = bx0; x <= bx1; ++x) {
+            const double qx = x - cx, qy = y - cy;
+            const double along = std::clamp(qx * ux + qy * uy, -hl, hl);
+            const double ex = qx - along * ux, ey = qy - along * uy;
+            const double d = std::sqrt(ex * ex + ey * ey);
+            if (d >= width) {
+              continue;
+            }
+            const float add = static_cast<float>(strength * (1.0 - d / width));
+            for (int c = 0; c < C; ++c) {
+              frame[c * plane + static_cast<std::size_t>(y) * W + x] += add;
+            }
+          }
+        }
+      }
+    }
+  }
+
+  void fill_truth(const RenderRequest& req, const Pose& T_TC, RenderStats& st) {
+    if (const auto* m = std::get_if<MoireTarget>(&target.target)) {
+      for (std::size_t i = 0; i < 5; ++i) {
+        const Vec2 c = m->lights[i].position_m;
+        const Vec2 centroid = c + req.moire.lights[i].hotspot_offset_m;
+        const auto pc = project_point(camera.model, T_TC, Vec3(c.x(), c.y(), 0.0));
+        const auto pb = project_point(camera.model, T_TC, Vec3(centroid.x(), centroid.y(), 0.0));
+        st.light_px[i] = pc.value_or(Vec2::Constant(std::numeric_limits<double>::quiet_NaN()));
+        st.light_centroid_px[i] =
+            pb.value_or(Vec2::Constant(std::numeric_limits<double>::quiet_NaN()));
+        st.light_in_view[i] = pc.has_value() && camera.model.in_image(*pc);
+      }
+    } else {
+      const auto& hm = std::get<HMarkerTarget>(target.target);
+      const auto v = hm.vertices();
+      st.h_corners_in_view = 0;
+      for (std::size_t i = 0; i < v.size(); ++i) {
+        const auto p = project_point(camera.model, T_TC, Vec3(v[i].x(), v[i].y(), 0.0));
+        st.h_corner_px[i] = p.value_or(Vec2::Constant(std::numeric_limits<double>::quiet_NaN()));
+        if (p && camera.model.in_image(*p)) {
+          ++st.h_corners_in_view;
+        }
+      }
+      st.h_occluded_fraction = occluded_fraction(req, T_TC);
+    }
+  }
+
+  RenderStats render_into(const RenderRequest& req, std::span<std::uint8_t> out) {
+    check_request(req);
+    const std::size_t need = deckhand::frame_bytes(format, W, H);
+    if (out.size() != need) {
+      throw std::invalid_argument("render: output buffer has " + std::to_string(out.size()) +
+                                  " bytes, the frame needs " + std::to_string(need));
+    }
+    if (req.supersample != S) {
+      build_rays(req.supersample);  // allocates: only when the factor changes
+    }
+    if (texture.seed() != req.scene_seed) {
+      texture.regenerate(req.scene_seed);
+    }
+    RenderStats st;
+    st.time_samples = time_samples(req);
+    std::fill(frame.begin(), frame.end(), 0.0f);
+    const float weight = 1.0f / static_cast<float>(st.time_samples);
+    for (int k = 0; k < st.time_samples; ++k) {
+      Pose body = req.target_from_body;
+      if (req.target_from_body_end) {
+        const double tau = -0.5 + (k + 0.5) / st.time_samples;  // fraction of the exposure
+        body = interpolate(req.target_from_body, *req.target_from_body_end, 2.0 * tau);
+      }
+      const FrameGeometry g = geometry_of(body, req.mount);
+      if (target.is_moire()) {
+        rasterize(moire_shader(req, g), weight);
+      } else {
+        rasterize(h_shader(req, g), weight);
+      }
+    }
+    if (target.is_h_marker()) {
+      add_image_effects(req);
+    }
+    const std::size_t plane = static_cast<std::size_t>(W) * static_cast<std::size_t>(H);
+    for (int c = 0; c < C; ++c) {
+      sensor.blur(std::span<float>(frame).subspan(c * plane, plane));
+    }
+    gauss.reseed(mix64(req.seed));
+    st.saturated_values = sensor.encode(frame, C, req.exposure_gain, format, req.noise, gauss, out);
+    fill_truth(req, compose(req.target_from_body, req.mount.body_from_camera), st);
+    return st;
+  }
+};
+
+Renderer::Renderer(const CameraFile& camera, const TargetFile& target)
+    : impl_(std::make_unique<Impl>(camera, target)) {}
+
+Renderer::~Renderer() = default;
+
+RenderStats Renderer::render_into(const RenderRequest& req, std::span<std::uint8_t> out) {
+  return impl_->render_into(req, out);
+}
+
+std::vector<std::uint8_t> Renderer::render(const RenderRequest& req, RenderStats* stats) {
+  std::vector<std::uint8_t> out(frame_bytes());
+  const RenderStats st = render_into(req, out);
+  if (stats != nullptr) {
+    *stats = st;
+  }
+  return out;
+}
+
+std::size_t Renderer::frame_bytes() const noexcept {
+  return deckhand::frame_bytes(impl_->format, impl_->W, impl_->H);
+}
+
+const CameraModel& Renderer::camera() const noexcept {
+  return impl_->camera.model;
+}
+
+const SensorModel& Renderer::sensor() const noexcept {
+  return impl_->camera.sensor;
+}
+
+}  // namespace deckhand::render
