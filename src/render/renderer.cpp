@@ -334,9 +334,11 @@ struct Renderer::Impl {
     s.W = 0.5 * hm.width_m;
     s.I = s.W - hm.stroke_m;
     s.C = 0.5 * hm.crossbar_height_m;
-    const double rin = hm.ring_outer_radius_m - hm.ring_width_m;
-    s.rin2 = rin * rin;
-    s.rout2 = hm.ring_outer_radius_m * hm.ring_outer_radius_m;
+    s.rin = hm.ring_outer_radius_m - hm.ring_width_m;
+    s.rout = hm.ring_outer_radius_m;
+    s.outline = hm.vertices();
+    const double reach = std::max(std::hypot(s.L, s.W), s.rout) + 2 * s.band;
+    s.reach2 = reach * reach;
     s.draw_marker = req.h.draw_marker;
     s.draw_ring = req.h.draw_ring && hm.ring_width_m > 0;
     const bool light_on_dark = hm.polarity == MarkerPolarity::kLightOnDark;
@@ -401,7 +403,7 @@ struct Renderer::Impl {
       return 1;
     }
     // Largest image motion of the target's key points between the exposure's ends; one time
-    // sample per half pixel keeps the blur smooth.
+    // sample per pixel of motion: the PSF (σ ≈ 1 px) smooths what is left of the steps.
     const Pose start_body = interpolate(req.target_from_body, *req.target_from_body_end, -1.0);
     const Pose a = compose(start_body, req.mount.body_from_camera);
     const Pose b = compose(*req.target_from_body_end, req.mount.body_from_camera);
@@ -415,7 +417,7 @@ struct Renderer::Impl {
         worst = std::max(worst, (*pa - *pb).norm());
       }
     }
-    const int n = static_cast<int>(std::ceil(2.0 * worst));
+    const int n = static_cast<int>(std::ceil(worst));
     return std::clamp(n, 1, req.max_time_samples);
   }
 

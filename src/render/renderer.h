@@ -76,7 +76,7 @@ struct RenderRequest {
   HSceneOptions h;
   // Additions to the fixed API:
   std::uint64_t scene_seed = 1;  // static scene content: textures, clutter
-  int max_time_samples = 32;     // motion blur: upper bound on time samples
+  int max_time_samples = 16;     // motion blur: upper bound on time samples (1 per px of motion)
 };
 
 struct RenderStats {

@@ -62,6 +62,63 @@ inline bool hit_plane(const FrameGeometry& g, double xn, double yn, double plane
   return true;
 }
 
+// The plane displacement of one sub-pixel step along the image's u and v at a hit, from the
+// neighbouring tabulated rays and the derivative of the ray/plane intersection:
+// ∂P/∂xn = t·(R_c0 − (R_20/dz)·d), ∂P/∂yn = t·(R_c1 − (R_21/dz)·d).
+inline void plane_footprint(const FrameGeometry& g, const PlaneHit& h, const Ray& r, Ray ru, Ray rv,
+                            double eu[2], double ev[2]) noexcept {
+  if (std::isnan(ru.x)) {
+    ru = r;
+  }
+  if (std::isnan(rv.x)) {
+    rv = r;
+  }
+  const double iz = 1.0 / h.dz;
+  const double px_x = h.t * (g.R[0] - g.R[6] * h.dx * iz),
+               py_x = h.t * (g.R[3] - g.R[6] * h.dy * iz);
+  const double px_y = h.t * (g.R[1] - g.R[7] * h.dx * iz),
+               py_y = h.t * (g.R[4] - g.R[7] * h.dy * iz);
+  const double dux = static_cast<double>(ru.x - r.x), duy = static_cast<double>(ru.y - r.y);
+  const double dvx = static_cast<double>(rv.x - r.x), dvy = static_cast<double>(rv.y - r.y);
+  eu[0] = px_x * dux + px_y * duy;
+  eu[1] = py_x * dux + py_y * duy;
+  ev[0] = px_x * dvx + px_y * dvy;
+  ev[1] = py_x * dvx + py_y * dvy;
+}
+
+// Fraction of a sub-pixel footprint on the inside of a straight edge whose signed distance
+// (positive outside) from the footprint's centre is sd. Along the edge normal the footprint is
+// the sum of two uniform spreads of widths alpha and beta: a trapezoidal density, whose CDF
+// this is. Exact for a straight edge, and unbiased: the 50 % point is the edge itself, where
+// point-sampled sub-pixels would round an edge aligned with the pixel grid to the sub-pixel.
+inline double edge_coverage(double sd, double alpha, double beta) noexcept {
+  if (alpha < beta) {
+    const double t = alpha;
+    alpha = beta;
+    beta = t;
+  }
+  const double t = -sd;  // inside where the offset along the outward normal is below -sd
+  const double outer = 0.5 * (alpha + beta), inner = 0.5 * (alpha - beta);
+  if (t <= -outer) {
+    return 0.0;
+  }
+  if (t >= outer) {
+    return 1.0;
+  }
+  if (beta < 1e-12 * alpha || beta == 0.0) {
+    return 0.5 + t / alpha;
+  }
+  const double at = std::fabs(t);
+  double upper = 0;  // F(|t|)
+  if (at <= inner) {
+    upper = 0.5 + at / alpha;
+  } else {
+    const double e = outer - at;
+    upper = 1.0 - e * e / (2.0 * alpha * beta);
+  }
+  return t >= 0 ? upper : 1.0 - upper;
+}
+
 // ---- MT-1 ----------------------------------------------------------------------------------
 
 struct MoireShader {
@@ -164,34 +221,104 @@ struct ClutterShape {
 
 struct HShader {
   FrameGeometry g{};
-  // The H: |x| <= L; uprights |y| in [I, W]; crossbar |x| <= C, |y| < I. Ring r² in [rin², rout²].
-  double L = 0, W = 0, I = 0, C = 0, rin2 = 0, rout2 = 0;
+  // The H: |x| <= L; uprights |y| in [I, W]; crossbar |x| <= C, |y| < I. Ring between rin and
+  // rout. outline: the H's 12 vertices (HMarkerTarget::vertices()).
+  double L = 0, W = 0, I = 0, C = 0, rin = 0, rout = 0;
+  std::array<Vec2, 12> outline{};
   bool draw_marker = true, draw_ring = true;
   float marker = 0.8f, deck = 0.02f, occluder = 0.1f;
   double wear = 0;
+  // Sub-pixels within `band` of the marker's outline get analytic edge coverage.
+  double band = 0.01, reach2 = 0;
   const TextureTile* texture = nullptr;
   std::span<const std::vector<Vec2>> occluders;
   std::span<const AxisBox> occluder_bounds;  // per occluder, in its own plane
   double occluder_z = 0;
   std::span<const ClutterShape> clutter;
 
-  bool in_marker(double x, double y) const noexcept {
-    if (draw_marker && std::fabs(x) <= L) {
-      const double ay = std::fabs(y);
-      if ((ay >= I && ay <= W) || (std::fabs(x) <= C && ay < I)) {
-        return true;
-      }
+  bool in_h(double x, double y) const noexcept {
+    if (std::fabs(x) > L) {
+      return false;
     }
-    if (draw_ring) {
-      const double r2 = x * x + y * y;
-      if (r2 >= rin2 && r2 <= rout2) {
-        return true;
-      }
-    }
-    return false;
+    const double ay = std::fabs(y);
+    return (ay >= I && ay <= W) || (std::fabs(x) <= C && ay < I);
   }
 
-  Rgb operator()(const Ray& r, const Ray&, const Ray&) const noexcept {
+  // Signed distance (positive outside) from (x, y) to the marker's outline (H ∪ ring: disjoint,
+  // so the nearer of the two is exact) and the outline's normal there.
+  double marker_distance(double x, double y, double& nx, double& ny) const noexcept {
+    double best = 1e300;
+    if (draw_marker) {
+      double bx = 0, by = 0;
+      for (std::size_t i = 0; i < outline.size(); ++i) {
+        const Vec2& a = outline[i];
+        const Vec2& b = outline[(i + 1) % outline.size()];
+        const double ex = b.x() - a.x(), ey = b.y() - a.y();
+        double t = ((x - a.x()) * ex + (y - a.y()) * ey) / (ex * ex + ey * ey);
+        t = t < 0 ? 0 : (t > 1 ? 1 : t);
+        const double cx = a.x() + t * ex - x, cy = a.y() + t * ey - y;
+        const double d2 = cx * cx + cy * cy;
+        if (d2 < best) {
+          best = d2;
+          // The edge's normal; its orientation does not matter (only |n·e| is used).
+          const double len = std::sqrt(ex * ex + ey * ey);
+          bx = ey / len;
+          by = -ex / len;
+        }
+      }
+      best = std::sqrt(best);
+      nx = bx;
+      ny = by;
+      best = in_h(x, y) ? -best : best;
+    }
+    if (draw_ring) {
+      const double r = std::sqrt(x * x + y * y);
+      const double mid = 0.5 * (rin + rout), half = 0.5 * (rout - rin);
+      const double sd = std::fabs(r - mid) - half;
+      if (sd < best && r > 0) {
+        best = sd;
+        const double s = r >= mid ? 1.0 : -1.0;
+        nx = s * x / r;
+        ny = s * y / r;
+      }
+    }
+    return best;
+  }
+
+  float paint_at(double x, double y) const noexcept {
+    float v = marker * (0.94f + 0.12f * texture->sample(x + 1.31, y - 0.77));
+    if (wear > 0) {
+      // Worn patches where a finer copy of the texture is high: the deck shows through.
+      const float t = texture->sample(x * 3.1 + 1.7, y * 3.1 - 2.3);
+      float worn = (t - 0.35f) * 2.5f;
+      worn = worn < 0.0f ? 0.0f : (worn > 1.0f ? 1.0f : worn);
+      v += static_cast<float>(wear) * worn * worn * 0.8f * (deck - v);
+    }
+    return v;
+  }
+
+  float deck_at(double x, double y) const noexcept {
+    for (const ClutterShape& c : clutter) {
+      const double qx = x - c.cx, qy = y - c.cy;
+      const double q2 = qx * qx + qy * qy;
+      if (q2 > c.bound_r2) {
+        continue;
+      }
+      bool hit = false;
+      if (c.disc) {
+        hit = q2 <= c.r2;
+      } else {
+        const double lx = c.ca * qx + c.sa * qy, ly = -c.sa * qx + c.ca * qy;
+        hit = std::fabs(lx) <= c.hx && std::fabs(ly) <= c.hy;
+      }
+      if (hit) {
+        return c.radiance;
+      }
+    }
+    return deck * (0.6f + 0.8f * texture->sample(x, y));
+  }
+
+  Rgb operator()(const Ray& r, const Ray& ru, const Ray& rv) const noexcept {
     if (!occluders.empty()) {
       PlaneHit ho;
       if (hit_plane(g, r.x, r.y, occluder_z, ho)) {
@@ -209,36 +336,27 @@ struct HShader {
     if (!hit_plane(g, r.x, r.y, 0.0, h)) {
       return {};
     }
+    double cover = 0;
+    if ((draw_marker || draw_ring) && h.x * h.x + h.y * h.y < reach2) {
+      double nx = 0, ny = 0;
+      const double sd = marker_distance(h.x, h.y, nx, ny);
+      if (sd <= -band) {
+        cover = 1;
+      } else if (sd < band) {
+        double eu[2], ev[2];
+        plane_footprint(g, h, r, ru, rv, eu, ev);
+        cover = edge_coverage(sd, std::fabs(nx * eu[0] + ny * eu[1]),
+                              std::fabs(nx * ev[0] + ny * ev[1]));
+      }
+    }
     float v = 0;
-    if (in_marker(h.x, h.y)) {
-      v = marker * (0.94f + 0.12f * texture->sample(h.x + 1.31, h.y - 0.77));
-      if (wear > 0) {
-        // Worn patches where a finer copy of the texture is high: the deck shows through.
-        const float t = texture->sample(h.x * 3.1 + 1.7, h.y * 3.1 - 2.3);
-        float worn = (t - 0.35f) * 2.5f;
-        worn = worn < 0.0f ? 0.0f : (worn > 1.0f ? 1.0f : worn);
-        v += static_cast<float>(wear) * worn * worn * 0.8f * (deck - v);
-      }
+    if (cover >= 1.0) {
+      v = paint_at(h.x, h.y);
+    } else if (cover <= 0.0) {
+      v = deck_at(h.x, h.y);
     } else {
-      v = deck * (0.6f + 0.8f * texture->sample(h.x, h.y));
-      for (const ClutterShape& c : clutter) {
-        const double qx = h.x - c.cx, qy = h.y - c.cy;
-        const double q2 = qx * qx + qy * qy;
-        if (q2 > c.bound_r2) {
-          continue;
-        }
-        bool hit = false;
-        if (c.disc) {
-          hit = q2 <= c.r2;
-        } else {
-          const double lx = c.ca * qx + c.sa * qy, ly = -c.sa * qx + c.ca * qy;
-          hit = std::fabs(lx) <= c.hx && std::fabs(ly) <= c.hy;
-        }
-        if (hit) {
-          v = c.radiance;
-          break;
-        }
-      }
+      const float c = static_cast<float>(cover);
+      v = c * paint_at(h.x, h.y) + (1.0f - c) * deck_at(h.x, h.y);
     }
     return {v, v, v};
   }
