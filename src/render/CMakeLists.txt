@@ -4,11 +4,14 @@ deckhand_library(deckhand_render
   polygon.cpp
   pose_math.cpp
   random.cpp
+  render_job.cpp
   renderer.cpp
   sensor.cpp
   texture.cpp
 )
 target_link_libraries(deckhand_render PUBLIC deckhand_geometry deckhand_targets)
-# -O3: GCC 12's -O2 cost model refuses to vectorise the PSF and sensor loops. Vectorising never
-# reassociates floating point here (no -ffast-math), so the output bits do not change.
-target_compile_options(deckhand_render PRIVATE -O3)
+# -O3 for the per-pixel code only: GCC 12's -O2 cost model refuses to vectorise the PSF and
+# sensor loops. Vectorising never reassociates floating point here (no -ffast-math), so the
+# output bits do not change. (Not for the string-handling files: GCC 12's -O3 -Wrestrict false
+# positive on std::string concatenation.)
+set_source_files_properties(renderer.cpp sensor.cpp PROPERTIES COMPILE_OPTIONS -O3)

@@ -20,6 +20,7 @@
 // Gaussian sampler, own elementary functions; see det_math.h).
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <span>
@@ -79,16 +80,26 @@ struct RenderRequest {
   int max_time_samples = 16;     // motion blur: upper bound on time samples (1 per px of motion)
 };
 
+namespace detail {
+template <std::size_t N>
+std::array<Vec2, N> nan_points() {
+  std::array<Vec2, N> a;
+  a.fill(Vec2::Constant(std::numeric_limits<double>::quiet_NaN()));
+  return a;
+}
+}  // namespace detail
+
 struct RenderStats {
   double h_occluded_fraction = 0;  // of the H's area hidden by occluders (0..1)
   // Additions:
   int time_samples = 1;                // exposure sub-frames used (motion blur)
   std::uint32_t saturated_values = 0;  // pixel channels clipped at full scale
   // Ground truth at mid-exposure, distorted pixel coordinates (SPEC §2):
-  std::array<Vec2, 5> light_px{};           // projected light centres A..E
-  std::array<Vec2, 5> light_centroid_px{};  // projected brightness centroids (with hotspot)
+  std::array<Vec2, 5> light_px = detail::nan_points<5>();  // projected light centres A..E
+  // Projected brightness centroids (with the hotspot offsets).
+  std::array<Vec2, 5> light_centroid_px = detail::nan_points<5>();
   std::array<bool, 5> light_in_view{};
-  std::array<Vec2, 12> h_corner_px{};  // HMarkerTarget::vertices(), projected
+  std::array<Vec2, 12> h_corner_px = detail::nan_points<12>();  // H vertices, projected
   int h_corners_in_view = 0;
 };
 

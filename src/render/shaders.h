@@ -31,7 +31,9 @@ struct Ray {
 // (both rulings clear: 50 % transmission) at 0.8 of full scale.
 inline constexpr float kBoardBlack = 0.02f;
 inline constexpr double kBacklight = 1.6;
-inline constexpr Rgb kLightRgb{0.85f, 0.07f, 0.05f};  // red LED behind a diffuser
+// Red LED behind a diffuser, at half scale so a hotspot of twice the mean (a centroid offset of
+// ~0.2 of the radius) still fits below full scale.
+inline constexpr Rgb kLightRgb{0.45f, 0.04f, 0.03f};
 inline constexpr float kFloorGrey = 0.16f;
 inline constexpr float kBoardOccluder = 0.06f;
 

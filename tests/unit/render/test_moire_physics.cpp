@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numeric>
 #include <optional>
@@ -328,24 +329,36 @@ TEST(MoirePhysics, LightCentroidsAreTheProjectedCentres) {
       {0.30, 0, 0, 0, false},     {0.6, 0, 0, 0, false},      {0.9, 0, 0, 0, false},
       {0.5, 20, 0, 0, false},     {0.6, 0, -30, 0, false},    {0.7, 0, 0, 45, false},
       {0.5, 10, -15, 120, false}, {0.8, -30, 10, 250, false}, {0.5, 5, 5, 200, true}};
+  double worst = 0;
   for (const Case& c : cases) {
     RenderRequest req;
     req.target_from_body = aimed_pose(c.altitude, c.roll, c.pitch, c.yaw);
-    const double z = -c.altitude;
     req.noise = c.noise;
+    // With noise, the centroid's own scatter (~0.1 px) is averaged over a few frames: the test
+    // is about the renderer's bias, not about one frame's noise.
+    const int frames = c.noise ? 6 : 1;
+    std::array<Vec2, 5> sum;
+    sum.fill(Vec2::Zero());
     RenderStats st;
-    const auto f = bench.renderer.render(req, &st);
+    for (int k = 0; k < frames; ++k) {
+      req.seed = 100 + k;
+      const auto f = bench.renderer.render(req, &st);
+      for (int i = 0; i < 5; ++i) {
+        ASSERT_TRUE(st.light_in_view[i]);
+        // Search radius: the disc's projected radius plus the blur.
+        const double radius = 600.0 * 0.005 / c.altitude * 1.2 + 3 * 1.1 + 1.5;
+        sum[i] += red_centroid(f, W, H, st.light_px[i], radius);
+      }
+    }
     for (int i = 0; i < 5; ++i) {
-      ASSERT_TRUE(st.light_in_view[i]);
-      // Search radius: the disc's projected radius plus the blur.
-      const double radius = 600.0 * 0.005 / -z * 1.4 + 5;
-      const Vec2 centroid = red_centroid(f, W, H, st.light_px[i], radius);
-      EXPECT_LT((centroid - st.light_px[i]).norm(), 0.2)
-          << "light "
-          << "ABCDE"[i] << " altitude " << c.altitude << " rpy " << c.roll << " " << c.pitch << " "
-          << c.yaw;
+      const double err = (sum[i] / frames - st.light_px[i]).norm();
+      worst = std::max(worst, err);
+      EXPECT_LT(err, 0.2) << "light "
+                          << "ABCDE"[i] << " altitude " << c.altitude << " rpy " << c.roll << " "
+                          << c.pitch << " " << c.yaw;
     }
   }
+  RecordProperty("worst_light_centroid_px", std::to_string(worst));
 }
 
 TEST(MoirePhysics, HotspotsMoveTheBrightnessCentroid) {

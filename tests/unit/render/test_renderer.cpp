@@ -101,7 +101,7 @@ TEST(Renderer, GoldenFramesAreTheSameOnEveryArchitecture) {
   const auto hf = h.render(busy_h_request(), &st);
   RecordProperty("moire_hash", std::to_string(fnv1a(m)));
   RecordProperty("h_hash", std::to_string(fnv1a(hf)));
-  EXPECT_EQ(fnv1a(m), 7095884255691670166ull) << "moire frame hash";
+  EXPECT_EQ(fnv1a(m), 8087975562039003370ull) << "moire frame hash";
   EXPECT_EQ(fnv1a(hf), 9045582089145767537ull) << "H frame hash";
 }
 
