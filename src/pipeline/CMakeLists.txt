@@ -1,0 +1,2 @@
+deckhand_library(deckhand_pipeline heartbeat.cpp)
+target_link_libraries(deckhand_pipeline PUBLIC deckhand_core)
