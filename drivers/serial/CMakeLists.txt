@@ -1,0 +1,2 @@
+deckhand_library(deckhand_drv_serial serial_port.cpp serial_link.cpp termios2.cpp)
+target_link_libraries(deckhand_drv_serial PUBLIC deckhand_core)
