@@ -1,0 +1,100 @@
+// deckhand camera import FILE [--name NAME] [--pixel-format F] [--out CAMERA.toml]
+//
+// Turns OpenCV's calibration output (cv::FileStorage YAML or XML) into a deckhand camera file
+// (SPEC §2, §7), read by our own parser so the static binary needs no OpenCV.
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+#include "cli/command_registry.h"
+#include "config/toml_reader.h"
+#include "geometry/camera_file.h"
+#include "geometry/opencv_calibration.h"
+
+namespace deckhand::cli {
+namespace {
+
+struct ImportOptions {
+  std::string input, name, pixel_format = "YUYV", out;
+  double read_noise_dn = 2.0, psf_sigma_px = 0.7, gamma = 1.0, exposure_s = 0.008;
+};
+
+int run_import(const ImportOptions& o) {
+  const OpenCvCalibration cal = load_opencv_calibration(o.input);
+  const auto format = parse_pixel_format(o.pixel_format);
+  if (!format) {
+    throw ConfigError("--pixel-format: '" + o.pixel_format + "' is not GREY, YUYV or RGB24");
+  }
+  const std::string name = o.name.empty() ? std::filesystem::path(o.input).stem().string() : o.name;
+  const CameraModel model(name, cal.width, cal.height, *format, cal.intrinsics, cal.distortion);
+  SensorModel sensor;
+  sensor.read_noise_dn = o.read_noise_dn;
+  sensor.psf_sigma_px = o.psf_sigma_px;
+  sensor.gamma = o.gamma;
+  sensor.exposure_s = o.exposure_s;
+  const std::string text = camera_file_text(model, sensor,
+                                            "imported from OpenCV calibration " + o.input +
+                                                " by deckhand camera import; [sensor] is a default "
+                                                "guess: measure it for the renderer");
+  // Checks the output reads back as a camera file before anything is written.
+  {
+    TomlDocument doc = TomlDocument::parse(text, "(imported)");
+    TableReader r = doc.root();
+    (void)read_camera_file(r);
+  }
+  if (o.out.empty()) {
+    std::fputs(text.c_str(), stdout);
+    return kExitOk;
+  }
+  const std::string tmp = o.out + ".partial";
+  std::FILE* f = std::fopen(tmp.c_str(), "wb");
+  if (f == nullptr) {
+    throw std::runtime_error(tmp + ": cannot create: " + std::strerror(errno));
+  }
+  const bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
+  if (std::fclose(f) != 0 || !ok || std::rename(tmp.c_str(), o.out.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    throw std::runtime_error(o.out + ": cannot write: " + std::strerror(errno));
+  }
+  std::fprintf(stderr, "deckhand camera import: %s (%dx%d, fx %.3f fy %.3f) -> %s\n",
+               o.input.c_str(), cal.width, cal.height, cal.intrinsics.fx, cal.intrinsics.fy,
+               o.out.c_str());
+  return kExitOk;
+}
+
+const CommandRegistration registration{
+    400, "camera", [](CLI::App& app) -> CommandMain {
+      auto* sub = app.add_subcommand("camera", "Camera files: import an OpenCV calibration");
+      sub->require_subcommand(1);
+      auto o = std::make_shared<ImportOptions>();
+      auto* imp = sub->add_subcommand(
+          "import",
+          "Convert OpenCV calibrateCamera output (cv::FileStorage YAML or XML with camera_matrix, "
+          "distortion_coefficients, image_width, image_height) into a deckhand camera file");
+      imp->add_option("FILE", o->input, "OpenCV calibration (.yml, .yaml or .xml)")
+          ->required()
+          ->check(CLI::ExistingFile);
+      imp->add_option("--name", o->name, "Camera name (default: the file's stem)");
+      imp->add_option("--pixel-format", o->pixel_format, "GREY, YUYV or RGB24")
+          ->capture_default_str();
+      imp->add_option("-o,--out", o->out, "Write the camera file here (default: stdout)");
+      imp->add_option("--read-noise-dn", o->read_noise_dn, "[sensor] read noise sigma [DN]")
+          ->capture_default_str();
+      imp->add_option("--psf-sigma-px", o->psf_sigma_px, "[sensor] PSF sigma [px]")
+          ->capture_default_str();
+      imp->add_option("--gamma", o->gamma, "[sensor] output gamma")->capture_default_str();
+      imp->add_option("--exposure-s", o->exposure_s, "[sensor] exposure time [s]")
+          ->capture_default_str();
+      imp->footer(
+          "Only OpenCV's radial-tangential model (k1 k2 p1 p2 k3) is accepted: non-zero "
+          "rational, thin-prism or tilt coefficients are an error, as is skew. The output "
+          "keeps 17 significant digits, so the numbers are exactly OpenCV's.");
+      return [o] { return run_import(*o); };
+    }};
+
+}  // namespace
+}  // namespace deckhand::cli
