@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <mutex>
 #include <stdexcept>
 #include <string>
 
@@ -106,6 +107,51 @@ void check_request(const RenderRequest& req) {
   }
 }
 
+// The sub-pixel ray table depends only on the camera and the supersampling factor, and costs
+// ~0.1 s to build, so renderers of the same camera share one (tests and simulators make many).
+// Construction time only, hence the lock.
+std::shared_ptr<const std::vector<Ray>> shared_ray_table(const CameraModel& cam, int S) {
+  struct Key {
+    Intrinsics k;
+    Distortion d;
+    int w, h, s;
+    bool operator==(const Key& o) const {
+      return k.fx == o.k.fx && k.fy == o.k.fy && k.cx == o.k.cx && k.cy == o.k.cy &&
+             d.k1 == o.d.k1 && d.k2 == o.d.k2 && d.p1 == o.d.p1 && d.p2 == o.d.p2 &&
+             d.k3 == o.d.k3 && w == o.w && h == o.h && s == o.s;
+    }
+  };
+  static std::mutex mutex;
+  static std::vector<std::pair<Key, std::weak_ptr<const std::vector<Ray>>>> cache;
+  const Key key{cam.intrinsics(), cam.distortion(), cam.width(), cam.height(), S};
+  std::lock_guard<std::mutex> lock(mutex);
+  for (auto it = cache.begin(); it != cache.end();) {
+    if (auto table = it->second.lock()) {
+      if (it->first == key) {
+        return table;
+      }
+      ++it;
+    } else {
+      it = cache.erase(it);
+    }
+  }
+  const int SW = cam.width() * S, SH = cam.height() * S;
+  auto table = std::make_shared<std::vector<Ray>>(static_cast<std::size_t>(SW) *
+                                                  static_cast<std::size_t>(SH));
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (int sy = 0; sy < SH; ++sy) {
+    const double py = (sy + 0.5) / S - 0.5;
+    for (int sx = 0; sx < SW; ++sx) {
+      const double px = (sx + 0.5) / S - 0.5;
+      const auto xn = cam.undistort_pixel(Vec2(px, py));
+      (*table)[static_cast<std::size_t>(sy) * SW + static_cast<std::size_t>(sx)] =
+          xn ? Ray{static_cast<float>(xn->x()), static_cast<float>(xn->y())} : Ray{nan, nan};
+    }
+  }
+  cache.emplace_back(key, table);
+  return table;
+}
+
 }  // namespace
 
 std::array<LightAppearance, 5> random_light_appearance(std::uint64_t seed, double max_offset_m,
@@ -131,7 +177,7 @@ struct Renderer::Impl {
   int W, H, C;
   PixelFormat format;
   int S = 0;
-  std::vector<Ray> rays;     // (W·S) × (H·S) sub-pixel rays, row-major
+  std::shared_ptr<const std::vector<Ray>> rays;  // (W·S) × (H·S) sub-pixel rays, row-major
   std::vector<float> frame;  // C planes of W × H, linear radiance integrated over the exposure
   SensorChain sensor;
   TextureTile texture;
@@ -171,18 +217,7 @@ struct Renderer::Impl {
 
   void build_rays(int s) {
     S = s;
-    const int SW = W * S, SH = H * S;
-    rays.assign(static_cast<std::size_t>(SW) * static_cast<std::size_t>(SH), Ray{0, 0});
-    const float nan = std::numeric_limits<float>::quiet_NaN();
-    for (int sy = 0; sy < SH; ++sy) {
-      const double py = (sy + 0.5) / S - 0.5;
-      for (int sx = 0; sx < SW; ++sx) {
-        const double px = (sx + 0.5) / S - 0.5;
-        const auto xn = camera.model.undistort_pixel(Vec2(px, py));
-        Ray& r = rays[static_cast<std::size_t>(sy) * SW + static_cast<std::size_t>(sx)];
-        r = xn ? Ray{static_cast<float>(xn->x()), static_cast<float>(xn->y())} : Ray{nan, nan};
-      }
-    }
+    rays = shared_ray_table(camera.model, s);
   }
 
   // Adds weight × (mean radiance over each pixel's sub-pixel rays) to `frame`.
@@ -192,7 +227,7 @@ struct Renderer::Impl {
     const float w = weight / static_cast<float>(S * S);
     const std::size_t plane = static_cast<std::size_t>(W) * static_cast<std::size_t>(H);
     for (int sy = 0; sy < SH; ++sy) {
-      const Ray* row = &rays[static_cast<std::size_t>(sy) * SW];
+      const Ray* row = &(*rays)[static_cast<std::size_t>(sy) * SW];
       const Ray* next = sy + 1 < SH ? row + SW : row - SW;  // neighbour row for the footprint
       const std::size_t out_row = static_cast<std::size_t>(sy / S) * static_cast<std::size_t>(W);
       float* R = &frame[out_row];

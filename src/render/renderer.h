@@ -109,9 +109,10 @@ struct RenderStats {
 std::array<LightAppearance, 5> random_light_appearance(std::uint64_t seed, double max_offset_m,
                                                        double brightness_spread);
 
-// Thread-bound: construct once (tabulates the camera's rays, ~0.1 s), render many frames from
-// one thread. render_into() does not allocate as long as the supersample factor, the clutter
-// count (≤ 256) and the occluder vertex count stay within what the renderer has seen before.
+// Thread-bound: construct once (tabulates the camera's rays, ~0.1 s, shared between renderers
+// of the same camera), render many frames from one thread. render_into() does not allocate as long
+// as the supersample factor, the clutter count (≤ 256) and the occluder vertex count stay within
+// what the renderer has seen before.
 class Renderer {
  public:
   Renderer(const CameraFile& camera, const TargetFile& target);

@@ -18,14 +18,17 @@ float smooth(float t) noexcept {
 
 }  // namespace
 
-TextureTile::TextureTile() : texels_(static_cast<std::size_t>(kSize) * kSize) {
+TextureTile::TextureTile()
+    : texels_(static_cast<std::size_t>(kSize) * kSize),
+      lattice_(static_cast<std::size_t>(kSize / 2) * (kSize / 2)) {
   regenerate(1);
 }
 
 void TextureTile::regenerate(std::uint64_t seed) noexcept {
   seed_ = seed;
   // Octaves of value noise: cells of 32, 8 and 2 texels (16 cm, 4 cm, 1 cm), periodic over the
-  // tile so it wraps without a seam.
+  // tile so it wraps without a seam. Each octave's lattice is hashed once into lattice_, then
+  // interpolated.
   constexpr int kCells[3] = {32, 8, 2};
   constexpr float kAmplitude[3] = {0.45f, 0.33f, 0.22f};
   for (float& t : texels_) {
@@ -33,22 +36,27 @@ void TextureTile::regenerate(std::uint64_t seed) noexcept {
   }
   for (int o = 0; o < 3; ++o) {
     const int cell = kCells[o];
-    const int lattice = kSize / cell;
+    const int n = kSize / cell;
+    for (int ly = 0; ly < n; ++ly) {
+      for (int lx = 0; lx < n; ++lx) {
+        lattice_[static_cast<std::size_t>(ly) * n + static_cast<std::size_t>(lx)] =
+            lattice_value(seed, o, lx, ly);
+      }
+    }
     const float inv = 1.0f / static_cast<float>(cell);
     for (int y = 0; y < kSize; ++y) {
       const int ly = y / cell;
       const float ty = smooth(static_cast<float>(y - ly * cell) * inv);
-      const int ly1 = (ly + 1) % lattice;
+      const float* row0 = &lattice_[static_cast<std::size_t>(ly) * n];
+      const float* row1 = &lattice_[static_cast<std::size_t>((ly + 1) % n) * n];
+      float* out = &texels_[static_cast<std::size_t>(y) * kSize];
       for (int x = 0; x < kSize; ++x) {
         const int lx = x / cell;
+        const int lx1 = (lx + 1) % n;
         const float tx = smooth(static_cast<float>(x - lx * cell) * inv);
-        const int lx1 = (lx + 1) % lattice;
-        const float v00 = lattice_value(seed, o, lx, ly), v10 = lattice_value(seed, o, lx1, ly);
-        const float v01 = lattice_value(seed, o, lx, ly1), v11 = lattice_value(seed, o, lx1, ly1);
-        const float top = v00 + tx * (v10 - v00);
-        const float bottom = v01 + tx * (v11 - v01);
-        texels_[static_cast<std::size_t>(y) * kSize + static_cast<std::size_t>(x)] +=
-            kAmplitude[o] * (top + ty * (bottom - top));
+        const float top = row0[lx] + tx * (row0[lx1] - row0[lx]);
+        const float bottom = row1[lx] + tx * (row1[lx1] - row1[lx]);
+        out[x] += kAmplitude[o] * (top + ty * (bottom - top));
       }
     }
   }

@@ -41,6 +41,7 @@ class TextureTile {
 
  private:
   std::vector<float> texels_;
+  std::vector<float> lattice_;  // scratch: one octave's lattice values
   std::uint64_t seed_ = 0;
 };
 

@@ -2,10 +2,10 @@ deckhand_add_test(NAME test_render
   SOURCES test_det_math.cpp test_random.cpp test_ruling.cpp test_sensor.cpp test_renderer.cpp
           test_render_job.cpp
   LIBS deckhand_render deckhand_alloc_counter)
-# Renders and measures frames: ~20 s here, minutes under qemu.
+# Renders and measures frames: ~20 s here, minutes under qemu: "slow" (skipped by sanitizers).
 deckhand_add_test(NAME test_render_physics
   SOURCES test_moire_physics.cpp test_h_physics.cpp
-  LIBS deckhand_render)
+  LIBS deckhand_render LABELS unit slow)
 
 # The command line, through the emulator on cross flavours (COMMAND deckhand is the target).
 set(cams ${PROJECT_SOURCE_DIR}/config/cameras)

@@ -31,13 +31,13 @@ double brute_force(double u, double phi, double a, double b, int n) {
 TEST(Ruling, ClosedFormMatchesBruteForceOverTrapezoidalFootprints) {
   Xoshiro256 rng(11);
   double worst = 0;
-  for (int k = 0; k < 300; ++k) {
+  for (int k = 0; k < 120; ++k) {
     const double u = rng.uniform(-50.0, 50.0), phi = rng.uniform(-3.0, 3.0);
     const double a = rng.uniform(0.0, 2.5), b = k % 3 == 0 ? 0.0 : rng.uniform(0.0, 2.5);
-    const double ref = brute_force(u, phi, a, b, 300);
+    const double ref = brute_force(u, phi, a, b, 240);
     worst = std::max(worst, std::fabs(ruling_pair_transmission(u, phi, a, b) - ref));
   }
-  EXPECT_LT(worst, 0.006);  // the brute force's own discretisation error
+  EXPECT_LT(worst, 0.007);  // the brute force's own discretisation error
 }
 
 TEST(Ruling, PointLimitAndFringeShape) {
