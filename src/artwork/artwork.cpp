@@ -1,0 +1,271 @@
+#include "artwork/artwork.h"
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+namespace deckhand::artwork {
+namespace {
+
+std::string num(double v) {
+  char b[48];
+  std::snprintf(b, sizeof b, "%.4f", v);
+  std::string s = b;
+  // Trim trailing zeros (and the point) so the files stay readable; the value is unchanged.
+  while (!s.empty() && s.back() == '0') {
+    s.pop_back();
+  }
+  if (!s.empty() && s.back() == '.') {
+    s.pop_back();
+  }
+  return s == "-0" ? "0" : s;
+}
+
+std::string label(double mm) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.1f", mm);
+  return b;
+}
+
+// SVG text with the page in millimetres.
+class Svg {
+ public:
+  Svg(double width_mm, double height_mm, const std::string& title) {
+    s_ = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
+         "<svg xmlns=\"http://www.w3.org/2000/svg\" version=\"1.1\" width=\"" +
+         num(width_mm) + "mm\" height=\"" + num(height_mm) + "mm\" viewBox=\"0 0 " + num(width_mm) +
+         " " + num(height_mm) + "\">\n<title>" + title + "</title>\n";
+  }
+  void rect(double x, double y, double w, double h, const std::string& cls,
+            const std::string& style, const std::string& extra = "") {
+    s_ += "<rect class=\"" + cls + "\" x=\"" + num(x) + "\" y=\"" + num(y) + "\" width=\"" +
+          num(w) + "\" height=\"" + num(h) + "\" style=\"" + style + "\"" + extra + "/>\n";
+  }
+  void circle(double cx, double cy, double r, const std::string& cls, const std::string& style,
+              const std::string& extra = "") {
+    s_ += "<circle class=\"" + cls + "\" cx=\"" + num(cx) + "\" cy=\"" + num(cy) + "\" r=\"" +
+          num(r) + "\" style=\"" + style + "\"" + extra + "/>\n";
+  }
+  void line(double x1, double y1, double x2, double y2, const std::string& cls, double width) {
+    s_ += "<line class=\"" + cls + "\" x1=\"" + num(x1) + "\" y1=\"" + num(y1) + "\" x2=\"" +
+          num(x2) + "\" y2=\"" + num(y2) + "\" style=\"stroke:#000;stroke-width:" + num(width) +
+          "\"/>\n";
+  }
+  void polygon(const std::string& points, const std::string& cls, const std::string& style) {
+    s_ += "<polygon class=\"" + cls + "\" points=\"" + points + "\" style=\"" + style + "\"/>\n";
+  }
+  void text(double x, double y, double size, const std::string& t,
+            const std::string& anchor = "start") {
+    s_ += "<text x=\"" + num(x) + "\" y=\"" + num(y) +
+          "\" style=\"font-family:sans-serif;"
+          "font-size:" +
+          num(size) + "px;text-anchor:" + anchor + "\">" + t + "</text>\n";
+  }
+  void raw(const std::string& t) { s_ += t; }
+  std::string finish() { return s_ + "</svg>\n"; }
+
+  // A 100 mm bar with 10 mm ticks, left end at (x, y).
+  void scale_bar(double x, double y) {
+    rect(x, y, 100, 2, "scale-bar", "fill:#000", " data-length-mm=\"100\"");
+    for (int i = 0; i <= 10; ++i) {
+      line(x + 10 * i, y - (i % 5 == 0 ? 3 : 1.5), x + 10 * i, y, "scale-tick", 0.2);
+    }
+    text(x + 50, y + 6.5, 3.5, "100 mm: measure this to check the print scale", "middle");
+  }
+
+ private:
+  std::string s_;
+};
+
+constexpr double kMargin = 20.0;  // mm around the board
+
+// Target frame T [m] → page [mm], front edge (+x) up, +y right.
+struct Page {
+  double half_mm, margin;
+  double px(double y_m) const { return margin + half_mm + 1000.0 * y_m; }
+  double py(double x_m) const { return margin + half_mm - 1000.0 * x_m; }
+};
+
+void crosshair(Svg& svg, double x, double y, double arm, const std::string& cls) {
+  svg.line(x - arm, y, x + arm, y, cls, 0.15);
+  svg.line(x, y - arm, x, y + arm, cls, 0.15);
+}
+
+}  // namespace
+
+std::string mt1_ruling_svg(const MoireTarget& t, RulingLayer layer) {
+  const double board_mm = 1000.0 * t.board_size_m;
+  const double size = board_mm + 2 * kMargin;
+  const Page p{0.5 * board_mm, kMargin};
+  const std::string which = layer == RulingLayer::kTop ? "top" : "bottom";
+  Svg svg(size, size + 36, t.name + " " + which + " ruling, 1:1");
+  svg.rect(p.margin, p.margin, board_mm, board_mm, "board",
+           "fill:none;stroke:#000;stroke-width:0.1");
+  for (const MoireWindow& w : t.windows) {
+    const double x0 = p.px(w.min_m.y()), y0 = p.py(w.max_m.x());
+    const double ww = 1000.0 * (w.max_m.y() - w.min_m.y());
+    const double wh = 1000.0 * (w.max_m.x() - w.min_m.x());
+    // Bars: opaque where the phase (s − s0)/λ is within 1/4 of a half-integer.
+    const bool along_x = w.axis == MoireAxis::kX;
+    const double lo = along_x ? w.min_m.x() : w.min_m.y();
+    const double hi = along_x ? w.max_m.x() : w.max_m.y();
+    const long long k0 = static_cast<long long>(std::floor((lo - w.start_m) / w.wavelength_m)) - 1;
+    const long long k1 = static_cast<long long>(std::ceil((hi - w.start_m) / w.wavelength_m)) + 1;
+    const std::string data = " data-window=\"" + w.name + "\"";
+    for (long long k = k0; k <= k1; ++k) {
+      const double a = std::max(lo, w.start_m + w.wavelength_m * (k + 0.25));
+      const double b = std::min(hi, w.start_m + w.wavelength_m * (k + 0.75));
+      if (b <= a) {
+        continue;
+      }
+      if (along_x) {
+        svg.rect(x0, p.py(b), ww, 1000.0 * (b - a), "bar", "fill:#000", data);
+      } else {
+        svg.rect(p.px(a), y0, 1000.0 * (b - a), wh, "bar", "fill:#000", data);
+      }
+    }
+    svg.rect(x0, y0, ww, wh, "window", "fill:none;stroke:#000;stroke-width:0.1", data);
+  }
+  // Legend under the board (nothing is printed inside the windows but the bars).
+  double ly = p.margin + board_mm + 5;
+  for (const MoireWindow& w : t.windows) {
+    svg.text(p.margin, ly, 3,
+             w.name + ": lambda " + label(1000.0 * w.wavelength_m) + " mm, bars across " +
+                 (w.axis == MoireAxis::kX ? "x" : "y") + ", first bar edge at s0 + lambda/4 (s0 " +
+                 label(1000.0 * w.start_m) + " mm)");
+    ly += 4;
+  }
+  for (const MoireLight& l : t.lights) {
+    const double cx = p.px(l.position_m.y()), cy = p.py(l.position_m.x());
+    svg.circle(cx, cy, 1000.0 * l.radius_m, "light", "fill:none;stroke:#000;stroke-width:0.15",
+               std::string(" data-light=\"") + l.id + "\"");
+    crosshair(svg, cx, cy, 1000.0 * l.radius_m + 2, "light-mark");
+    svg.text(cx + 1000.0 * l.radius_m + 2, cy - 2, 3.5, std::string(1, l.id));
+  }
+  // Registration crosshairs 10 mm outside each board corner, on both sheets alike.
+  for (double sx : {-1.0, 1.0}) {
+    for (double sy : {-1.0, 1.0}) {
+      const double cx = p.margin + p.half_mm + sx * (p.half_mm + 10);
+      const double cy = p.margin + p.half_mm + sy * (p.half_mm + 10);
+      crosshair(svg, cx, cy, 5, "registration");
+      svg.circle(cx, cy, 2.5, "registration", "fill:none;stroke:#000;stroke-width:0.15");
+    }
+  }
+  svg.text(p.margin, 8, 4,
+           t.name + " " + which + " ruling (" +
+               (layer == RulingLayer::kTop ? "on the acrylic's top face" : "under the acrylic") +
+               "), print side up, 100 % scale, front edge up");
+  svg.scale_bar(0.5 * size - 50, size + 24);
+  return svg.finish();
+}
+
+std::string mt1_assembly_svg(const MoireTarget& t) {
+  const double board_mm = 1000.0 * t.board_size_m;
+  const double width = board_mm + 2 * kMargin + 240, height = board_mm + 2 * kMargin + 40;
+  const Page p{0.5 * board_mm, kMargin};
+  Svg svg(width, height, t.name + " drilling and assembly drawing, 1:1");
+  svg.rect(p.margin, p.margin, board_mm, board_mm, "board",
+           "fill:none;stroke:#000;stroke-width:0.3");
+  for (const MoireWindow& w : t.windows) {
+    const double x0 = p.px(w.min_m.y()), y0 = p.py(w.max_m.x());
+    svg.rect(x0, y0, 1000.0 * (w.max_m.y() - w.min_m.y()), 1000.0 * (w.max_m.x() - w.min_m.x()),
+             "window", "fill:#ddd;stroke:#000;stroke-width:0.2", " data-window=\"" + w.name + "\"");
+    svg.text(x0 + 1, y0 + 4, 3, w.name);
+  }
+  double ty = p.margin + 4;
+  const double tx = p.margin + board_mm + 15;
+  svg.text(tx, ty, 4.5, t.name + ": drilling and assembly (dimensions in mm)");
+  ty += 8;
+  svg.text(tx, ty, 3.5,
+           "Board " + label(board_mm) + " x " + label(board_mm) +
+               ", origin at the centre, x to the front edge (up), y right");
+  ty += 7;
+  for (const MoireLight& l : t.lights) {
+    const double cx = p.px(l.position_m.y()), cy = p.py(l.position_m.x());
+    svg.circle(cx, cy, 1000.0 * l.radius_m, "light", "fill:#c00;stroke:#000;stroke-width:0.2",
+               std::string(" data-light=\"") + l.id + "\"");
+    crosshair(svg, cx, cy, 1000.0 * l.radius_m + 3, "light-mark");
+    svg.text(tx, ty, 3.5,
+             std::string("Light ") + l.id + ": hole d " + label(2000.0 * l.radius_m) + " at x " +
+                 label(1000.0 * l.position_m.x()) + ", y " + label(1000.0 * l.position_m.y()) +
+                 (l.id == 'A' ? " (orientation light)" : ""));
+    ty += 5.5;
+  }
+  ty += 3;
+  for (const MoireWindow& w : t.windows) {
+    svg.text(tx, ty, 3.5,
+             "Window " + w.name + ": x " + label(1000.0 * w.min_m.x()) + ".." +
+                 label(1000.0 * w.max_m.x()) + ", y " + label(1000.0 * w.min_m.y()) + ".." +
+                 label(1000.0 * w.max_m.y()) + ", lambda " + label(1000.0 * w.wavelength_m));
+    ty += 5.5;
+  }
+  // Section through the layers (4:1 vertically so the 12 mm gap reads).
+  ty += 8;
+  svg.text(tx, ty, 3.5, "Section (vertical scale 4:1):");
+  ty += 4;
+  const double sx = tx, sw = 140, gap_mm = 1000.0 * t.gap_m, k = 4.0;
+  svg.rect(sx, ty, sw, 0.6 * k, "layer-top-ruling", "fill:#000");
+  svg.text(sx + sw + 3, ty + 2, 3, "top ruling (z = 0), print side up");
+  svg.rect(sx, ty + 0.6 * k, sw, gap_mm * k, "layer-gap", "fill:#cde;stroke:#000;stroke-width:0.2",
+           " data-gap-mm=\"" + num(gap_mm) + "\"");
+  svg.text(sx + sw + 3, ty + 0.6 * k + gap_mm * k / 2, 3,
+           "acrylic, n = " + num(t.refractive_index) + ", d = " + label(gap_mm) + " mm");
+  const double yb = ty + 0.6 * k + gap_mm * k;
+  svg.rect(sx, yb, sw, 0.6 * k, "layer-bottom-ruling", "fill:#000");
+  svg.text(sx + sw + 3, yb + 2, 3, "bottom ruling (z = d), shifted by delta");
+  svg.rect(sx, yb + 0.6 * k + 2, sw, 3 * k, "layer-diffuser",
+           "fill:#eee;stroke:#000;stroke-width:0.2");
+  svg.text(sx + sw + 3, yb + 0.6 * k + 2 + 1.5 * k, 3, "diffuser + uniform white backlight");
+  ty = yb + 0.6 * k + 2 + 3 * k + 10;
+  svg.text(tx, ty, 3.2, "Lights: red LEDs behind 10 mm diffusers, flush with the top face.");
+  ty += 5;
+  svg.text(tx, ty, 3.2, "Measure delta once built (docs/building-a-target.md) and write it");
+  ty += 4.5;
+  svg.text(tx, ty, 3.2, "as misalignment_m in the target file.");
+  svg.scale_bar(p.margin, height - 12);
+  return svg.finish();
+}
+
+std::string h_marker_svg(const HMarkerTarget& h, double scale) {
+  const double s = 1000.0 * scale;  // m → mm at this scale
+  const double r_out = std::max(h.ring_outer_radius_m, 0.5 * std::hypot(h.length_m, h.width_m));
+  const double half = r_out * s + 10.0;
+  const double margin = 20.0;
+  const double size = 2 * (half + margin);
+  const double c = margin + half;  // page centre
+  const bool light_marker = h.polarity == MarkerPolarity::kLightOnDark;
+  const std::string marker_fill = light_marker ? "#fff" : "#000";
+  const std::string deck_fill = light_marker ? "#000" : "#fff";
+  Svg svg(size, size + 24, h.name + " at scale " + num(scale));
+  svg.rect(margin, margin, 2 * half, 2 * half, "deck", "fill:" + deck_fill);
+  // The H: one polygon through HMarkerTarget::vertices(), front edge (+x) up.
+  std::string pts;
+  for (const Vec2& v : h.vertices()) {
+    pts += num(c + s * v.y()) + "," + num(c - s * v.x()) + " ";
+  }
+  pts.pop_back();
+  svg.polygon(pts, "h", "fill:" + marker_fill);
+  // Its three rectangles as well (for measuring tools; invisible).
+  const double L = 0.5 * h.length_m, W = 0.5 * h.width_m, I = W - h.stroke_m;
+  const double C = 0.5 * h.crossbar_height_m;
+  svg.rect(c - s * W, c - s * L, s * h.stroke_m, s * h.length_m, "h-upright", "fill:none");
+  svg.rect(c + s * I, c - s * L, s * h.stroke_m, s * h.length_m, "h-upright", "fill:none");
+  svg.rect(c - s * I, c - s * C, 2 * s * I, s * h.crossbar_height_m, "h-crossbar", "fill:none");
+  if (h.ring_width_m > 0) {
+    const double r_mid = (h.ring_outer_radius_m - 0.5 * h.ring_width_m) * s;
+    svg.circle(c, c, r_mid, "ring",
+               "fill:none;stroke:" + marker_fill + ";stroke-width:" + num(s * h.ring_width_m),
+               " data-outer-radius-mm=\"" + num(s * h.ring_outer_radius_m) + "\"");
+  }
+  // Front-edge arrow and dimensions outside the deck.
+  svg.text(c, margin - 6, 4, "front (+x)", "middle");
+  svg.text(margin, size + 2, 3.5,
+           h.name + " at " + num(scale) + " x: H " + label(s * h.length_m) + " x " +
+               label(s * h.width_m) + " mm, stroke " + label(s * h.stroke_m) + ", crossbar " +
+               label(s * h.crossbar_height_m) + ", ring outer radius " +
+               label(s * h.ring_outer_radius_m) + " width " + label(s * h.ring_width_m));
+  svg.scale_bar(margin, size + 12);
+  return svg.finish();
+}
+
+}  // namespace deckhand::artwork

@@ -1,0 +1,101 @@
+// deckhand target artwork --target FILE [--out-dir DIR] [--scale S]
+//
+// Printable SVG (millimetres) for building a reference target: MT-1's two ruling
+// transparencies and its drilling/assembly drawing, or the H marker at any scale.
+// docs/building-a-target.md is the how-to.
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "artwork/artwork.h"
+#include "cli/command_registry.h"
+#include "config/toml_reader.h"
+
+namespace deckhand::cli {
+namespace {
+
+struct ArtworkOptions {
+  std::string target, out_dir = ".";
+  double scale = 1.0;
+};
+
+void write_file(const std::filesystem::path& path, const std::string& text) {
+  const std::string tmp = path.string() + ".partial";
+  std::FILE* f = std::fopen(tmp.c_str(), "wb");
+  if (f == nullptr) {
+    throw std::runtime_error(tmp + ": cannot create: " + std::strerror(errno));
+  }
+  const bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
+  if (std::fclose(f) != 0 || !ok || std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    throw std::runtime_error(path.string() + ": cannot write: " + std::strerror(errno));
+  }
+}
+
+int run_artwork(const ArtworkOptions& o) {
+  const TargetFile t = load_target_file(o.target);
+  if (!(o.scale > 0) || !std::isfinite(o.scale)) {
+    throw ConfigError("--scale must be positive");
+  }
+  std::filesystem::create_directories(o.out_dir);
+  const std::string stem = std::filesystem::path(o.target).stem().string();
+  std::vector<std::pair<std::string, std::string>> files;
+  if (const auto* m = std::get_if<MoireTarget>(&t.target)) {
+    if (o.scale != 1.0) {
+      throw ConfigError(
+          "--scale: the moire rulings are printed at 1:1 only (lambda and d are "
+          "what the estimator measures with)");
+    }
+    files.emplace_back(stem + "-top-ruling.svg",
+                       artwork::mt1_ruling_svg(*m, artwork::RulingLayer::kTop));
+    files.emplace_back(stem + "-bottom-ruling.svg",
+                       artwork::mt1_ruling_svg(*m, artwork::RulingLayer::kBottom));
+    files.emplace_back(stem + "-assembly.svg", artwork::mt1_assembly_svg(*m));
+  } else {
+    const auto& h = std::get<HMarkerTarget>(t.target);
+    char scale[32];
+    std::snprintf(scale, sizeof scale, "%g", o.scale);
+    files.emplace_back(stem + "-marker-x" + scale + ".svg", artwork::h_marker_svg(h, o.scale));
+  }
+  for (const auto& [name, text] : files) {
+    const auto path = std::filesystem::path(o.out_dir) / name;
+    write_file(path, text);
+    std::printf("%s\n", path.string().c_str());
+  }
+  return kExitOk;
+}
+
+const CommandRegistration registration{
+    410, "target", [](CLI::App& app) -> CommandMain {
+      auto* sub = app.add_subcommand("target", "Reference targets: printable artwork");
+      sub->require_subcommand(1);
+      auto o = std::make_shared<ArtworkOptions>();
+      auto* art = sub->add_subcommand(
+          "artwork",
+          "Write printable SVG (millimetres) for a target file: MT-1's top and bottom ruling "
+          "transparencies (1:1) and drilling/assembly drawing, or the H marker at --scale");
+      art->add_option("--target", o->target, "Target file (config/targets/mt1.toml, h1.toml)")
+          ->required()
+          ->check(CLI::ExistingFile);
+      art->add_option("--out-dir", o->out_dir, "Directory for the SVG files")
+          ->capture_default_str();
+      art->add_option("--scale", o->scale,
+                      "H marker only: size factor (1 = the file's dimensions; H-1 is the helipad "
+                      "marking at 1:10, so 10 gives a full-size helipad)")
+          ->capture_default_str();
+      art->footer(
+          "Print at 100 % (no 'fit to page'); each sheet has a 100 mm scale bar to check. The "
+          "page is seen from above with the target's front edge (+x) up. See "
+          "docs/building-a-target.md.");
+      return [o] { return run_artwork(*o); };
+    }};
+
+}  // namespace
+}  // namespace deckhand::cli
