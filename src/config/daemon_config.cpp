@@ -116,6 +116,9 @@ DaemonConfig read_daemon_config(TableReader& root) {
     }
     threads->finish();
   }
+  if (auto ppm = root.optional_table("ppm")) {
+    c.ppm = read_ppm_config(*ppm);
+  }
   root.finish();
   return c;
 }

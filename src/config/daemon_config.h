@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "config/ppm_config.h"
 #include "config/toml_reader.h"
 #include "core/log.h"
 #include "core/rt_thread.h"
@@ -39,6 +40,7 @@ struct DaemonConfig {
   RealtimeConfig realtime;
   LogConfig log;
   std::vector<ThreadSpec> threads;  // indexed by ThreadRole
+  PpmConfig ppm = default_ppm_config();  // [ppm]: trainer-port link (config/ppm_config.h)
   const ThreadSpec& thread(ThreadRole role) const {
     return threads[static_cast<std::size_t>(role)];
   }
