@@ -201,9 +201,10 @@ static uint32_t now_ticks(void) {
 
 static void uart_init(void) {
   const uint16_t ubrr = (uint16_t)((F_CPU + 4ul * PPMLINK_BAUD) / (8ul * PPMLINK_BAUD) - 1ul);
+  /* U2X before the divisor: simavr derives its byte time when UBRR0L is written. */
+  UCSR0A = (uint8_t)(1u << U2X0);
   UBRR0H = (uint8_t)(ubrr >> 8);
   UBRR0L = (uint8_t)ubrr;
-  UCSR0A = (uint8_t)(1u << U2X0);
   UCSR0C = (uint8_t)((1u << UCSZ01) | (1u << UCSZ00)); /* 8N1 */
   UCSR0B = (uint8_t)((1u << RXEN0) | (1u << TXEN0) | (1u << RXCIE0));
 }

@@ -54,6 +54,11 @@ AvrSim::~AvrSim() {
 std::uint64_t AvrSim::cycle() const { return avr_->cycle; }
 
 void AvrSim::run_until(std::uint64_t target) {
+  if (avr_->cycle >= target) {
+    return;
+  }
+  // A sleeping core jumps to its next timer event; a timer at the target stops it there.
+  avr_cycle_timer_register(avr_, target - avr_->cycle, &AvrSim::on_stop_timer, this);
   while (avr_->cycle < target) {
     const int state = avr_run(avr_);
     if (state == cpu_Done || state == cpu_Crashed) {
@@ -86,6 +91,8 @@ std::uint64_t AvrSim::on_wire_timer(avr_t* avr, std::uint64_t when, void* param)
   (void)avr;
   return self->wire_.empty() ? 0 : self->wire_.front().due;
 }
+
+std::uint64_t AvrSim::on_stop_timer(avr_t*, std::uint64_t, void*) { return 0; }
 
 void AvrSim::on_pin(avr_irq_t*, std::uint32_t value, void* param) {
   auto* self = static_cast<AvrSim*>(param);

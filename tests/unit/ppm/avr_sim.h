@@ -21,8 +21,10 @@ struct PinEdge {
 class AvrSim {
  public:
   static constexpr std::uint64_t kHz = 16'000'000;
-  // UBRR = 16 with U2X at 16 MHz: 117647 baud, 10 bits per byte.
-  static constexpr std::uint64_t kCyclesPerByte = 10 * 8 * 17;
+  // UBRR = 16 with U2X at 16 MHz is 117647 baud. simavr's UART always counts a parity bit
+  // (11 bits a byte for 8N1), so bytes are fed at its rate: a faster feed would pile up in its
+  // 64-byte input FIFO during long bursts. The real wire is 10 % faster, never slower.
+  static constexpr std::uint64_t kCyclesPerByte = 11 * 8 * 17;
 
   explicit AvrSim(const std::string& elf_path);
   AvrSim(const AvrSim&) = delete;
@@ -49,6 +51,7 @@ class AvrSim {
  private:
   static void on_pin(avr_irq_t* irq, std::uint32_t value, void* self);
   static void on_uart_out(avr_irq_t* irq, std::uint32_t value, void* self);
+  static std::uint64_t on_stop_timer(avr_t* avr, std::uint64_t when, void* self);
   static std::uint64_t on_wire_timer(avr_t* avr, std::uint64_t when, void* self);
 
   avr_t* avr_ = nullptr;

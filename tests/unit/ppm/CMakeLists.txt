@@ -1,0 +1,43 @@
+# Trainer-port link tests.
+#   test_rc              hardware-free mapping, timelines, SBUS, the link codec (every flavour)
+#   test_drv_ppm         emitters over pipes and ptys, the sender thread (every flavour)
+#   test_ppm_encoder_sim the encoder firmware in simavr, driven by the daemon's emitter (host)
+deckhand_add_test(NAME test_rc
+  SOURCES test_stick_mapper.cpp test_ppm_config.cpp test_sbus.cpp test_ppm_link.cpp
+          test_ppm_timeline.cpp
+  LIBS deckhand_rc)
+
+deckhand_add_test(NAME test_drv_ppm
+  SOURCES test_emitters.cpp test_ppm_sender.cpp
+  LIBS deckhand_drv_ppm deckhand_alloc_counter util)
+
+if(NOT CMAKE_CROSSCOMPILING)
+  # No skipping: a host build without the AVR toolchain or simavr fails here, with the fix.
+  find_program(DECKHAND_AVR_GCC avr-gcc)
+  find_program(DECKHAND_MAKE make)
+  find_package(PkgConfig)
+  if(PkgConfig_FOUND)
+    pkg_check_modules(SIMAVR simavr)
+  endif()
+  if(NOT DECKHAND_AVR_GCC OR NOT DECKHAND_MAKE OR NOT SIMAVR_FOUND)
+    message(FATAL_ERROR
+      "The PPM encoder tests need avr-gcc, make and simavr (libsimavr-dev, libelf-dev): "
+      "run tools/install-deps.sh ppm (packages in tools/deps/ppm.txt)")
+  endif()
+  set(fw_src ${PROJECT_SOURCE_DIR}/firmware/ppm-encoder)
+  set(fw_out ${PROJECT_BINARY_DIR}/firmware/ppm-encoder)
+  add_custom_command(OUTPUT ${fw_out}/ppm-encoder.elf ${fw_out}/ppm-encoder.hex
+    COMMAND ${DECKHAND_MAKE} -s -C ${fw_src} BUILD=${fw_out}
+    DEPENDS ${fw_src}/ppm_encoder.c ${fw_src}/ppm_link.h ${fw_src}/Makefile
+    COMMENT "Building the PPM encoder firmware (avr-gcc)")
+  add_custom_target(ppm_encoder_firmware ALL DEPENDS ${fw_out}/ppm-encoder.elf)
+
+  deckhand_add_test(NAME test_ppm_encoder_sim
+    SOURCES test_ppm_encoder_sim.cpp avr_sim.cpp
+    LIBS deckhand_drv_ppm ${SIMAVR_LINK_LIBRARIES} elf
+    LABELS integration host-only)
+  target_include_directories(test_ppm_encoder_sim SYSTEM PRIVATE ${SIMAVR_INCLUDE_DIRS})
+  target_compile_definitions(test_ppm_encoder_sim PRIVATE
+    PPM_ENCODER_ELF="${fw_out}/ppm-encoder.elf")
+  add_dependencies(test_ppm_encoder_sim ppm_encoder_firmware)
+endif()
