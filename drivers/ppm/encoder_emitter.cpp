@@ -9,8 +9,7 @@ EncoderEmitter::EncoderEmitter(std::unique_ptr<ByteStream> stream,
     : stream_(std::move(stream)), link_(config) {}
 
 std::int64_t EncoderEmitter::frame_period_ns() const noexcept {
-  return static_cast<std::int64_t>(link_.config().frame_period_ticks) * 1000 /
-         PPMLINK_TICKS_PER_US;
+  return static_cast<std::int64_t>(link_.config().frame_period_ticks) * 1000 / PPMLINK_TICKS_PER_US;
 }
 
 int EncoderEmitter::send(std::size_t len) noexcept {

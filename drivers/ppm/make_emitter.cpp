@@ -39,8 +39,7 @@ std::unique_ptr<PpmEmitter> make_emitter(const PpmConfig& c, std::string* error)
       if (!stream) {
         return nullptr;
       }
-      return std::make_unique<SbusEmitter>(std::move(stream),
-                                           std::llround(c.sbus_period_ms * 1e6));
+      return std::make_unique<SbusEmitter>(std::move(stream), std::llround(c.sbus_period_ms * 1e6));
     }
     case PpmEmitterKind::kGpio: {
       auto line = GpioChipLine::open(c.device, c.gpio_line, timing.idle_high ? 1 : 0, error);

@@ -12,7 +12,9 @@ PpmSender::PpmSender(std::unique_ptr<PpmEmitter> emitter, const PpmConfig& confi
       hold_failsafe_(config.failsafe_mode == PpmFailsafeMode::kHold),
       command_timeout_ns_(command_timeout_ns) {}
 
-PpmSender::~PpmSender() { stop(); }
+PpmSender::~PpmSender() {
+  stop();
+}
 
 void PpmSender::step(std::int64_t frame_start_ns, std::int64_t now_ns) noexcept {
   ++stats_.frames;

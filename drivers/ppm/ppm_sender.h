@@ -29,10 +29,10 @@ struct TimedStickCommand {
 };
 
 struct PpmSenderStats {
-  std::uint64_t frames = 0;         // cycles run
-  std::uint64_t stale_frames = 0;   // cycles without a fresh command
+  std::uint64_t frames = 0;        // cycles run
+  std::uint64_t stale_frames = 0;  // cycles without a fresh command
   std::uint64_t emit_errors = 0;
-  std::uint64_t allocations = 0;    // heap allocations on the PPM thread after its first frame
+  std::uint64_t allocations = 0;  // heap allocations on the PPM thread after its first frame
   EmitterStats emitter;
   MapperStats mapper;
   LoopStats loop;

@@ -28,12 +28,12 @@
 
 /* ---- Shared between the main loop and the Timer1 ISR. Main writes them with interrupts off;
  * the ISR reads them atomically by nature. */
-static volatile uint8_t pending_channels;   /* new values in pending_ticks */
-static volatile uint8_t pending_config;     /* new configuration in next_cfg */
+static volatile uint8_t pending_channels; /* new values in pending_ticks */
+static volatile uint8_t pending_config;   /* new configuration in next_cfg */
 static uint16_t pending_ticks[PPMLINK_MAX_CHANNELS];
 static struct ppmlink_config next_cfg;
-static volatile uint32_t last_valid_time;   /* timer time of the last accepted CHANNELS */
-static volatile uint32_t edge_time;         /* timer time of the edge that fired last */
+static volatile uint32_t last_valid_time; /* timer time of the last accepted CHANNELS */
+static volatile uint32_t edge_time;       /* timer time of the edge that fired last */
 static volatile uint8_t status_due;
 static volatile uint8_t state = PPMLINK_STATE_UNCONFIGURED;
 static volatile uint32_t frames_sent;
@@ -43,7 +43,7 @@ static volatile uint16_t rx_overruns;
 /* ---- Timer1 ISR only. */
 static struct ppmlink_config cfg; /* the active configuration */
 static uint8_t configured;
-static uint8_t latch_level;       /* what the OC1A flip-flop holds (0 after reset) */
+static uint8_t latch_level; /* what the OC1A flip-flop holds (0 after reset) */
 static uint16_t active_ticks[PPMLINK_MAX_CHANNELS];
 static uint16_t plan_delta[2u * PPMLINK_MAX_CHANNELS + 2u]; /* edge k → edge k+1, in ticks */
 static uint8_t plan_edges;
@@ -91,10 +91,10 @@ static void set_idle_level(uint8_t idle) {
   if (idle) {
     PORTB |= (uint8_t)(1u << PPM_PIN);
   } else {
-    PORTB &= (uint8_t)~(1u << PPM_PIN);
+    PORTB &= (uint8_t) ~(1u << PPM_PIN);
   }
   if (latch_level != idle) {
-    DDRB &= (uint8_t)~(1u << PPM_PIN);
+    DDRB &= (uint8_t) ~(1u << PPM_PIN);
     TCCR1A = (uint8_t)(1u << COM1A0);
     TCCR1C = (uint8_t)(1u << FOC1A); /* toggles the flip-flop; invisible while the pin is input */
     TCCR1A = 0;

@@ -30,7 +30,8 @@
 
 /* CONFIG flags. */
 #define PPMLINK_FLAG_IDLE_HIGH 0x01u     /* line idles high, pulses are low (else the reverse) */
-#define PPMLINK_FLAG_FAILSAFE_STOP 0x02u /* on timeout stop the train (else send failsafe values) */
+#define PPMLINK_FLAG_FAILSAFE_STOP 0x02u /* on timeout stop the train (else send failsafe values) \
+                                          */
 #define PPMLINK_FLAGS_KNOWN 0x03u
 
 /* Limits every accepted CONFIG satisfies (ppmlink_validate_config). */
@@ -51,19 +52,19 @@
 
 /* Errors (ppmlink_status.last_error and parse results). 0 = none. */
 #define PPMLINK_OK 0u
-#define PPMLINK_ERR_CRC 1u          /* checksum mismatch */
-#define PPMLINK_ERR_FRAMING 2u      /* bad COBS, overlong frame, message too short */
-#define PPMLINK_ERR_TYPE 3u         /* unknown message type */
-#define PPMLINK_ERR_LENGTH 4u       /* payload length does not match the type / channel count */
-#define PPMLINK_ERR_RANGE 5u        /* a value outside the accepted limits */
+#define PPMLINK_ERR_CRC 1u            /* checksum mismatch */
+#define PPMLINK_ERR_FRAMING 2u        /* bad COBS, overlong frame, message too short */
+#define PPMLINK_ERR_TYPE 3u           /* unknown message type */
+#define PPMLINK_ERR_LENGTH 4u         /* payload length does not match the type / channel count */
+#define PPMLINK_ERR_RANGE 5u          /* a value outside the accepted limits */
 #define PPMLINK_ERR_NOT_CONFIGURED 6u /* CHANNELS before any CONFIG */
-#define PPMLINK_ERR_DUPLICATE 7u    /* same sequence number as the previous message */
-#define PPMLINK_ERR_COUNT 8u        /* channel count differs from the configured one */
+#define PPMLINK_ERR_DUPLICATE 7u      /* same sequence number as the previous message */
+#define PPMLINK_ERR_COUNT 8u          /* channel count differs from the configured one */
 
 /* Encoder state (ppmlink_status.state). */
-#define PPMLINK_STATE_UNCONFIGURED 0u /* after reset: train stopped, waiting for CONFIG */
-#define PPMLINK_STATE_WAITING 1u      /* configured, no CHANNELS yet: train stopped */
-#define PPMLINK_STATE_RUNNING 2u      /* sending the daemon's values */
+#define PPMLINK_STATE_UNCONFIGURED 0u  /* after reset: train stopped, waiting for CONFIG */
+#define PPMLINK_STATE_WAITING 1u       /* configured, no CHANNELS yet: train stopped */
+#define PPMLINK_STATE_RUNNING 2u       /* sending the daemon's values */
 #define PPMLINK_STATE_FAILSAFE_HOLD 3u /* timed out: sending the failsafe values */
 #define PPMLINK_STATE_FAILSAFE_STOP 4u /* timed out: train stopped, line idle */
 
@@ -84,8 +85,8 @@ struct ppmlink_status {
   uint8_t version;
   uint8_t state;
   uint8_t last_error;
-  uint8_t last_seq;         /* sequence number of the last accepted message */
-  uint8_t reset_cause;      /* MCUSR at boot: 1 power-on, 2 external, 4 brown-out, 8 watchdog */
+  uint8_t last_seq;    /* sequence number of the last accepted message */
+  uint8_t reset_cause; /* MCUSR at boot: 1 power-on, 2 external, 4 brown-out, 8 watchdog */
   uint8_t channel_count;
   uint32_t frames_sent;     /* frames put on the wire (failsafe-hold frames included) */
   uint16_t bad_packets;     /* framing and CRC errors */
@@ -225,7 +226,9 @@ static inline uint8_t ppmlink_decoder_feed(struct ppmlink_decoder* d, uint8_t by
   return PPMLINK_FEED_MORE;
 }
 /* After PPMLINK_FEED_FRAME, call this before feeding the next byte. */
-static inline void ppmlink_decoder_consumed(struct ppmlink_decoder* d) { ppmlink_decoder_reset(d); }
+static inline void ppmlink_decoder_consumed(struct ppmlink_decoder* d) {
+  ppmlink_decoder_reset(d);
+}
 
 /* ---- Messages. The builders write the decoded message (type, seq, payload, CRC) into `msg`
  * (at least PPMLINK_MAX_MESSAGE bytes) and return its length; pass it to ppmlink_frame. */

@@ -63,8 +63,8 @@ std::vector<double> parse_channels(const std::string& text) {
 // The [ppm] settings the command runs with: the config file's (if given), then the command
 // line's overrides; the channel count is the number of --channels values.
 PpmConfig settings(const PpmOptions& o, const std::vector<double>& values) {
-  PpmConfig c = o.config_path.empty() ? default_ppm_config()
-                                      : load_daemon_config(o.config_path).ppm;
+  PpmConfig c =
+      o.config_path.empty() ? default_ppm_config() : load_daemon_config(o.config_path).ppm;
   const int n = static_cast<int>(values.size());
   if (n < 4 || n > kPpmMaxChannels) {
     throw ConfigError("--channels: " + std::to_string(n) + " values; give 4 to " +
@@ -122,8 +122,7 @@ PpmConfig settings(const PpmOptions& o, const std::vector<double>& values) {
 void print_summary(const PpmEmitter& e) {
   const EmitterStats s = e.stats();
   std::fprintf(stderr, "ppm %s: %llu frames, %llu errors, %llu short writes\n", e.name(),
-               static_cast<unsigned long long>(s.frames),
-               static_cast<unsigned long long>(s.errors),
+               static_cast<unsigned long long>(s.frames), static_cast<unsigned long long>(s.errors),
                static_cast<unsigned long long>(s.short_writes));
   if (std::string(e.name()) == "encoder") {
     std::fprintf(stderr,
@@ -173,8 +172,9 @@ int run_ppm(const PpmOptions& o) {
   }
 
   const long frames =
-      o.frames >= 0 ? o.frames
-                    : static_cast<long>(std::llround(o.duration_s * 1e9 / static_cast<double>(period)));
+      o.frames >= 0
+          ? o.frames
+          : static_cast<long>(std::llround(o.duration_s * 1e9 / static_cast<double>(period)));
   PeriodicLoop loop(period, monotonic_ns() + period);
   int failures = 0;
   for (long k = 0; k < frames; ++k) {

@@ -76,8 +76,8 @@ void validate_ppm_config(const PpmConfig& c, const std::string& where) {
       fail(name + ": min_us " + fmt(ch.min_us) + " must be below max_us " + fmt(ch.max_us));
     }
     if (ch.min_us < c.separator_us + 100.0) {
-      fail(name + ": min_us " + fmt(ch.min_us) + " leaves no gap after the " +
-           fmt(c.separator_us) + " us separator (need min_us >= separator_us + 100)");
+      fail(name + ": min_us " + fmt(ch.min_us) + " leaves no gap after the " + fmt(c.separator_us) +
+           " us separator (need min_us >= separator_us + 100)");
     }
     if (ch.failsafe_us < ch.min_us || ch.failsafe_us > ch.max_us) {
       fail(name + ": failsafe_us " + fmt(ch.failsafe_us) + " is outside its end points [" +
@@ -115,7 +115,8 @@ void validate_ppm_config(const PpmConfig& c, const std::string& where) {
   const double sync_us = c.frame_period_us - longest * c.channel_count;
   if (c.emitter != PpmEmitterKind::kSbus && (sync_us < 3000.0 || sync_us <= longest)) {
     fail("ppm: frame_period_us " + fmt(c.frame_period_us) + " leaves a sync gap of " +
-         fmt(sync_us) + " us with every channel at max_us; it must be >= 3000 us and longer "
+         fmt(sync_us) +
+         " us with every channel at max_us; it must be >= 3000 us and longer "
          "than the longest slot");
   }
 }
@@ -137,13 +138,13 @@ PpmConfig read_ppm_config(TableReader& t) {
     t.fail("channel_order", "'" + c.channel_order +
                                 "' is not an order of the four letters A E T R (e.g. AETR, TAER)");
   }
-  c.mode_channel = static_cast<int>(t.integer_or("mode_channel", c.mode_channel + 1, 0,
-                                                 kPpmMaxChannels)) - 1;
+  c.mode_channel =
+      static_cast<int>(t.integer_or("mode_channel", c.mode_channel + 1, 0, kPpmMaxChannels)) - 1;
   if (t.has("mode_us")) {
     c.mode_us = t.numbers("mode_us", 1, 8, 500.0, 2500.0);
   }
-  c.arm_channel = static_cast<int>(t.integer_or("arm_channel", c.arm_channel + 1, 0,
-                                                kPpmMaxChannels)) - 1;
+  c.arm_channel =
+      static_cast<int>(t.integer_or("arm_channel", c.arm_channel + 1, 0, kPpmMaxChannels)) - 1;
   c.arm_us = t.number_or("arm_us", c.arm_us, 500.0, 2500.0);
   c.disarm_us = t.number_or("disarm_us", c.disarm_us, 500.0, 2500.0);
 
@@ -184,10 +185,10 @@ PpmConfig read_ppm_config(TableReader& t) {
 
   c.frame_period_us = t.number_or("frame_period_us", c.frame_period_us, 5000.0, 32000.0);
   c.separator_us = t.number_or("separator_us", c.separator_us, 100.0, 1000.0);
-  c.polarity = t.choice_or("polarity", to_string(c.polarity), {"idle_low", "idle_high"}) ==
-                       "idle_high"
-                   ? PpmPolarity::kIdleHigh
-                   : PpmPolarity::kIdleLow;
+  c.polarity =
+      t.choice_or("polarity", to_string(c.polarity), {"idle_low", "idle_high"}) == "idle_high"
+          ? PpmPolarity::kIdleHigh
+          : PpmPolarity::kIdleLow;
   c.failsafe_mode =
       t.choice_or("failsafe_mode", to_string(c.failsafe_mode), {"stop", "hold"}) == "hold"
           ? PpmFailsafeMode::kHold

@@ -28,7 +28,7 @@ const char* to_string(PpmFailsafeMode m) noexcept;
 struct PpmChannelLimits {
   double min_us = 1000.0;  // end points: the pulse never leaves [min_us, max_us]
   double max_us = 2000.0;
-  double trim_us = 0.0;    // shifts the centre (min+max)/2
+  double trim_us = 0.0;  // shifts the centre (min+max)/2
   bool reversed = false;
   double failsafe_us = 1500.0;
 };
@@ -43,7 +43,7 @@ struct PpmConfig {
   std::array<int, 4> stick_channel{0, 1, 2, 3};
   int mode_channel = 4;  // 0-based, -1 = none
   std::vector<double> mode_us{1000.0, 1500.0, 2000.0};
-  int arm_channel = 5;   // 0-based, -1 = none
+  int arm_channel = 5;  // 0-based, -1 = none
   double arm_us = 2000.0;
   double disarm_us = 1000.0;
   std::vector<PpmChannelLimits> channels = std::vector<PpmChannelLimits>(8);
@@ -54,7 +54,7 @@ struct PpmConfig {
   int failsafe_timeout_ms = 200;
   int status_every_frames = 10;  // encoder STATUS report rate
   double sbus_period_ms = 14.0;
-  double gpio_spin_us = 150.0;   // gpio: busy-wait this long before each edge
+  double gpio_spin_us = 150.0;  // gpio: busy-wait this long before each edge
 };
 
 PpmConfig default_ppm_config();

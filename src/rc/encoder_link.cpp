@@ -18,7 +18,8 @@ std::optional<ppmlink_config> EncoderLink::make_config(const PpmConfig& c, std::
       (c.polarity == PpmPolarity::kIdleHigh ? PPMLINK_FLAG_IDLE_HIGH : 0u) |
       (c.failsafe_mode == PpmFailsafeMode::kStop ? PPMLINK_FLAG_FAILSAFE_STOP : 0u));
   const std::int64_t period_ticks = std::llround(c.frame_period_us * PPMLINK_TICKS_PER_US);
-  l.frame_period_ticks = static_cast<std::uint16_t>(std::clamp<std::int64_t>(period_ticks, 0, 65535));
+  l.frame_period_ticks =
+      static_cast<std::uint16_t>(std::clamp<std::int64_t>(period_ticks, 0, 65535));
   l.separator_ticks = ns_to_ticks(us_to_ns(c.separator_us));
   // The encoder enforces one window for all channels: the union of the end points.
   double lo = 1e9;
@@ -77,8 +78,7 @@ std::size_t EncoderLink::channels_packet(const ChannelFrame& f, Packet& out) noe
     ticks[static_cast<std::size_t>(i)] = t;
   }
   ++stats_.channels_sent;
-  return frame(ppmlink_build_channels(seq_++, ticks.data(), config_.channel_count,
-                                      message_.data()),
+  return frame(ppmlink_build_channels(seq_++, ticks.data(), config_.channel_count, message_.data()),
                out);
 }
 

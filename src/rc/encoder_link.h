@@ -21,9 +21,9 @@ struct EncoderLinkStats {
   std::uint64_t configs_sent = 0;
   std::uint64_t channels_sent = 0;
   std::uint64_t status_received = 0;
-  std::uint64_t bad_frames = 0;       // malformed / CRC-failed / unexpected messages from the encoder
-  std::uint64_t clamped_values = 0;   // values outside the configured end points, clamped
-  std::uint64_t count_mismatch = 0;   // frames with another channel count than configured
+  std::uint64_t bad_frames = 0;  // malformed / CRC-failed / unexpected messages from the encoder
+  std::uint64_t clamped_values = 0;  // values outside the configured end points, clamped
+  std::uint64_t count_mismatch = 0;  // frames with another channel count than configured
 };
 
 class EncoderLink {

@@ -51,7 +51,9 @@ AvrSim::~AvrSim() {
   }
 }
 
-std::uint64_t AvrSim::cycle() const { return avr_->cycle; }
+std::uint64_t AvrSim::cycle() const {
+  return avr_->cycle;
+}
 
 void AvrSim::run_until(std::uint64_t target) {
   if (avr_->cycle >= target) {
@@ -92,7 +94,9 @@ std::uint64_t AvrSim::on_wire_timer(avr_t* avr, std::uint64_t when, void* param)
   return self->wire_.empty() ? 0 : self->wire_.front().due;
 }
 
-std::uint64_t AvrSim::on_stop_timer(avr_t*, std::uint64_t, void*) { return 0; }
+std::uint64_t AvrSim::on_stop_timer(avr_t*, std::uint64_t, void*) {
+  return 0;
+}
 
 void AvrSim::on_pin(avr_irq_t*, std::uint32_t value, void* param) {
   auto* self = static_cast<AvrSim*>(param);

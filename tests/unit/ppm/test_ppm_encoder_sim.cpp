@@ -125,8 +125,8 @@ class EncoderSim : public ::testing::Test {
 void expect_frame(const DecodedFrame& f, const std::vector<double>& us, double separator_us) {
   ASSERT_EQ(f.channels_us.size(), us.size()) << "frame at " << f.start_us << " us";
   for (std::size_t i = 0; i < us.size(); ++i) {
-    EXPECT_NEAR(f.channels_us[i], us[i], 0.5) << "channel " << i + 1 << " of frame at "
-                                              << f.start_us << " us";
+    EXPECT_NEAR(f.channels_us[i], us[i], 0.5)
+        << "channel " << i + 1 << " of frame at " << f.start_us << " us";
   }
   ASSERT_EQ(f.pulses_us.size(), us.size() + 1);
   for (double p : f.pulses_us) {

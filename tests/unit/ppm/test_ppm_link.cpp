@@ -136,8 +136,8 @@ TEST(EncoderLink, ChannelsRoundToTicksAndClampToTheWindow) {
   EXPECT_EQ(EncoderLink::ns_to_ticks(1'234'200), 2468);
   ChannelFrame f;
   f.count = 8;
-  f.width_ns = {1'500'000, 1'234'300, 900'000, 2'100'000, 1'000'000, 1'000'000, 1'500'000,
-                1'500'000};
+  f.width_ns = {1'500'000, 1'234'300, 900'000,   2'100'000,
+                1'000'000, 1'000'000, 1'500'000, 1'500'000};
   EncoderLink::Packet p{};
   const std::size_t n = link.channels_packet(f, p);
   ASSERT_GT(n, 0u);

@@ -5,24 +5,13 @@
 #include <random>
 
 #include "rc/sbus_codec.h"
+#include "sbus_decode.h"
 
 namespace deckhand {
 namespace {
 
-// Reads bit n of the 176-bit channel field, LSB of byte 1 first.
 std::array<int, 16> decode_channels(const SbusFrame& f) {
-  std::array<int, 16> ch{};
-  for (int c = 0; c < 16; ++c) {
-    int v = 0;
-    for (int b = 0; b < 11; ++b) {
-      const int bit = c * 11 + b;
-      if ((f[static_cast<std::size_t>(1 + bit / 8)] >> (bit % 8)) & 1) {
-        v |= 1 << b;
-      }
-    }
-    ch[static_cast<std::size_t>(c)] = v;
-  }
-  return ch;
+  return test::sbus_channels(f.data());
 }
 
 TEST(Sbus, ScalingMatchesTheReferencePoints) {
