@@ -1,6 +1,6 @@
 #include "drivers/ppm/gpio_emitter.h"
 
-#include <time.h>
+#include <ctime>
 
 #include "core/clock.h"
 

@@ -54,20 +54,21 @@ std::int32_t StickMapper::stick(int channel, double u) noexcept {
   return clamp_us(channel, c.centre_us + u * c.half_range_us);
 }
 
-void StickMapper::map(const StickCommand& cmd, ChannelFrame& out) noexcept {
+void StickMapper::map(const StickCommand& command, ChannelFrame& out) noexcept {
   ++stats_.frames;
   out.count = count_;
   for (int i = 0; i < count_; ++i) {
     out.width_ns[static_cast<std::size_t>(i)] =
         us_to_ns(channels_[static_cast<std::size_t>(i)].centre_us);
   }
-  const double inputs[4] = {cmd.roll, cmd.pitch, 2.0 * cmd.collective - 1.0, cmd.yaw};
+  const double inputs[4] = {command.roll, command.pitch, 2.0 * command.collective - 1.0,
+                            command.yaw};
   for (int f = 0; f < 4; ++f) {
     const int ch = stick_channel_[static_cast<std::size_t>(f)];
     out.width_ns[static_cast<std::size_t>(ch)] = stick(ch, inputs[f]);
   }
   if (mode_channel_ >= 0) {
-    int m = cmd.mode;
+    int m = command.mode;
     if (m >= mode_count_) {
       ++stats_.bad_mode;
       m = 0;
@@ -77,7 +78,7 @@ void StickMapper::map(const StickCommand& cmd, ChannelFrame& out) noexcept {
   }
   if (arm_channel_ >= 0) {
     out.width_ns[static_cast<std::size_t>(arm_channel_)] =
-        clamp_us(arm_channel_, cmd.armed ? arm_us_ : disarm_us_);
+        clamp_us(arm_channel_, command.armed ? arm_us_ : disarm_us_);
   }
 }
 
