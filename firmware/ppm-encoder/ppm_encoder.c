@@ -118,6 +118,7 @@ static void plan_next_frame(uint32_t frame_start) {
     cfg = next_cfg;
     pending_config = 0;
     configured = 1;
+    status_countdown = cfg.status_every_frames;
     if (changed) {
       state = PPMLINK_STATE_WAITING; /* old values may not fit the new limits: wait for new */
     }
@@ -174,12 +175,10 @@ ISR(TIMER1_COMPA_vect) {
 }
 
 ISR(USART_RX_vect) {
-  const uint8_t status = UCSR0A;
+  /* A byte with a framing error is kept: it is garbage, and the frame it lands in fails its
+   * CRC, which is where garbage is counted. */
   const uint8_t byte = UDR0;
   const uint8_t next = (uint8_t)((rx_head + 1u) % RX_RING);
-  if ((status & (uint8_t)(1u << FE0)) != 0) {
-    /* A framing error is garbage; the decoder's CRC will reject the frame it lands in. */
-  }
   if (next == rx_tail) {
     ++rx_overruns;
     return;

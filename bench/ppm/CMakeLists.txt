@@ -1,0 +1,2 @@
+deckhand_add_bench(bench_ppm bench_ppm.cpp)
+target_link_libraries(bench_ppm PRIVATE deckhand_drv_ppm)
