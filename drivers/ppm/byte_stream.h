@@ -1,6 +1,7 @@
 #pragma once
-// A non-blocking byte pipe to a device (serial port, pty, pipe). The serial emitters write
-// through this interface, so tests drive them with pipes and ptys.
+// A non-blocking byte pipe to a device: the serial port (SerialStream), or a pipe, socket or
+// pty (FdStream). The serial emitters write through this interface, so tests drive them with
+// socket pairs, ptys and the simulated AVR's UART.
 //
 // Thread-bound: one thread writes and reads. Copy disabled (owns a file descriptor).
 #include <sys/types.h>
@@ -19,6 +20,9 @@ class ByteStream {
   // -errno. Never block.
   virtual ssize_t write_some(std::span<const std::uint8_t> bytes) noexcept = 0;
   virtual ssize_t read_some(std::span<std::uint8_t> bytes) noexcept = 0;
+  // Counts (re)connections, for streams that reconnect: when it changes, the device behind
+  // may have restarted and needs its start-up again.
+  virtual std::uint64_t generation() const noexcept { return 0; }
 };
 
 class FdStream final : public ByteStream {

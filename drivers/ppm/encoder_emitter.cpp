@@ -6,7 +6,7 @@ namespace deckhand {
 
 EncoderEmitter::EncoderEmitter(std::unique_ptr<ByteStream> stream,
                                const ppmlink_config& config) noexcept
-    : stream_(std::move(stream)), link_(config) {}
+    : stream_(std::move(stream)), link_(config), generation_(stream_->generation()) {}
 
 std::int64_t EncoderEmitter::frame_period_ns() const noexcept {
   return static_cast<std::int64_t>(link_.config().frame_period_ticks) * 1000 / PPMLINK_TICKS_PER_US;
@@ -28,6 +28,11 @@ int EncoderEmitter::send(std::size_t len) noexcept {
 }
 
 int EncoderEmitter::emit(const ChannelFrame& frame, std::int64_t) noexcept {
+  if (stream_->generation() != generation_) {
+    generation_ = stream_->generation();
+    link_.forget_status();
+    frames_since_config_ = kConfigRetryFrames;
+  }
   if (!link_.encoder_configured() && ++frames_since_config_ >= kConfigRetryFrames) {
     frames_since_config_ = 0;
     if (const int rc = send(link_.config_packet(packet_)); rc != 0) {

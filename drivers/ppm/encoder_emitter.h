@@ -3,6 +3,8 @@
 // encoder reports it runs our configuration (it forgets it on reset, and a Nano resets when
 // the port opens), then one CHANNELS packet per frame; STATUS replies are read in poll().
 // The encoder's own watchdog takes over when packets stop (failsafe values or train stopped).
+// After the stream reconnects (USB unplugged and back) the encoder has reset: what it said
+// before is forgotten and CONFIG goes out at once.
 // Thread-bound (see ppm_emitter.h).
 #include <memory>
 
@@ -34,6 +36,7 @@ class EncoderEmitter final : public PpmEmitter {
   EncoderLink::Packet packet_{};
   std::array<std::uint8_t, 256> rx_{};
   int frames_since_config_ = kConfigRetryFrames;
+  std::uint64_t generation_ = 0;
   EmitterStats stats_;
 };
 

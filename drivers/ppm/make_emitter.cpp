@@ -6,7 +6,7 @@
 #include "drivers/ppm/file_emitter.h"
 #include "drivers/ppm/gpio_emitter.h"
 #include "drivers/ppm/sbus_emitter.h"
-#include "drivers/ppm/serial_port.h"
+#include "drivers/ppm/serial_stream.h"
 
 namespace deckhand {
 
@@ -22,20 +22,16 @@ std::unique_ptr<PpmEmitter> make_emitter(const PpmConfig& c, std::string* error)
         }
         return nullptr;
       }
-      SerialSettings s;
+      serial::SerialSettings s;
       s.baud = PPMLINK_BAUD;
-      auto stream = open_serial_port(c.device, s, error);
+      auto stream = SerialStream::open(c.device, s, error);
       if (!stream) {
         return nullptr;
       }
       return std::make_unique<EncoderEmitter>(std::move(stream), *link);
     }
     case PpmEmitterKind::kSbus: {
-      SerialSettings s;
-      s.baud = 100000;
-      s.parity = Parity::kEven;
-      s.stop_bits = 2;
-      auto stream = open_serial_port(c.device, s, error);
+      auto stream = SerialStream::open(c.device, serial::SerialSettings::sbus(), error);
       if (!stream) {
         return nullptr;
       }

@@ -48,6 +48,11 @@ class EncoderLink {
   // Feeds bytes read from the encoder; returns the number of STATUS messages decoded.
   int receive(std::span<const std::uint8_t> bytes) noexcept;
 
+  // After a reconnection: the encoder may have reset, its last STATUS no longer holds.
+  void forget_status() noexcept {
+    has_status_ = false;
+    ppmlink_decoder_reset(&decoder_);
+  }
   bool has_status() const noexcept { return has_status_; }
   const ppmlink_status& status() const noexcept { return status_; }
   // The encoder reports our configuration as its own (after a reset it reports none).

@@ -6,6 +6,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -18,7 +19,7 @@
 #include "drivers/ppm/gpio_emitter.h"
 #include "drivers/ppm/gpio_line.h"
 #include "drivers/ppm/sbus_emitter.h"
-#include "drivers/ppm/serial_port.h"
+#include "drivers/ppm/serial_stream.h"
 #include "firmware/ppm-encoder/ppm_link.h"
 #include "ppm_decode.h"
 #include "sbus_decode.h"
@@ -174,24 +175,19 @@ TEST(EncoderEmitter, ConfigUntilAcknowledgedThenChannels) {
   EXPECT_EQ(e.stats().frames, 55u);
 }
 
-TEST(SerialPort, SbusSettingsOnAPtyAndFramesOnTheWire) {
+TEST(SerialStream, SbusAt100000BaudOnAPtyAndFramesOnTheWire) {
   int master = -1, slave = -1;
   char name[128];
   ASSERT_EQ(::openpty(&master, &slave, name, nullptr, nullptr), 0);
   ::close(slave);
   ::fcntl(master, F_SETFL, O_NONBLOCK);
-  SerialSettings s;
-  s.baud = 100000;
-  s.parity = Parity::kEven;
-  s.stop_bits = 2;
   std::string error;
-  auto stream = open_serial_port(name, s, &error);
+  auto stream = SerialStream::open(name, serial::SerialSettings::sbus(), &error);
   ASSERT_TRUE(stream) << error;
-  SerialSettings back;
-  ASSERT_EQ(read_serial_settings(stream->fd(), back), 0);
-  // A pty keeps the BOTHER speed; it ignores parity and stop bits (no line hardware), so
-  // those are only observable on a real UART.
-  EXPECT_EQ(back.baud, 100000u);
+  // A pty keeps the BOTHER speed; parity and stop bits need line hardware (a real UART).
+  EXPECT_EQ(stream->link().port().actual_baud(), 100000u);
+  const std::uint64_t generation = stream->generation();
+  EXPECT_EQ(generation, 1u);
 
   SbusEmitter e(std::move(stream), 14'000'000);
   const ChannelFrame f = frame_of({1000, 2000, 1500, 1250, 1100, 1900});
@@ -219,13 +215,76 @@ TEST(SerialPort, SbusSettingsOnAPtyAndFramesOnTheWire) {
   EXPECT_EQ(ch[5], 1632);
   EXPECT_EQ(ch[6], 992);
   EXPECT_EQ(e.stats().frames, 2u);
+  // The far end goes away: writes fail as errors, counted, never block or crash.
   ::close(master);
+  int failures = 0;
+  for (int k = 0; k < 5; ++k) {
+    failures += e.emit(f, 0) != 0;
+  }
+  EXPECT_GT(failures, 0);
+  EXPECT_EQ(e.stats().errors + e.stats().short_writes, static_cast<std::uint64_t>(failures));
 }
 
-TEST(SerialPort, OpenFailureNamesTheDevice) {
+TEST(SerialStream, OpenFailureNamesTheDevice) {
   std::string error;
-  EXPECT_FALSE(open_serial_port("/dev/nonexistent-tty", SerialSettings{}, &error));
+  EXPECT_FALSE(SerialStream::open("/dev/nonexistent-tty", serial::SerialSettings{}, &error));
   EXPECT_NE(error.find("/dev/nonexistent-tty"), std::string::npos);
+}
+
+// A stream that "reconnects" on demand, as SerialStream does after an unplug.
+class ReconnectingStream final : public ByteStream {
+ public:
+  explicit ReconnectingStream(std::vector<std::uint8_t>& out) : out_(out) {}
+  ssize_t write_some(std::span<const std::uint8_t> b) noexcept override {
+    out_.insert(out_.end(), b.begin(), b.end());
+    return static_cast<ssize_t>(b.size());
+  }
+  ssize_t read_some(std::span<std::uint8_t> b) noexcept override {
+    const std::size_t n = std::min(b.size(), in.size());
+    std::copy_n(in.begin(), n, b.begin());
+    in.erase(in.begin(), in.begin() + static_cast<std::ptrdiff_t>(n));
+    return static_cast<ssize_t>(n);
+  }
+  std::uint64_t generation() const noexcept override { return generation_value; }
+  std::vector<std::uint8_t> in;
+  std::uint64_t generation_value = 1;
+
+ private:
+  std::vector<std::uint8_t>& out_;
+};
+
+TEST(EncoderEmitter, ReconfiguresAtOnceAfterAReconnection) {
+  std::string why;
+  const auto link = EncoderLink::make_config(default_ppm_config(), &why);
+  ASSERT_TRUE(link) << why;
+  std::vector<std::uint8_t> wire;
+  auto s = std::make_unique<ReconnectingStream>(wire);
+  ReconnectingStream* stream = s.get();
+  EncoderEmitter e(std::move(s), *link);
+  const ChannelFrame f = frame_of({1500, 1500, 1000, 1500, 1000, 1000, 1500, 1500});
+  ppmlink_status st{};
+  st.version = PPMLINK_VERSION;
+  st.state = PPMLINK_STATE_RUNNING;
+  st.config_crc = ppmlink_config_crc(&*link);
+  std::uint8_t msg[PPMLINK_MAX_MESSAGE];
+  std::uint8_t framed[PPMLINK_MAX_FRAME];
+  const std::size_t n =
+      ppmlink_frame(msg, ppmlink_build_status(0, &st, msg), framed, sizeof framed);
+  stream->in.assign(framed, framed + n);
+  ASSERT_EQ(e.emit(f, 0), 0);
+  e.poll();
+  ASSERT_TRUE(e.stats().encoder_configured);
+  wire.clear();
+  ASSERT_EQ(e.emit(f, 0), 0);
+  ASSERT_EQ(messages(wire).size(), 1u);
+  stream->generation_value = 2;  // unplugged and back: the encoder has reset
+  wire.clear();
+  ASSERT_EQ(e.emit(f, 0), 0);
+  const auto msgs = messages(wire);
+  ASSERT_EQ(msgs.size(), 2u);
+  EXPECT_EQ(msgs[0][0], PPMLINK_MSG_CONFIG);
+  EXPECT_EQ(msgs[1][0], PPMLINK_MSG_CHANNELS);
+  EXPECT_FALSE(e.stats().encoder_configured);
 }
 
 // Records each set() with the time it happened.
