@@ -6,6 +6,8 @@
 // nothing, which isolates what the kernel's timers and scheduling contribute.
 #include <benchmark/benchmark.h>
 #include <fcntl.h>
+#include <pthread.h>
+#include <sched.h>
 #include <unistd.h>
 
 #include <cstdlib>
@@ -60,6 +62,22 @@ void BM_GpioEdgeErrorNullLine(benchmark::State& state) {
   edge_error(state, std::make_unique<NullLine>());
 }
 BENCHMARK(BM_GpioEdgeErrorNullLine)->Arg(0)->Arg(50)->Arg(150)->Iterations(200)->UseRealTime();
+
+// The same at SCHED_FIFO 80, as dh-ppm runs (needs CAP_SYS_NICE; reported as an error without).
+void BM_GpioEdgeErrorNullLineFifo(benchmark::State& state) {
+  sched_param old{};
+  int old_policy = 0;
+  pthread_getschedparam(pthread_self(), &old_policy, &old);
+  sched_param p{};
+  p.sched_priority = 80;
+  if (pthread_setschedparam(pthread_self(), SCHED_FIFO, &p) != 0) {
+    state.SkipWithError("SCHED_FIFO not permitted here");
+    return;
+  }
+  edge_error(state, std::make_unique<NullLine>());
+  pthread_setschedparam(pthread_self(), old_policy, &old);
+}
+BENCHMARK(BM_GpioEdgeErrorNullLineFifo)->Arg(0)->Arg(150)->Iterations(200)->UseRealTime();
 
 void BM_GpioEdgeErrorChip(benchmark::State& state) {
   const char* chip = std::getenv("DECKHAND_BENCH_GPIOCHIP");
