@@ -28,10 +28,10 @@
 #define PPMLINK_MSG_STATUS_REQUEST 0x12u
 #define PPMLINK_MSG_STATUS 0x80u
 
-/* CONFIG flags. */
-#define PPMLINK_FLAG_IDLE_HIGH 0x01u     /* line idles high, pulses are low (else the reverse) */
-#define PPMLINK_FLAG_FAILSAFE_STOP 0x02u /* on timeout stop the train (else send failsafe values) \
-                                          */
+/* CONFIG flags. IDLE_HIGH: the line idles high and pulses go low (else the reverse).
+ * FAILSAFE_STOP: on timeout stop the train (else send the failsafe values). */
+#define PPMLINK_FLAG_IDLE_HIGH 0x01u
+#define PPMLINK_FLAG_FAILSAFE_STOP 0x02u
 #define PPMLINK_FLAGS_KNOWN 0x03u
 
 /* Limits every accepted CONFIG satisfies (ppmlink_validate_config). */
