@@ -41,3 +41,21 @@ if(NOT CMAKE_CROSSCOMPILING)
     PPM_ENCODER_ELF="${fw_out}/ppm-encoder.elf")
   add_dependencies(test_ppm_encoder_sim ppm_encoder_firmware)
 endif()
+
+# `deckhand ppm --emitter file` is byte-identical to the reviewed timeline on every flavour
+# (cross flavours run the binary under qemu-user).
+set(ppm_timeline ${CMAKE_CURRENT_BINARY_DIR}/timeline_6ch_3frames.csv)
+add_test(NAME deckhand_ppm_timeline_write
+  COMMAND deckhand ppm --channels 1500,1234.567,1000,2000,1750.25,1100 --emitter file
+          --out ${ppm_timeline} --frames 3 --separator-us 350 --polarity idle_high)
+add_test(NAME deckhand_ppm_timeline_golden
+  COMMAND ${CMAKE_COMMAND} -E compare_files ${ppm_timeline}
+          ${CMAKE_CURRENT_SOURCE_DIR}/data/timeline_6ch_3frames.csv)
+set_tests_properties(deckhand_ppm_timeline_write PROPERTIES FIXTURES_SETUP ppm_timeline)
+set_tests_properties(deckhand_ppm_timeline_golden PROPERTIES FIXTURES_REQUIRED ppm_timeline)
+add_test(NAME deckhand_ppm_bad_channels
+  COMMAND deckhand ppm --channels 1500,1500,3000,1500 --emitter file --out ${ppm_timeline}.bad)
+set_tests_properties(deckhand_ppm_bad_channels PROPERTIES
+  PASS_REGULAR_EXPRESSION "channel 3 = 3000 us is outside its end points")
+set_tests_properties(deckhand_ppm_timeline_write deckhand_ppm_timeline_golden
+  deckhand_ppm_bad_channels PROPERTIES LABELS unit)
