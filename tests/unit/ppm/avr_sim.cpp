@@ -8,6 +8,13 @@
 
 #include <stdexcept>
 
+// simavr 1.6 keeps its IRQ tables, notify hooks and the ELF's symbol names until exit:
+// avr_terminate() frees none of them. LeakSanitizer (asan preset) is told to ignore allocations
+// made inside libsimavr only; a leak in our own code still fails the test.
+extern "C" __attribute__((visibility("default"), used)) const char* __lsan_default_suppressions() {
+  return "leak:libsimavr.so\n";
+}
+
 namespace deckhand::test {
 
 namespace {
