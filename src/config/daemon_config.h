@@ -39,8 +39,9 @@ struct DaemonConfig {
   std::string source;  // file it came from, for messages
   RealtimeConfig realtime;
   LogConfig log;
-  std::vector<ThreadSpec> threads;       // indexed by ThreadRole
-  PpmConfig ppm = default_ppm_config();  // [ppm]: trainer-port link (config/ppm_config.h)
+  std::vector<ThreadSpec> threads;  // indexed by ThreadRole
+  // [ppm]: the trainer-port link (config/ppm_config.h)
+  PpmConfig ppm = default_ppm_config();
   const ThreadSpec& thread(ThreadRole role) const {
     return threads[static_cast<std::size_t>(role)];
   }
