@@ -1,0 +1,77 @@
+#include "estimation/chi_square.h"
+
+#include <cmath>
+
+namespace deckhand::est {
+
+namespace {
+
+// Regularised lower incomplete gamma P(a, x): series below a + 1, Lentz's continued fraction
+// for the upper part above (Numerical Recipes §6.2).
+double gamma_p(double a, double x) {
+  if (x <= 0.0) {
+    return 0.0;
+  }
+  const double log_prefix = a * std::log(x) - x - std::lgamma(a);
+  if (x < a + 1.0) {
+    double term = 1.0 / a;
+    double sum = term;
+    for (int n = 1; n < 10000; ++n) {
+      term *= x / (a + n);
+      sum += term;
+      if (std::fabs(term) < std::fabs(sum) * 1e-16) {
+        break;
+      }
+    }
+    return sum * std::exp(log_prefix);
+  }
+  const double tiny = 1e-300;
+  double b = x + 1.0 - a;
+  double c = 1.0 / tiny;
+  double d = 1.0 / b;
+  double h = d;
+  for (int i = 1; i < 10000; ++i) {
+    const double an = -i * (i - a);
+    b += 2.0;
+    d = an * d + b;
+    if (std::fabs(d) < tiny) {
+      d = tiny;
+    }
+    c = b + an / c;
+    if (std::fabs(c) < tiny) {
+      c = tiny;
+    }
+    d = 1.0 / d;
+    const double delta = d * c;
+    h *= delta;
+    if (std::fabs(delta - 1.0) < 1e-16) {
+      break;
+    }
+  }
+  return 1.0 - std::exp(log_prefix) * h;
+}
+
+}  // namespace
+
+double chi_square_cdf(double x, double dof) {
+  return gamma_p(0.5 * dof, 0.5 * x);
+}
+
+double chi_square_quantile(double p, double dof) {
+  double lo = 0.0;
+  double hi = dof + 10.0 * std::sqrt(2.0 * dof) + 20.0;
+  while (chi_square_cdf(hi, dof) < p) {
+    hi *= 2.0;
+  }
+  for (int i = 0; i < 200 && (hi - lo) > 1e-12 * hi; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    if (chi_square_cdf(mid, dof) < p) {
+      lo = mid;
+    } else {
+      hi = mid;
+    }
+  }
+  return 0.5 * (lo + hi);
+}
+
+}  // namespace deckhand::est
