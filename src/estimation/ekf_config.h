@@ -55,9 +55,9 @@ struct EkfConfig {
   double range_gate_probability = 0.999;
 
   // Loss handling.
-  double coasting_after_s = 0.2;      // no accepted vision for this long → status "coasting"
-  double reset_after_loss_s = 1.0;    // reacquisition after this long → re-initialise position
-  int reset_after_rejections = 10;    // consecutive gated vision positions → re-initialise
+  double coasting_after_s = 0.2;    // no accepted vision for this long → status "coasting"
+  double reset_after_loss_s = 1.0;  // reacquisition after this long → re-initialise position
+  int reset_after_rejections = 10;  // consecutive gated vision positions → re-initialise
 
   // Sanity limits: samples outside them are rejected and counted.
   double max_gyro_rad_s = 35.0;
@@ -65,8 +65,8 @@ struct EkfConfig {
   double max_imu_gap_s = 0.1;
 
   // Per-axis baseline (Lin et al.).
-  double baseline_jerk_m_s3_rthz = 3.0;
-  double baseline_accel_bias_walk_m_s3_rthz = 5e-3;
+  double baseline_jerk_m_s3_rthz = 1.0;
+  double baseline_accel_bias_walk_m_s3_rthz = 0.05;  // absorbs the body bias turning with yaw
   double baseline_tilt_gain_per_s = 0.5;  // complementary filter: gravity pulls roll/pitch
   double baseline_yaw_gain_per_s = 2.0;   // ... vision pulls yaw
 
@@ -87,7 +87,8 @@ inline EkfConfig read_ekf_config(TableReader& t) {
                  : FilterKind::kErrorState;
   c.imu_rate_hz = t.number_or("imu_rate_hz", c.imu_rate_hz, 10.0, 2000.0);
   c.history_s = t.number_or("history_s", c.history_s, 0.0, 1.0);
-  c.gyro_noise_rad_s_rthz = t.number_or("gyro_noise_rad_s_rthz", c.gyro_noise_rad_s_rthz, 1e-6, 1.0);
+  c.gyro_noise_rad_s_rthz =
+      t.number_or("gyro_noise_rad_s_rthz", c.gyro_noise_rad_s_rthz, 1e-6, 1.0);
   c.accel_noise_m_s2_rthz =
       t.number_or("accel_noise_m_s2_rthz", c.accel_noise_m_s2_rthz, 1e-6, 10.0);
   c.gyro_bias_walk_rad_s2_rthz =
@@ -111,24 +112,24 @@ inline EkfConfig read_ekf_config(TableReader& t) {
   c.vision_noise_scale = t.number_or("vision_noise_scale", c.vision_noise_scale, 0.1, 100.0);
   c.vision_gate_probability =
       t.number_or("vision_gate_probability", c.vision_gate_probability, 0.5, 0.999999);
-  c.yaw_branch_max_sigma_rad = deg_to_rad(t.number_or(
-      "yaw_branch_max_sigma_deg", rad_to_deg(c.yaw_branch_max_sigma_rad), 1.0, 90.0));
+  c.yaw_branch_max_sigma_rad = deg_to_rad(
+      t.number_or("yaw_branch_max_sigma_deg", rad_to_deg(c.yaw_branch_max_sigma_rad), 1.0, 90.0));
   c.range_sigma_m = t.number_or("range_sigma_m", c.range_sigma_m, 1e-4, 1.0);
   c.range_min_m = t.number_or("range_min_m", c.range_min_m, 0.0, 100.0);
   c.range_max_m = t.number_or("range_max_m", c.range_max_m, 0.01, 100.0);
   if (c.range_max_m <= c.range_min_m) {
     t.fail("range_max_m", "must be greater than range_min_m");
   }
-  c.range_max_tilt_rad = deg_to_rad(
-      t.number_or("range_max_tilt_deg", rad_to_deg(c.range_max_tilt_rad), 1.0, 80.0));
+  c.range_max_tilt_rad =
+      deg_to_rad(t.number_or("range_max_tilt_deg", rad_to_deg(c.range_max_tilt_rad), 1.0, 80.0));
   c.range_gate_probability =
       t.number_or("range_gate_probability", c.range_gate_probability, 0.5, 0.999999);
   c.coasting_after_s = t.number_or("coasting_after_s", c.coasting_after_s, 0.0, 10.0);
   c.reset_after_loss_s = t.number_or("reset_after_loss_s", c.reset_after_loss_s, 0.05, 60.0);
   c.reset_after_rejections =
       static_cast<int>(t.integer_or("reset_after_rejections", c.reset_after_rejections, 1, 1000));
-  c.max_gyro_rad_s = deg_to_rad(
-      t.number_or("max_gyro_deg_s", rad_to_deg(c.max_gyro_rad_s), 10.0, 10000.0));
+  c.max_gyro_rad_s =
+      deg_to_rad(t.number_or("max_gyro_deg_s", rad_to_deg(c.max_gyro_rad_s), 10.0, 10000.0));
   c.max_accel_m_s2 = t.number_or("max_accel_m_s2", c.max_accel_m_s2, 10.0, 2000.0);
   c.max_imu_gap_s = t.number_or("max_imu_gap_s", c.max_imu_gap_s, 0.001, 10.0);
   c.baseline_jerk_m_s3_rthz =

@@ -63,6 +63,7 @@ void ErrorStateEkf::propagate(State& s, const ImuSample& prev, const ImuSample& 
   const double dt = static_cast<double>(cur.t_ns - prev.t_ns) * 1e-9;
   const double alpha = dt / (config_.gravity_window_s + dt);
   s.accel_lpf += alpha * (cur.accel_m_s2 - s.accel_lpf);
+  s.accel_window_s += dt;
   s.last_gyro = cur.gyro_rad_s;
   s.t_ns = cur.t_ns;
   ++s.counters.imu_steps;
@@ -219,7 +220,10 @@ void ErrorStateEkf::initialise(State& s, const VisionSample& m, bool keep_state)
 }
 
 void ErrorStateEkf::fuse_vision(State& s, const VisionSample& m) const {
-  if (!s.have_accel) {
+  // The first pose needs gravity for roll/pitch unless vision measured them: wait until the
+  // accelerometer average is a window long (single samples are far too noisy).
+  if (!s.have_accel || (!s.initialised && (m.flags & kFlagAttitudeFromVision) == 0 &&
+                        s.accel_window_s < config_.gravity_window_s)) {
     ++s.counters.vision_waiting_for_imu;
     return;
   }

@@ -35,6 +35,7 @@ class ErrorStateEkf {
     // Low-passed specific force, for the initial tilt from gravity.
     Vec3 accel_lpf = Vec3::Zero();
     bool have_accel = false;
+    double accel_window_s = 0.0;    // how much accelerometer history accel_lpf holds
     Vec3 last_gyro = Vec3::Zero();  // newest raw gyro, for the published body rate
     std::int64_t t_last_vision_ns = 0;
     FusionCounters counters;

@@ -22,8 +22,8 @@ const char* to_string(NavStatus s) noexcept;
 struct FusionCounters {
   std::uint32_t imu_steps = 0;
   std::uint32_t vision_accepted = 0;
-  std::uint32_t vision_rejected = 0;  // position innovation outside the chi-square gate
-  std::uint32_t vision_waiting_for_imu = 0;  // a pose before the first IMU sample
+  std::uint32_t vision_rejected = 0;         // position innovation outside the chi-square gate
+  std::uint32_t vision_waiting_for_imu = 0;  // a pose before enough IMU data to initialise
   std::uint32_t yaw_accepted = 0;
   std::uint32_t yaw_rejected = 0;
   std::uint32_t yaw_branch_flips = 0;  // an H yaw taken modulo 180° onto the filter's branch

@@ -18,6 +18,8 @@ constexpr double kNominalYawSigmaRad = 0.03;
 // Accelerometer measurement error added for the complementary filter's tilt error (g × ~0.3°).
 constexpr double kTiltAccelSigmaM_s2 = 0.05;
 constexpr double kInitAccelSigmaM_s2 = 1.0;
+// Integral gain of the complementary filter (Mahony): removes the gyro bias's tilt offset.
+constexpr double kBiasGainPerS2 = 0.05;
 
 Quat yaw_rotation(double angle) {
   return Quat{std::cos(0.5 * angle), 0.0, 0.0, std::sin(0.5 * angle)};
@@ -48,6 +50,7 @@ void PerAxisFilter::propagate(State& s, const ImuSample& prev, const ImuSample& 
   const double dt = static_cast<double>(cur.t_ns - prev.t_ns) * 1e-9;
   const double alpha = dt / (config_.gravity_window_s + dt);
   s.accel_lpf += alpha * (cur.accel_m_s2 - s.accel_lpf);
+  s.accel_window_s += dt;
   s.last_gyro = cur.gyro_rad_s;
   s.t_ns = cur.t_ns;
   ++s.counters.imu_steps;
@@ -56,7 +59,7 @@ void PerAxisFilter::propagate(State& s, const ImuSample& prev, const ImuSample& 
   }
 
   // Attitude: gyro integration, roll/pitch pulled toward gravity while |f| ≈ g.
-  const Vec3 omega = 0.5 * (prev.gyro_rad_s + cur.gyro_rad_s);
+  const Vec3 omega = 0.5 * (prev.gyro_rad_s + cur.gyro_rad_s) - s.gyro_bias;
   const Vec3 f = 0.5 * (prev.accel_m_s2 + cur.accel_m_s2);
   const Mat3 R0 = s.q.rotation();
   s.q = (s.q * Quat::from_rotation_vector(omega * dt)).normalized();
@@ -65,9 +68,10 @@ void PerAxisFilter::propagate(State& s, const ImuSample& prev, const ImuSample& 
     const Mat3 R = s.q.rotation();
     const Vec3 down_measured = f * (-1.0 / fn);
     const Vec3 down_predicted(R(2, 0), R(2, 1), R(2, 2));
-    const Vec3 correction =
-        cross(down_measured, down_predicted) * (config_.baseline_tilt_gain_per_s * dt);
-    s.q = (s.q * Quat::from_rotation_vector(correction)).normalized();
+    const Vec3 error = cross(down_measured, down_predicted);
+    s.q = (s.q * Quat::from_rotation_vector(error * (config_.baseline_tilt_gain_per_s * dt)))
+              .normalized();
+    s.gyro_bias -= error * (kBiasGainPerS2 * dt);
   }
   const Mat3 R1 = s.q.rotation();
   const Vec3 a_T = 0.5 * (mat_vec(R0, f) + mat_vec(R1, f)) + Vec3(0.0, 0.0, config_.gravity_m_s2);
@@ -85,8 +89,8 @@ void PerAxisFilter::propagate(State& s, const ImuSample& prev, const ImuSample& 
   Q(1, 1) = qj * dt3 / 3.0;
   Q(1, 2) = Q(2, 1) = qj * dt2 / 2.0;
   Q(2, 2) = qj * dt;
-  Q(3, 3) = config_.baseline_accel_bias_walk_m_s3_rthz *
-            config_.baseline_accel_bias_walk_m_s3_rthz * dt;
+  Q(3, 3) =
+      config_.baseline_accel_bias_walk_m_s3_rthz * config_.baseline_accel_bias_walk_m_s3_rthz * dt;
   const double accel_var = config_.accel_noise_m_s2_rthz * config_.accel_noise_m_s2_rthz / dt +
                            kTiltAccelSigmaM_s2 * kTiltAccelSigmaM_s2;
   for (int i = 0; i < 3; ++i) {
@@ -148,7 +152,10 @@ void PerAxisFilter::initialise(State& s, const VisionSample& m, bool keep) const
 }
 
 void PerAxisFilter::fuse_vision(State& s, const VisionSample& m) const {
-  if (!s.have_accel) {
+  // The first pose needs gravity for roll/pitch unless vision measured them: wait until the
+  // accelerometer average is a window long (single samples are far too noisy).
+  if (!s.have_accel || (!s.initialised && (m.flags & kFlagAttitudeFromVision) == 0 &&
+                        s.accel_window_s < config_.gravity_window_s)) {
     ++s.counters.vision_waiting_for_imu;
     return;
   }
@@ -226,8 +233,7 @@ void PerAxisFilter::fuse_range(State& s, const RangeSample& r) const {
   const double sigma = (r.sigma_m > 0.0 ? r.sigma_m : config_.range_sigma_m) * c;
   Mat<4, 4>& P = s.P[2];
   const double innovation = -r.distance_m * c - (s.x[2](0) + dt_off * s.x[2](1));
-  const double S =
-      P(0, 0) + 2.0 * dt_off * P(0, 1) + dt_off * dt_off * P(1, 1) + sigma * sigma;
+  const double S = P(0, 0) + 2.0 * dt_off * P(0, 1) + dt_off * dt_off * P(1, 1) + sigma * sigma;
   const double nis = innovation * innovation / S;
   s.counters.last_range_nis = nis;
   if (!(nis <= range_gate_)) {
@@ -263,7 +269,8 @@ NavState PerAxisFilter::nav(const State& s) const {
   }
   n.R_TB = s.q.rotation();
   n.attitude = euler_from_rotation(n.R_TB);
-  n.omega_B = s.last_gyro;
+  n.omega_B = s.last_gyro - s.gyro_bias;
+  n.gyro_bias = s.gyro_bias;
   n.sigma_att_rad = Vec3(kNominalTiltSigmaRad, kNominalTiltSigmaRad, kNominalYawSigmaRad);
   return n;
 }

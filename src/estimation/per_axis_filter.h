@@ -24,8 +24,10 @@ class PerAxisFilter {
     Vec<4> x[3];     // per axis: position, velocity, acceleration, accelerometer bias
     Mat<4, 4> P[3];  // per axis
     Quat q;          // complementary-filter attitude R_TB
+    Vec3 gyro_bias = Vec3::Zero();  // complementary filter's integral term (Mahony)
     Vec3 accel_lpf = Vec3::Zero();
     bool have_accel = false;
+    double accel_window_s = 0.0;  // how much accelerometer history accel_lpf holds
     Vec3 last_gyro = Vec3::Zero();
     std::int64_t t_last_vision_ns = 0;
     FusionCounters counters;

@@ -87,8 +87,7 @@ InputResult StateEstimator::add_imu(const ImuSample& s) {
     }
     return InputResult::kRejected;
   }
-  if (have_imu_ &&
-      static_cast<double>(s.t_ns - last_imu_t_ns_) * 1e-9 > config_.max_imu_gap_s) {
+  if (have_imu_ && static_cast<double>(s.t_ns - last_imu_t_ns_) * 1e-9 > config_.max_imu_gap_s) {
     ++counters_.imu_gaps;
     if (log_ != nullptr) {
       log_->log(LogLevel::kWarning, "ekf: IMU gap of {} ms", (s.t_ns - last_imu_t_ns_) / 1000000);
@@ -127,8 +126,8 @@ bool StateEstimator::to_sample(const VisionMeasurement& m, VisionSample& out) co
     if (!std::isfinite(var) || !(var > 0.0)) {
       return false;
     }
-    const double floor = i < 3 ? config_.vision_position_sigma_min_m
-                               : config_.vision_attitude_sigma_min_rad;
+    const double floor =
+        i < 3 ? config_.vision_position_sigma_min_m : config_.vision_attitude_sigma_min_rad;
     const double sigma = std::max(std::sqrt(var) * config_.vision_noise_scale, floor);
     if (i < 3) {
       out.sigma_p_m(i) = sigma;

@@ -22,9 +22,9 @@ namespace deckhand::est {
 // What happened to the inputs before any filter saw them.
 struct InputCounters {
   std::uint64_t imu_accepted = 0;
-  std::uint64_t imu_rejected = 0;  // non-finite, beyond the sanity limits, or time not increasing
-  std::uint64_t imu_gaps = 0;      // accepted, but after more than max_imu_gap_s
-  std::uint64_t vision_lost = 0;   // frames without a pose (status lost): nothing to fuse
+  std::uint64_t imu_rejected = 0;    // non-finite, beyond the sanity limits, or time not increasing
+  std::uint64_t imu_gaps = 0;        // accepted, but after more than max_imu_gap_s
+  std::uint64_t vision_lost = 0;     // frames without a pose (status lost): nothing to fuse
   std::uint64_t vision_invalid = 0;  // ok status but non-finite pose or covariance
   std::uint64_t range_invalid = 0;   // non-finite or non-positive time
   DelayStats delay;

@@ -5,4 +5,5 @@ deckhand_add_test(NAME test_estimation
 # 50 seeded runs per filter: NEES/NIS consistency and the accuracy table (docs/accuracy.md).
 deckhand_add_test(NAME test_estimation_consistency
   SOURCES test_consistency.cpp
-  LIBS deckhand_estimation)
+  LIBS deckhand_estimation
+  LABELS unit slow)

@@ -119,8 +119,8 @@ inline std::vector<Event> simulate(const SimConfig& c, const EkfConfig& noise) {
     e.truth = x;
     e.imu.t_ns = x.t_ns;
     e.imu.gyro_rad_s = x.omega_B + bg + gauss3() * (noise.gyro_noise_rad_s_rthz / std::sqrt(dt));
-    e.imu.accel_m_s2 = mat_t_vec(x.R, x.a - g_T) + ba +
-                       gauss3() * (noise.accel_noise_m_s2_rthz / std::sqrt(dt));
+    e.imu.accel_m_s2 =
+        mat_t_vec(x.R, x.a - g_T) + ba + gauss3() * (noise.accel_noise_m_s2_rthz / std::sqrt(dt));
     out.push_back(e);
   }
   // Vision captures start off the IMU grid so the sub-step offset is exercised.

@@ -112,9 +112,10 @@ TEST(Consistency, AccuracyTableBothFilters) {
       raw.n += r.raw_vision.n;
     }
     const Vec3 f = fused.rmse() * 1000.0, v = raw.rmse() * 1000.0;
-    std::printf("accuracy %-11s fused RMSE x %.2f y %.2f z %.2f mm | raw vision x %.2f y %.2f z "
-                "%.2f mm\n",
-                to_string(kind), f(0), f(1), f(2), v(0), v(1), v(2));
+    std::printf(
+        "accuracy %-11s fused RMSE x %.2f y %.2f z %.2f mm | raw vision x %.2f y %.2f z "
+        "%.2f mm\n",
+        to_string(kind), f(0), f(1), f(2), v(0), v(1), v(2));
     for (int i = 0; i < 3; ++i) {
       EXPECT_LT(f(i), v(i)) << to_string(kind) << " axis " << i;
     }

@@ -14,8 +14,9 @@ TEST(ChiSquare, QuantilesMatchTables) {
   EXPECT_NEAR(chi_square_quantile(0.95, 3), 7.814728, 1e-5);
   EXPECT_NEAR(chi_square_quantile(0.99, 2), 9.210340, 1e-5);
   EXPECT_NEAR(chi_square_quantile(0.999, 3), 16.266236, 1e-5);
-  EXPECT_NEAR(chi_square_quantile(0.025, 450), 392.7, 0.2);
-  EXPECT_NEAR(chi_square_quantile(0.975, 450), 510.1, 0.2);
+  // Wilson–Hilferty, accurate to < 0.01 at 450 dof.
+  EXPECT_NEAR(chi_square_quantile(0.025, 450), 393.13, 0.05);
+  EXPECT_NEAR(chi_square_quantile(0.975, 450), 510.66, 0.05);
   EXPECT_NEAR(chi_square_cdf(chi_square_quantile(0.3, 7.5), 7.5), 0.3, 1e-10);
 }
 
@@ -57,10 +58,9 @@ TEST(DetMath, QuaternionMatchesRotationAndRoundTrips) {
   // Small-angle series agrees with the closed form at the switch-over.
   const Vec3 tiny(1e-4, -2e-5, 3e-5);
   const Eigen::AngleAxisd ta(tiny.norm(), tiny.normalized());
-  EXPECT_LT((Quat::from_rotation_vector(tiny).rotation() - ta.toRotationMatrix())
-                .cwiseAbs()
-                .maxCoeff(),
-            1e-15);
+  EXPECT_LT(
+      (Quat::from_rotation_vector(tiny).rotation() - ta.toRotationMatrix()).cwiseAbs().maxCoeff(),
+      1e-15);
   // Composition matches matrix products.
   EXPECT_LT(((q * qv).rotation() - R * qv.rotation()).cwiseAbs().maxCoeff(), 1e-14);
 }

@@ -82,6 +82,7 @@ TEST(ErrorStateEkf, InitialTiltFromGravityWhenVisionAttitudeIsNotTrusted) {
   s.duration_s = 3.0;
   s.vision_flags = 0;  // position and yaw only
   s.trajectory.tilt_amplitude_rad = deg_to_rad(4.0);
+  s.trajectory.tilt_freq_rad_s = 0.2;                 // slow: the gravity average lags a fast tilt
   s.trajectory.amplitude_m = Vec3(0.02, 0.02, 0.01);  // near hover: f ≈ -g
   StateEstimator est(c);
   bool checked = false;
@@ -94,6 +95,8 @@ TEST(ErrorStateEkf, InitialTiltFromGravityWhenVisionAttitudeIsNotTrusted) {
   });
   EXPECT_TRUE(checked);
   EXPECT_EQ(est.nav().counters.tilt_accepted, 0u);
+  // Initialisation waited for a gravity_window_s of accelerometer data.
+  EXPECT_GT(est.nav().counters.vision_waiting_for_imu, 10u);
 }
 
 TEST(ErrorStateEkf, ResetsOnReacquisitionAfterALongLoss) {
@@ -177,7 +180,9 @@ TEST(ErrorStateEkf, UnambiguousYawFlipIsGatedOut) {
       worst_yaw = std::max(worst_yaw, std::fabs(wrap_pi(nav.attitude.yaw_rad - t.e.yaw_rad)));
     }
   });
-  EXPECT_EQ(est.nav().counters.yaw_rejected, flipped);
+  // Every flip, plus at most a couple of genuine 0.1 % gate tails.
+  EXPECT_GE(est.nav().counters.yaw_rejected, flipped);
+  EXPECT_LE(est.nav().counters.yaw_rejected, flipped + 2);
   EXPECT_EQ(est.nav().counters.yaw_branch_flips, 0u);
   EXPECT_LT(worst_yaw, deg_to_rad(2.0));
 }
