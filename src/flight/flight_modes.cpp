@@ -165,9 +165,11 @@ std::uint32_t FlightModeMachine::derive(const FlightInputs& in, const est::NavSt
     ev |= bit(E::kPilotOverride);
   if (engaged(mode_) && !in.engage_request)
     ev |= bit(E::kEngageReleased);
-  if (in.arm_request && !in.disarm_request)
+  // Arm and engage act on the switch's rising edge: after a touchdown, an override or a
+  // hand-back the pilot must cycle the switch, so a switch left on never re-engages by itself.
+  if (in.arm_request && !prev_arm_ && !in.disarm_request)
     ev |= bit(E::kArmRequest);
-  if (in.engage_request && !in.pilot_override)
+  if (in.engage_request && !prev_engage_ && !in.pilot_override)
     ev |= bit(E::kEngageRequest);
   if (locked)
     ev |= bit(E::kTargetLocked);
@@ -192,21 +194,20 @@ std::uint32_t FlightModeMachine::derive(const FlightInputs& in, const est::NavSt
 
 bool FlightModeMachine::step(const FlightInputs& in, const est::NavState& nav) {
   events_ = derive(in, nav);
-  // Arming needs real-time scheduling unless configured for the bench: refuse, once per
-  // request, with the reason in the log and the counter.
+  prev_arm_ = in.arm_request;
+  prev_engage_ = in.engage_request;
+  // Arming needs real-time scheduling unless configured for the bench: refuse (once per
+  // request: arming is edge-triggered) with the reason in the log and the counter.
   if (mode_ == M::kDisarmed && (events_ & bit(E::kArmRequest)) != 0 && !in.realtime_ok &&
       !bench_mode_) {
     events_ &= ~bit(E::kArmRequest);
-    if (!arm_was_requested_) {
-      ++arm_refusals_;
-      if (log_ != nullptr) {
-        log_->log(LogLevel::kWarning,
-                  "flight: arming refused: no real-time scheduling (SCHED_FIFO/mlockall) and "
-                  "realtime.bench_mode is off");
-      }
+    ++arm_refusals_;
+    if (log_ != nullptr) {
+      log_->log(LogLevel::kWarning,
+                "flight: arming refused: no real-time scheduling (SCHED_FIFO/mlockall) and "
+                "realtime.bench_mode is off");
     }
   }
-  arm_was_requested_ = in.arm_request;
   for (E e : kPriority) {
     if ((events_ & bit(e)) != 0 && apply(e, in.t_ns)) {
       if (e == E::kTargetLocked) {

@@ -58,9 +58,9 @@ const char* to_string(FlightEvent e) noexcept;
 
 struct FlightInputs {
   std::int64_t t_ns = 0;
-  bool arm_request = false;     // pilot's arm switch
+  bool arm_request = false;     // pilot's arm switch (acts on its rising edge)
   bool disarm_request = false;  // pilot's disarm / kill
-  bool engage_request = false;  // pilot's "deckhand" switch (level: off = hand back)
+  bool engage_request = false;  // pilot's "deckhand" switch: on-edge engages, off hands back
   bool land_request = false;    // pilot's or ground station's land command (level)
   bool pilot_override = false;  // sticks moved beyond the dead band while engaged
   bool realtime_ok = false;     // realtime_report(): memory locked and every thread SCHED_FIFO
@@ -118,7 +118,8 @@ class FlightModeMachine {
   FlightMode mode_;
   std::int64_t since_ns_ = 0;
   std::int64_t tracking_since_ns_ = -1;
-  bool arm_was_requested_ = false;
+  bool prev_arm_ = false;
+  bool prev_engage_ = false;
   TransitionRecord last_;
   std::uint64_t transitions_ = 0;
   std::uint64_t arm_refusals_ = 0;

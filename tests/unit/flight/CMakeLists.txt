@@ -1,0 +1,2 @@
+deckhand_add_test(NAME test_flight SOURCES test_flight_modes.cpp
+  LIBS deckhand_flight deckhand_alloc_counter)
