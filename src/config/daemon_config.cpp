@@ -116,6 +116,19 @@ DaemonConfig read_daemon_config(TableReader& root) {
     }
     threads->finish();
   }
+  // Estimator, control loops, flight modes, telemetry (readers in their areas, inline).
+  if (auto t = root.optional_table("ekf")) {
+    c.ekf = read_ekf_config(*t);
+  }
+  if (auto t = root.optional_table("control")) {
+    c.control = read_control_config(*t);
+  }
+  if (auto t = root.optional_table("flight")) {
+    c.flight = read_flight_config(*t);
+  }
+  if (auto t = root.optional_table("telemetry")) {
+    c.telemetry = read_telemetry_config(*t);
+  }
   root.finish();
   return c;
 }

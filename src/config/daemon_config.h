@@ -5,8 +5,12 @@
 #include <vector>
 
 #include "config/toml_reader.h"
+#include "control/control_config.h"
 #include "core/log.h"
 #include "core/rt_thread.h"
+#include "estimation/ekf_config.h"
+#include "flight/flight_config.h"
+#include "telemetry/telemetry_config.h"
 
 namespace deckhand {
 
@@ -39,6 +43,11 @@ struct DaemonConfig {
   RealtimeConfig realtime;
   LogConfig log;
   std::vector<ThreadSpec> threads;  // indexed by ThreadRole
+  // Estimator, control loops, flight modes, telemetry: structs and readers in their areas.
+  EkfConfig ekf;
+  ControlConfig control;
+  FlightConfig flight;
+  TelemetryConfig telemetry;
   const ThreadSpec& thread(ThreadRole role) const {
     return threads[static_cast<std::size_t>(role)];
   }
