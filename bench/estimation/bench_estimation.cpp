@@ -130,7 +130,7 @@ void BM_DelayedVisionReplay(benchmark::State& state) {
   }
   state.counters["replayed_steps"] = static_cast<double>(fusion.stats().max_replay_steps);
 }
-BENCHMARK(BM_DelayedVisionReplay)->Arg(10)->Arg(16)->Arg(20)->Iterations(250);
+BENCHMARK(BM_DelayedVisionReplay)->Arg(10)->Arg(16)->Arg(20)->Iterations(200);
 
 // The whole 10 s synthetic flight (200 Hz IMU, 30 Hz vision 80 ms late) through the
 // estimator front: items = IMU steps, so the time per item is the mean cost of one step.
