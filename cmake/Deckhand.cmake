@@ -17,9 +17,12 @@ function(deckhand_host_headers)
   endif()
   add_library(deckhand_thirdparty INTERFACE)
   target_include_directories(deckhand_thirdparty SYSTEM INTERFACE ${dir} /usr/include/eigen3)
-  # toml++ as header-only; Eigen must never allocate behind our back on the real-time path.
+  # toml++ as header-only. Eigen unvectorised: its NEON kernels call vfmaq (fused multiply-add)
+  # on aarch64 whatever -ffp-contract says, so vectorised products would round differently
+  # from x86-64 and replay output would not be byte-identical across architectures. The
+  # matrices on our paths are tiny and fixed-size; scalar code costs little.
   target_compile_definitions(deckhand_thirdparty INTERFACE TOML_HEADER_ONLY=1 TOML_EXCEPTIONS=1
-                             EIGEN_MPL2_ONLY=1)
+                             EIGEN_MPL2_ONLY=1 EIGEN_DONT_VECTORIZE=1)
 endfunction()
 
 function(deckhand_project_flags)
