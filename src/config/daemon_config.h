@@ -6,8 +6,12 @@
 
 #include "config/ppm_config.h"
 #include "config/toml_reader.h"
+#include "control/control_config.h"
 #include "core/log.h"
 #include "core/rt_thread.h"
+#include "estimation/ekf_config.h"
+#include "flight/flight_config.h"
+#include "telemetry/telemetry_config.h"
 
 namespace deckhand {
 
@@ -40,6 +44,11 @@ struct DaemonConfig {
   RealtimeConfig realtime;
   LogConfig log;
   std::vector<ThreadSpec> threads;  // indexed by ThreadRole
+  // Estimator, control loops, flight modes, telemetry: structs and readers in their areas.
+  EkfConfig ekf;
+  ControlConfig control;
+  FlightConfig flight;
+  TelemetryConfig telemetry;
   // [ppm]: the trainer-port link (config/ppm_config.h)
   PpmConfig ppm = default_ppm_config();
   const ThreadSpec& thread(ThreadRole role) const {
