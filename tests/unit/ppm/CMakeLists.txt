@@ -1,6 +1,7 @@
 # Trainer-port link tests.
 #   test_rc              hardware-free mapping, timelines, SBUS, the link codec (every flavour)
-#   test_drv_ppm         emitters over pipes and ptys, the sender thread (every flavour)
+#   test_drv_ppm         emitters over sockets, the sender thread (every flavour)
+#   test_drv_ppm_tty     SBUS through the serial layer on a pty (host: qemu-user lacks termios2)
 #   test_ppm_encoder_sim the encoder firmware in simavr, driven by the daemon's emitter (host)
 deckhand_add_test(NAME test_rc
   SOURCES test_stick_mapper.cpp test_ppm_config.cpp test_sbus.cpp test_ppm_link.cpp
@@ -12,6 +13,10 @@ deckhand_add_test(NAME test_drv_ppm
   LIBS deckhand_drv_ppm deckhand_alloc_counter util)
 
 if(NOT CMAKE_CROSSCOMPILING)
+  # qemu-user has no TCGETS2/TCSETS2, so real tty opens are tested on the host only.
+  deckhand_add_test(NAME test_drv_ppm_tty SOURCES test_serial_stream.cpp
+    LIBS deckhand_drv_ppm util LABELS unit host-only)
+
   # No skipping: a host build without the AVR toolchain or simavr fails here, with the fix.
   find_program(DECKHAND_AVR_GCC avr-gcc)
   find_program(DECKHAND_MAKE make)
