@@ -116,6 +116,12 @@ DaemonConfig read_daemon_config(TableReader& root) {
     }
     threads->finish();
   }
+  if (auto imu = root.optional_table("imu")) {
+    c.imu = imu::read_imu_config(*imu);
+  }
+  if (auto can = root.optional_table("can")) {
+    c.can = dronecan::read_can_config(*can);
+  }
   root.finish();
   return c;
 }

@@ -7,6 +7,8 @@
 #include "config/toml_reader.h"
 #include "core/log.h"
 #include "core/rt_thread.h"
+#include "dronecan/can_config.h"
+#include "imu/imu_config.h"
 
 namespace deckhand {
 
@@ -39,6 +41,8 @@ struct DaemonConfig {
   RealtimeConfig realtime;
   LogConfig log;
   std::vector<ThreadSpec> threads;  // indexed by ThreadRole
+  imu::ImuConfig imu;               // [imu]  (src/imu/imu_config.h)
+  dronecan::CanConfig can;          // [can]  (src/dronecan/can_config.h)
   const ThreadSpec& thread(ThreadRole role) const {
     return threads[static_cast<std::size_t>(role)];
   }

@@ -97,7 +97,13 @@ std::optional<CanFrame> parse_candump_line(std::string_view line, std::string& e
     }
     f.data[f.len++] = static_cast<std::uint8_t>((hi << 4) | lo);
   }
-  const double t_s = std::strtod(std::string(line.substr(1, close - 1)).c_str(), nullptr);
+  const std::string stamp(line.substr(1, close - 1));
+  char* stamp_end = nullptr;
+  const double t_s = std::strtod(stamp.c_str(), &stamp_end);
+  // int64 nanoseconds hold ±292 years; a log stamp outside [0, 9e9) s is not a time.
+  if (stamp.empty() || stamp_end != stamp.c_str() + stamp.size() || !(t_s >= 0.0 && t_s < 9e9)) {
+    return fail(1, "timestamp is not a number of seconds in [0, 9e9)");
+  }
   f.t_ns = static_cast<std::int64_t>(t_s * 1e9);
   return f;
 }

@@ -270,6 +270,10 @@ TEST(CandumpLog, FormatsAndParsesCanUtilsSyntax) {
   EXPECT_NE(err.find("column 12"), std::string::npos) << err;
   EXPECT_FALSE(parse_candump_line("(1.0) can0 1C0A5A2A#00112233445566778899", err));
   EXPECT_FALSE(parse_candump_line("1.0 can0 123#00", err));
+  // Found by fuzz_candump: a stamp beyond int64 nanoseconds was undefined behaviour.
+  EXPECT_FALSE(parse_candump_line("(17000000000800.123456) vcan0 14041A2A#00", err));
+  EXPECT_NE(err.find("timestamp"), std::string::npos);
+  EXPECT_FALSE(parse_candump_line("(1.2.3) vcan0 14041A2A#00", err));
 }
 
 }  // namespace
