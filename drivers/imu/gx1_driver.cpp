@@ -154,6 +154,7 @@ StartupReport Gx1Driver::start(SerialPort& port) {
   // the streamed command's header can start a candidate.
   parser_.accept_only(only);
   clock_.reset();
+  arrival_.reset();
   return rep;
 }
 
@@ -183,7 +184,8 @@ std::size_t Gx1Driver::poll(SerialPort& port, int timeout_ms, SampleBuffer& out,
       ++stats_.rejected_packets;
       return;
     }
-    s.t_arrival_ns = detail::packet_arrival_ns(t_read, end, io.bytes, char_ns);
+    s.t_arrival_ns =
+        arrival_.estimate(t_read, end, io.bytes, gx1::reply_length(p.command), char_ns);
     const DeviceClock::Mapped m = clock_.update(p.ticks(), s.t_arrival_ns);
     s.t_ns = m.t_ns;
     s.device_ticks = m.ticks;

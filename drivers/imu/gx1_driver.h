@@ -30,6 +30,7 @@ class Gx1Driver final : public ImuDriver {
   gx1::Parser parser_;
   gx1::Gains gains_;
   DeviceClock clock_;
+  detail::ArrivalEstimator arrival_;
   ImuStats stats_;
 };
 

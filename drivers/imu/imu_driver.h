@@ -11,6 +11,7 @@
 // the packet's own wire time and the device latency as the fixed delay.
 //
 // Thread model: thread-bound to the IMU thread (or the CLI's main thread).
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <memory>
@@ -73,11 +74,29 @@ class ImuDriver {
 std::unique_ptr<ImuDriver> make_imu_driver(const ImuConfig& config);
 
 namespace detail {
-// Arrival time of a packet that ended at byte `end` of a read of `n` bytes finished at t_read.
-inline std::int64_t packet_arrival_ns(std::int64_t t_read_ns, std::size_t end, std::size_t n,
-                                      std::int64_t char_ns) noexcept {
-  return t_read_ns - static_cast<std::int64_t>(n - end) * char_ns;
-}
+// Arrival time of each packet's last byte, as an upper bound (what DeviceClock needs): a byte k
+// positions before the end of a read arrived at least k character times before the read
+// returned; and a packet cannot have arrived before the previous one plus its own wire time
+// (this matters when a backlog spans several reads). Non-decreasing. Thread-bound.
+class ArrivalEstimator {
+ public:
+  std::int64_t estimate(std::int64_t t_read_ns, std::size_t end, std::size_t n,
+                        std::size_t packet_bytes, std::int64_t char_ns) noexcept {
+    std::int64_t t = t_read_ns - static_cast<std::int64_t>(n - end) * char_ns;
+    if (have_last_) {
+      t = std::max(t, last_ns_ + static_cast<std::int64_t>(packet_bytes) * char_ns);
+    }
+    t = std::min(t, t_read_ns);
+    last_ns_ = t;
+    have_last_ = true;
+    return t;
+  }
+  void reset() noexcept { have_last_ = false; }
+
+ private:
+  std::int64_t last_ns_ = 0;
+  bool have_last_ = false;
+};
 }  // namespace detail
 
 }  // namespace deckhand::imu

@@ -136,6 +136,7 @@ StartupReport MipDriver::start(SerialPort& port) {
     return rep;
   }
   clock_.reset();
+  arrival_.reset();
   return rep;
 }
 
@@ -169,7 +170,7 @@ std::size_t MipDriver::poll(SerialPort& port, int timeout_ms, SampleBuffer& out,
       return;
     }
     ImuSample& s = d.sample;
-    s.t_arrival_ns = detail::packet_arrival_ns(t_read, end, io.bytes, char_ns);
+    s.t_arrival_ns = arrival_.estimate(t_read, end, io.bytes, p.bytes.size(), char_ns);
     if (d.has_ticks) {
       const DeviceClock::Mapped m = clock_.update(d.ticks, s.t_arrival_ns);
       s.t_ns = m.t_ns;

@@ -35,6 +35,7 @@ class MipDriver final : public ImuDriver {
   mip::Parser parser_;
   mip::DecodeStats decode_stats_;
   DeviceClock clock_;
+  detail::ArrivalEstimator arrival_;
   ImuStats stats_;
   std::int64_t packet_wire_ns_ = 0;
 };

@@ -12,9 +12,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   std::string err;
   const std::string_view line(reinterpret_cast<const char*>(data), size);
   if (auto f = parse_candump_line(line, err)) {
-    if (f->len > 8) std::abort();
+    if (f->len > 8)
+      std::abort();
     auto again = parse_candump_line(format_candump_line(*f, 1.0, "can0"), err);
-    if (!again || !(*again == *f)) std::abort();
+    if (!again || !(*again == *f))
+      std::abort();
   } else if (err.empty()) {
     std::abort();  // a rejection always says why
   }

@@ -21,11 +21,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     f.extended = (data[pos + 3] & 0x80) == 0;
     f.len = static_cast<std::uint8_t>(data[pos + 4] % 10);  // 9 is invalid on purpose
     pos += 5;
-    for (std::uint8_t i = 0; i < f.len && i < 8 && pos < size; ++i) f.data[i] = data[pos++];
+    for (std::uint8_t i = 0; i < f.len && i < 8 && pos < size; ++i)
+      f.data[i] = data[pos++];
     t += 1'000'000 * (f.data[0] & 0x7);
     f.t_ns = t;
     RangeMeasurement m;
-    if (node.on_frame(f, m) && !(std::isfinite(m.range_m) && m.range_m > 0)) std::abort();
+    if (node.on_frame(f, m) && !(std::isfinite(m.range_m) && m.range_m > 0))
+      std::abort();
     CanFrame tx[4];
     node.poll_tx(t, tx);
   }

@@ -19,7 +19,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   while (pos < size) {
     const std::size_t n = step < size - pos ? step : size - pos;
     parser.feed({data + pos, n}, [&](const gx1::Packet& p, std::size_t end) {
-      if (end > n || p.word_count == 0) std::abort();
+      if (end > n || p.word_count == 0)
+        std::abort();
       packet_bytes += gx1::reply_length(p.command);
       ImuSample s;
       gx1::to_sample(p, gx1::Gains{}, s);
@@ -28,7 +29,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     step = 1 + (step * 7 + 3) % 40;
   }
   const auto& st = parser.stats();
-  if (st.bytes != size) std::abort();
-  if (st.skipped_bytes + packet_bytes > size) std::abort();
+  if (st.bytes != size)
+    std::abort();
+  if (st.skipped_bytes + packet_bytes > size)
+    std::abort();
   return 0;
 }

@@ -15,7 +15,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   while (pos < size) {
     const std::size_t n = step < size - pos ? step : size - pos;
     parser.feed({data + pos, n}, [&](const mip::Packet& p, std::size_t end) {
-      if (end > n || p.bytes.size() < 6 || !mip::fields_consistent(p.payload)) std::abort();
+      if (end > n || p.bytes.size() < 6 || !mip::fields_consistent(p.payload))
+        std::abort();
       packet_bytes += p.bytes.size();
       mip::DecodedData d;
       if (mip::decode_imu_data(p, d, stats)) {
@@ -29,7 +30,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     pos += n;
     step = 1 + (step * 5 + 1) % 64;
   }
-  if (parser.stats().bytes != size) std::abort();
-  if (parser.stats().skipped_bytes + packet_bytes > size) std::abort();
+  if (parser.stats().bytes != size)
+    std::abort();
+  if (parser.stats().skipped_bytes + packet_bytes > size)
+    std::abort();
   return 0;
 }

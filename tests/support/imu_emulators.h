@@ -83,10 +83,12 @@ class EmulatorBase {
       write_split(bytes, /*split=*/true);
     }
   }
+  // Each "start streaming" sends set_samples_to_send() good packets, then falls silent.
   void begin_streaming() {
     streaming_ = true;
     fresh_ = true;
     next_ = 0;
+    sent_this_session_ = 0;
   }
   void end_streaming() { streaming_ = false; }
 
@@ -146,7 +148,7 @@ class EmulatorBase {
     if (fresh_ && good) {
       std::lock_guard lock(mutex_);
       sent_.push_back(i);
-      if (static_cast<int>(sent_.size()) >= to_send_) {
+      if (++sent_this_session_ >= to_send_) {
         streaming_ = false;
         done_ = true;
       }
@@ -180,6 +182,7 @@ class EmulatorBase {
   std::vector<std::vector<std::uint8_t>> commands_;
   std::vector<int> sent_;
   int to_send_ = 100;
+  int sent_this_session_ = 0;
 
  protected:
   bool streaming_ = true;  // a unit left streaming by its last user

@@ -1,0 +1,2 @@
+deckhand_add_bench(bench_links bench_links.cpp)
+target_link_libraries(bench_links PRIVATE deckhand_imu deckhand_dronecan)
