@@ -38,6 +38,26 @@ bool is_disconnect_errno(int e) {
   return e == EIO || e == ENXIO || e == ENODEV || e == EPIPE || e == EBADF;
 }
 
+// Standard rates as termios speed codes; 0 = not standard (needs termios2/BOTHER).
+speed_t standard_speed(std::uint32_t baud) {
+  struct Entry {
+    std::uint32_t baud;
+    speed_t code;
+  };
+  static constexpr Entry kTable[] = {{1200, B1200},       {2400, B2400},       {4800, B4800},
+                                     {9600, B9600},       {19200, B19200},     {38400, B38400},
+                                     {57600, B57600},     {115200, B115200},   {230400, B230400},
+                                     {460800, B460800},   {500000, B500000},   {576000, B576000},
+                                     {921600, B921600},   {1000000, B1000000}, {1500000, B1500000},
+                                     {2000000, B2000000}, {3000000, B3000000}, {4000000, B4000000}};
+  for (const Entry& e : kTable) {
+    if (e.baud == baud) {
+      return e.code;
+    }
+  }
+  return 0;
+}
+
 tcflag_t char_size_flag(int bits) {
   switch (bits) {
     case 5: return CS5;
@@ -151,19 +171,33 @@ SerialStatus SerialPort::configure() noexcept {
   // Non-blocking reads regardless of VMIN/VTIME (poll() does the waiting).
   t.c_cc[VMIN] = 0;
   t.c_cc[VTIME] = 0;
+  // A standard rate goes through the classic termios call, which every kernel and emulator
+  // (qemu-user included) translates; only other rates need termios2/BOTHER.
+  const speed_t code = standard_speed(settings_.baud);
+  if (code != 0) {
+    cfsetispeed(&t, code);
+    cfsetospeed(&t, code);
+  }
   if (tcsetattr(fd_, TCSANOW, &t) != 0) {
     last_errno_ = errno;
     return SerialStatus::kIoError;
   }
-  if (const int e = detail::set_baud_termios2(fd_, settings_.baud); e != 0) {
-    last_errno_ = e;
-    return SerialStatus::kUnsupportedBaud;
+  if (code == 0) {
+    if (const int e = detail::set_baud_termios2(fd_, settings_.baud); e != 0) {
+      last_errno_ = e;
+      return SerialStatus::kUnsupportedBaud;
+    }
   }
   std::uint32_t in_baud = 0;
   std::uint32_t out_baud = 0;
   if (const int e = detail::get_baud_termios2(fd_, in_baud, out_baud); e != 0) {
-    last_errno_ = e;
-    return SerialStatus::kIoError;
+    // No TCGETS2 (old kernel, emulator): a standard rate reads back through the old termios.
+    termios back{};
+    if (code == 0 || tcgetattr(fd_, &back) != 0 || cfgetospeed(&back) != code) {
+      last_errno_ = e;
+      return SerialStatus::kUnsupportedBaud;
+    }
+    out_baud = settings_.baud;
   }
   actual_baud_ = out_baud;
   // Real UARTs round to their divisor; more than 3 % off garbles 8-bit frames.

@@ -6,7 +6,8 @@
 
 namespace deckhand::serial::detail {
 
-// Sets input and output speed to `baud` (any integer rate; the driver picks its nearest divisor).
+// Sets input and output speed to `baud` (any integer rate; the driver picks its nearest divisor;
+// a standard rate is stored as its Bxxx code).
 // Returns 0 or an errno value.
 int set_baud_termios2(int fd, std::uint32_t baud) noexcept;
 // Reads the rate the driver actually stored. Returns 0 or an errno value.

@@ -83,10 +83,11 @@ Errors run(const Sim& sim, double seconds, std::uint64_t seed) {
 TEST(DeviceClock, NoDriftOverAnHour) {
   const Sim sim;
   const Errors e = run(sim, 3600.0, 1);
-  std::printf("simulated hour: max |error| after 20 s %.1f us, last-minute mean %.1f us, "
-              "skew %.3f ppm, naive drift %.1f ms\n",
-              e.max_abs_after_warmup_ns / 1e3, e.mean_last_minute_ns / 1e3, e.skew_ppm,
-              e.naive_drift_ns / 1e6);
+  std::printf(
+      "simulated hour: max |error| after 20 s %.1f us, last-minute mean %.1f us, "
+      "skew %.3f ppm, naive drift %.1f ms\n",
+      e.max_abs_after_warmup_ns / 1e3, e.mean_last_minute_ns / 1e3, e.skew_ppm,
+      e.naive_drift_ns / 1e6);
   // Without modelling the skew, the tick timeline drifts by 80 ppm × 3600 s ≈ 288 ms ...
   EXPECT_GT(std::fabs(e.naive_drift_ns), 250e6);
   // ... with it, every sample after the first 20 s is within 0.1 ms of the truth, and the last
