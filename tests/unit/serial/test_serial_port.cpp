@@ -4,6 +4,8 @@
 #include <termios.h>
 
 #include <array>
+#include <cerrno>
+#include <cstdio>
 #include <numeric>
 #include <thread>
 #include <vector>
@@ -11,6 +13,7 @@
 #include "core/alloc_counter.h"
 #include "core/clock.h"
 #include "drivers/serial/serial_port.h"
+#include "drivers/serial/termios2.h"
 #include "tests/support/pty_pair.h"
 
 namespace deckhand::serial {
@@ -18,12 +21,46 @@ namespace {
 
 using testing::PtyPair;
 
+// What this kernel path can express. On a Linux kernel both are true; qemu-user 7.2 (the cross
+// flavours' test runner) translates neither TCGETS2 nor the B921600 cflag code, and there
+// SerialPort must refuse the rate as a value (kUnsupportedBaud) instead of opening at a wrong
+// speed. The tests check whichever behaviour applies and say which.
+bool has_termios2(int fd) {
+  std::uint32_t in = 0;
+  std::uint32_t out = 0;
+  return detail::get_baud_termios2(fd, in, out) == 0;
+}
+bool classic_rate_round_trips(int fd, speed_t code) {
+  termios t{};
+  if (tcgetattr(fd, &t) != 0) {
+    return false;
+  }
+  cfsetospeed(&t, code);
+  cfsetispeed(&t, code);
+  termios back{};
+  return tcsetattr(fd, TCSANOW, &t) == 0 && tcgetattr(fd, &back) == 0 && cfgetospeed(&back) == code;
+}
+
 TEST(SerialPort, StandardBaudsAreRawAndReadBack) {
   for (std::uint32_t baud : {38400u, 115200u, 921600u}) {
     PtyPair pty;
     SerialPort port;
     SerialSettings s;
     s.baud = baud;
+    const speed_t expected = baud == 38400 ? B38400 : baud == 115200 ? B115200 : B921600;
+    {
+      PtyPair probe;
+      if (!has_termios2(probe.master_fd()) &&
+          !classic_rate_round_trips(probe.master_fd(), expected)) {
+        std::printf(
+            "note: %u baud cannot be expressed on this kernel path (qemu-user?): "
+            "checking that open() refuses it\n",
+            baud);
+        EXPECT_EQ(port.open(pty.slave_path().c_str(), s), SerialStatus::kUnsupportedBaud);
+        EXPECT_FALSE(port.is_open());
+        continue;
+      }
+    }
     ASSERT_EQ(port.open(pty.slave_path().c_str(), s), SerialStatus::kOk) << baud;
     EXPECT_EQ(port.actual_baud(), baud);
     termios t{};
@@ -34,7 +71,6 @@ TEST(SerialPort, StandardBaudsAreRawAndReadBack) {
     EXPECT_EQ(t.c_cflag & CSIZE, static_cast<tcflag_t>(CS8));
     EXPECT_EQ(t.c_cflag & (PARENB | CSTOPB), 0u);
     // A standard rate is stored as its Bxxx code, visible to old-termios tools.
-    const speed_t expected = baud == 38400 ? B38400 : baud == 115200 ? B115200 : B921600;
     EXPECT_EQ(cfgetospeed(&t), expected);
   }
 }
@@ -46,6 +82,15 @@ TEST(SerialPort, StandardBaudsAreRawAndReadBack) {
 TEST(SerialPort, SbusRateThroughBotherOnPty) {
   PtyPair pty;
   SerialPort port;
+  if (!has_termios2(pty.master_fd())) {
+    std::printf(
+        "note: no TCGETS2/TCSETS2 on this kernel path (qemu-user 7.2 does not translate "
+        "them): checking that 100000 baud is refused, not approximated\n");
+    EXPECT_EQ(port.open(pty.slave_path().c_str(), SerialSettings::sbus()),
+              SerialStatus::kUnsupportedBaud);
+    EXPECT_FALSE(port.is_open());
+    return;
+  }
   ASSERT_EQ(port.open(pty.slave_path().c_str(), SerialSettings::sbus()), SerialStatus::kOk);
   EXPECT_EQ(port.actual_baud(), 100000u);
   EXPECT_EQ(port.effective_settings().baud, 100000u);
@@ -94,10 +139,14 @@ TEST(SerialPort, ExclusiveOpenRefusesSecondOpener) {
   SerialPort first;
   SerialPort second;
   ASSERT_EQ(first.open(pty.slave_path().c_str(), SerialSettings{}), SerialStatus::kOk);
-  // TIOCEXCL is set (root ignores it, so the flock is what refuses us here).
+  // TIOCEXCL is set (root ignores it, so the flock is what refuses us here). qemu-user does not
+  // translate TIOCGEXCL, so the flag can only be read back natively.
   int excl = 0;
-  ASSERT_EQ(ioctl(first.fd(), TIOCGEXCL, &excl), 0);
-  EXPECT_EQ(excl, 1);
+  if (ioctl(first.fd(), TIOCGEXCL, &excl) == 0) {
+    EXPECT_EQ(excl, 1);
+  } else {
+    std::printf("note: TIOCGEXCL not available here (errno %d); checking the flock only\n", errno);
+  }
   EXPECT_EQ(second.open(pty.slave_path().c_str(), SerialSettings{}), SerialStatus::kBusy);
   first.close();
   EXPECT_EQ(second.open(pty.slave_path().c_str(), SerialSettings{}), SerialStatus::kOk);
