@@ -116,6 +116,20 @@ DaemonConfig read_daemon_config(TableReader& root) {
     }
     threads->finish();
   }
+  // Estimator, control loops, flight modes, telemetry (readers in their areas, inline).
+  if (auto t = root.optional_table("ekf")) {
+    c.ekf = read_ekf_config(*t);
+  }
+  if (auto t = root.optional_table("control")) {
+    c.control = read_control_config(*t);
+  }
+  if (auto t = root.optional_table("flight")) {
+    c.flight = read_flight_config(*t);
+  }
+  if (auto t = root.optional_table("telemetry")) {
+    c.telemetry = read_telemetry_config(*t);
+  }
+  // Serial IMU and DroneCAN (readers in src/imu and src/dronecan, inline).
   if (auto imu = root.optional_table("imu")) {
     c.imu = imu::read_imu_config(*imu);
   }
