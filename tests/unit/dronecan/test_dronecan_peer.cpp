@@ -42,8 +42,9 @@ void require_tools() {
     ASSERT_TRUE(std::filesystem::exists(tool))
         << tool << " missing: install the packages in tools/deps/links.txt";
   }
-  ASSERT_EQ(run("/usr/bin/python3 -c 'import can; print(1)'"), "1\n")
-      << "python3-can missing: install the packages in tools/deps/links.txt";
+  // Importing python-can takes seconds on a loaded machine: ask once per process.
+  static const std::string have_can = run("/usr/bin/python3 -c 'import can; print(1)'");
+  ASSERT_EQ(have_can, "1\n") << "python3-can missing: install the packages in tools/deps/links.txt";
 }
 
 std::string temp_path(const char* name) {
