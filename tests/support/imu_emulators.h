@@ -200,6 +200,8 @@ class Gx1Emulator : public EmulatorBase {
     eeprom_[imu::gx1::kEepromAccelGainScale] = 8500;
     eeprom_[imu::gx1::kEepromMagGainScale] = 2000;
   }
+  // The thread must stop before this class's members go (the base destructor runs too late).
+  ~Gx1Emulator() override { stop(); }
   imu::gx1::Gains gains() const { return {8500, 7000, 2000}; }
   std::uint8_t streaming_command() const { return command_; }
 
@@ -260,6 +262,7 @@ class MipEmulator : public EmulatorBase {
     const std::uint8_t sets[] = {imu::mip::kSetBase, imu::mip::kSet3dm};
     parser_.accept_sets(sets);
   }
+  ~MipEmulator() override { stop(); }
   // Makes the device refuse one command with this error code.
   void refuse(std::uint8_t command, std::uint8_t code) {
     refused_command_ = command;
