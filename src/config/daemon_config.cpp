@@ -132,6 +132,13 @@ DaemonConfig read_daemon_config(TableReader& root) {
   if (auto ppm = root.optional_table("ppm")) {
     c.ppm = read_ppm_config(*ppm);
   }
+  // Serial IMU and DroneCAN (readers in src/imu and src/dronecan, inline).
+  if (auto imu = root.optional_table("imu")) {
+    c.imu = imu::read_imu_config(*imu);
+  }
+  if (auto can = root.optional_table("can")) {
+    c.can = dronecan::read_can_config(*can);
+  }
   root.finish();
   return c;
 }

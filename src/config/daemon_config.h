@@ -9,8 +9,10 @@
 #include "control/control_config.h"
 #include "core/log.h"
 #include "core/rt_thread.h"
+#include "dronecan/can_config.h"
 #include "estimation/ekf_config.h"
 #include "flight/flight_config.h"
+#include "imu/imu_config.h"
 #include "telemetry/telemetry_config.h"
 
 namespace deckhand {
@@ -51,6 +53,8 @@ struct DaemonConfig {
   TelemetryConfig telemetry;
   // [ppm]: the trainer-port link (config/ppm_config.h)
   PpmConfig ppm = default_ppm_config();
+  imu::ImuConfig imu;       // [imu]  (src/imu/imu_config.h)
+  dronecan::CanConfig can;  // [can]  (src/dronecan/can_config.h)
   const ThreadSpec& thread(ThreadRole role) const {
     return threads[static_cast<std::size_t>(role)];
   }
