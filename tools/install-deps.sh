@@ -3,6 +3,8 @@
 # Used by the README's Quick start and by .ci/run, so a new machine and CI install the same set.
 #   tools/install-deps.sh            all groups
 #   tools/install-deps.sh build      only tools/deps/build.txt
+# A line "pkg @cmd" is satisfied when the command cmd is already on PATH (npm ships inside
+# NodeSource's nodejs, which conflicts with Debian's npm package).
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 groups=("$@")
@@ -20,7 +22,9 @@ for g in "${groups[@]}"; do
   done < "$f"
 done
 missing=()
-for p in "${pkgs[@]}"; do
+for entry in "${pkgs[@]}"; do
+  read -r p cmd <<<"$entry"
+  if [ -n "${cmd:-}" ] && command -v "${cmd#@}" >/dev/null 2>&1; then continue; fi
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
 if [ ${#missing[@]} -eq 0 ]; then
