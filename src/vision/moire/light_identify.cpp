@@ -1,0 +1,241 @@
+#include "vision/moire/light_identify.h"
+
+#include <algorithm>
+
+#include "vision/moire/det_math.h"
+
+namespace deckhand::moire {
+
+namespace {
+
+constexpr int kA = 0, kB = 1, kC = 2, kD = 3, kE = 4;
+constexpr int kMaxConsidered = 8;  // strongest blobs tried when there are more than five
+
+double cross2(const Vec2& a, const Vec2& b) {
+  return a.x() * b.y() - a.y() * b.x();
+}
+double dot2(const Vec2& a, const Vec2& b) {
+  return a.x() * b.x() + a.y() * b.y();
+}
+
+// Positive winding B→C→D→E (convex) in image coordinates.
+bool winds_positively(const Vec2& b, const Vec2& c, const Vec2& d, const Vec2& e) {
+  return cross2(c - b, d - b) > 0 && cross2(d - c, e - c) > 0 && cross2(e - d, b - d) > 0 &&
+         cross2(b - e, c - e) > 0;
+}
+
+struct TripleFit {
+  int a = -1, b = -1, c = -1;
+  double dist = 1e9;  // A's distance from line BC / |BC|
+};
+
+// The most collinear triple with a middle point, among `idx` (count points).
+TripleFit best_triple(const std::array<Vec2, kLightCount>& n, const int* idx, int count) {
+  TripleFit best;
+  for (int i = 0; i < count; ++i) {
+    for (int j = 0; j < count; ++j) {
+      for (int m = 0; m < count; ++m) {
+        if (i >= j || m == i || m == j) {
+          continue;
+        }
+        const Vec2 e1 = n[static_cast<std::size_t>(idx[i])],
+                   e2 = n[static_cast<std::size_t>(idx[j])];
+        const Vec2 p = n[static_cast<std::size_t>(idx[m])];
+        const Vec2 d = e2 - e1;
+        const double len2 = dot2(d, d);
+        if (!(len2 > 0)) {
+          continue;
+        }
+        const double t = dot2(p - e1, d) / len2;
+        // A is 5/24 of the way from B in the plane; perspective moves it, but not past the middle.
+        const bool near_e1 = t > 0.04 && t<0.46, near_e2 = t> 0.54 && t < 0.96;
+        if (!near_e1 && !near_e2) {
+          continue;
+        }
+        const double dist = det_abs(cross2(d, p - e1)) / len2;
+        if (dist < best.dist) {
+          best.dist = dist;
+          best.a = idx[m];
+          best.b = near_e1 ? idx[i] : idx[j];
+          best.c = near_e1 ? idx[j] : idx[i];
+        }
+      }
+    }
+  }
+  return best;
+}
+
+// Labels five points; order[k] = index into n of light k (A..E).
+bool label_five(const std::array<Vec2, kLightCount>& n, const int* idx, double max_col,
+                std::array<int, kLightCount>* order, double* score) {
+  const TripleFit t = best_triple(n, idx, 5);
+  if (t.a < 0 || t.dist > max_col) {
+    return false;
+  }
+  int rest[2], nr = 0;
+  for (int k = 0; k < 5; ++k) {
+    if (idx[k] != t.a && idx[k] != t.b && idx[k] != t.c) {
+      rest[nr++] = idx[k];
+    }
+  }
+  const auto P = [&](int i) { return n[static_cast<std::size_t>(i)]; };
+  for (int s = 0; s < 2; ++s) {
+    const int d = rest[s], e = rest[1 - s];
+    if (winds_positively(P(t.b), P(t.c), P(d), P(e))) {
+      *order = {t.a, t.b, t.c, d, e};
+      *score = t.dist;
+      return true;
+    }
+  }
+  return false;
+}
+
+// Four points, no history: A-B-C must be complete; the fourth is E when the right angle of
+// the corner triangle is at B, D when it is at C.
+bool label_four_from_line(const std::array<Vec2, kLightCount>& n, const int* idx, double max_col,
+                          std::array<int, kLightCount>* order) {
+  const TripleFit t = best_triple(n, idx, 4);
+  if (t.a < 0 || t.dist > max_col) {
+    return false;
+  }
+  int x = -1;
+  for (int k = 0; k < 4; ++k) {
+    if (idx[k] != t.a && idx[k] != t.b && idx[k] != t.c) {
+      x = idx[k];
+    }
+  }
+  const Vec2 b = n[static_cast<std::size_t>(t.b)], c = n[static_cast<std::size_t>(t.c)],
+             p = n[static_cast<std::size_t>(x)];
+  const Vec2 bc = c - b, bp = p - b, cb = b - c, cp = p - c;
+  const double cos_b = det_abs(dot2(bc, bp)) / det_sqrt(dot2(bc, bc) * dot2(bp, bp));
+  const double cos_c = det_abs(dot2(cb, cp)) / det_sqrt(dot2(cb, cb) * dot2(cp, cp));
+  *order = {t.a, t.b, t.c, -1, -1};
+  if (cos_b < cos_c) {
+    (*order)[kE] = x;
+    return cross2(c - b, p - b) > 0;
+  }
+  (*order)[kD] = x;
+  return cross2(c - b, p - b) > 0;
+}
+
+}  // namespace
+
+bool identify_lights(std::span<const LightBlob> blobs, const CameraModel& camera,
+                     const IdentifiedLights* previous, const IdentifySettings& settings,
+                     IdentifiedLights* out) {
+  *out = IdentifiedLights{};
+  // Undistort the candidates (border-clipped blobs are not trusted for geometry).
+  std::array<Vec2, kMaxConsidered> px{}, nn{};
+  std::array<int, kMaxConsidered> src{};
+  int m = 0;
+  for (std::size_t i = 0; i < blobs.size() && m < kMaxConsidered; ++i) {
+    if (blobs[i].touches_border) {
+      continue;
+    }
+    const auto u = camera.undistort_pixel(blobs[i].centroid_px);
+    if (!u) {
+      continue;
+    }
+    px[static_cast<std::size_t>(m)] = blobs[i].centroid_px;
+    nn[static_cast<std::size_t>(m)] = *u;
+    src[static_cast<std::size_t>(m)] = static_cast<int>(i);
+    ++m;
+  }
+
+  std::array<int, kLightCount> order{{-1, -1, -1, -1, -1}};
+  bool found = false;
+  if (m >= 5) {
+    double best = 1e9;
+    // Every 5-subset of the (at most 8) strongest candidates; fewest first is the common case.
+    std::array<int, 5> c{{0, 1, 2, 3, 4}};
+    while (true) {
+      std::array<Vec2, kLightCount> pts{};
+      int local[5];
+      for (int k = 0; k < 5; ++k) {
+        pts[static_cast<std::size_t>(k)] =
+            nn[static_cast<std::size_t>(c[static_cast<std::size_t>(k)])];
+        local[k] = k;
+      }
+      std::array<int, kLightCount> o{};
+      double score = 0;
+      if (label_five(pts, local, settings.max_collinearity, &o, &score) && score < best) {
+        best = score;
+        for (int k = 0; k < 5; ++k) {
+          order[static_cast<std::size_t>(k)] =
+              c[static_cast<std::size_t>(o[static_cast<std::size_t>(k)])];
+        }
+        found = true;
+      }
+      // Next combination in lexicographic order.
+      int k = 4;
+      while (k >= 0 && c[static_cast<std::size_t>(k)] == m - 5 + k) {
+        --k;
+      }
+      if (k < 0) {
+        break;
+      }
+      ++c[static_cast<std::size_t>(k)];
+      for (int j = k + 1; j < 5; ++j) {
+        c[static_cast<std::size_t>(j)] = c[static_cast<std::size_t>(j - 1)] + 1;
+      }
+    }
+    if (found) {
+      out->collinearity = best;
+    }
+  }
+  if (!found && m >= 4 && previous != nullptr && previous->count >= 4) {
+    // Continuity: each previous light claims the nearest candidate inside the gate.
+    std::array<bool, kMaxConsidered> taken{};
+    int matched = 0;
+    for (int l = 0; l < kLightCount; ++l) {
+      if (!previous->present[static_cast<std::size_t>(l)]) {
+        continue;
+      }
+      int best = -1;
+      double best_d2 = settings.gate_px * settings.gate_px;
+      for (int k = 0; k < m; ++k) {
+        const Vec2 d =
+            px[static_cast<std::size_t>(k)] - previous->pixel[static_cast<std::size_t>(l)];
+        const double d2 = dot2(d, d);
+        if (!taken[static_cast<std::size_t>(k)] && d2 < best_d2) {
+          best_d2 = d2;
+          best = k;
+        }
+      }
+      if (best >= 0) {
+        taken[static_cast<std::size_t>(best)] = true;
+        order[static_cast<std::size_t>(l)] = best;
+        ++matched;
+      }
+    }
+    found = matched >= 4;
+    out->from_history = found;
+  }
+  if (!found && m == 4) {
+    const int local[4] = {0, 1, 2, 3};
+    std::array<Vec2, kLightCount> pts{};
+    for (int k = 0; k < 4; ++k) {
+      pts[static_cast<std::size_t>(k)] = nn[static_cast<std::size_t>(k)];
+    }
+    found = label_four_from_line(pts, local, settings.max_collinearity, &order);
+  }
+  if (!found) {
+    return false;
+  }
+  for (int l = 0; l < kLightCount; ++l) {
+    const int k = order[static_cast<std::size_t>(l)];
+    if (k < 0) {
+      continue;
+    }
+    const auto kk = static_cast<std::size_t>(k);
+    const auto ll = static_cast<std::size_t>(l);
+    out->pixel[ll] = px[kk];
+    out->normalized[ll] = nn[kk];
+    out->present[ll] = true;
+    out->blob_index[ll] = src[kk];
+    ++out->count;
+  }
+  return out->count >= 4;
+}
+
+}  // namespace deckhand::moire

@@ -1,0 +1,46 @@
+#pragma once
+// Labels detected lights A–E (paper §II: "the off-corner red light used to determine the
+// orientation of the target").
+//
+// B, C, D, E are the board's corners and A sits on edge BC next to B, so in any view from above
+// A, B, C are the one collinear triple, A is its middle point, B its end nearer A, and the
+// corner quadrilateral B→C→D→E winds positively in image coordinates (x right, y down) — a
+// mirror-image candidate is rejected. Only the light centroids are undistorted (the image is
+// not). With more blobs than lights the best-scoring set of five wins; with four, the labels
+// are carried over from the previous frame by nearest prediction, or (with no history) read
+// from the A-B-C line when it is complete.
+//
+// Value types and free functions; reentrant.
+#include <array>
+#include <span>
+
+#include "geometry/camera_model.h"
+#include "targets/target_file.h"
+#include "vision/moire/light_detector.h"
+
+namespace deckhand::moire {
+
+inline constexpr int kLightCount = 5;  // index 0..4 = A..E
+
+struct IdentifiedLights {
+  std::array<Vec2, kLightCount> pixel{};       // distorted pixel centroids
+  std::array<Vec2, kLightCount> normalized{};  // undistorted normalised coordinates
+  std::array<bool, kLightCount> present{};
+  std::array<int, kLightCount> blob_index{{-1, -1, -1, -1, -1}};
+  int count = 0;
+  bool from_history = false;  // labels were carried over from the previous frame
+  double collinearity = 0;    // A's distance from line BC / |BC| (0 = perfect)
+};
+
+struct IdentifySettings {
+  double max_collinearity = 0.06;  // A off line BC, relative to |BC|
+  double gate_px = 40.0;           // 4-light continuity: max distance from the prediction
+};
+
+// `previous` (optional) holds last frame's lights with their pixel positions (predicted for
+// this frame by the caller). Returns false when no labelling is consistent.
+bool identify_lights(std::span<const LightBlob> blobs, const CameraModel& camera,
+                     const IdentifiedLights* previous, const IdentifySettings& settings,
+                     IdentifiedLights* out);
+
+}  // namespace deckhand::moire

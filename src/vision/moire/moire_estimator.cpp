@@ -1,0 +1,518 @@
+#include "vision/moire/moire_estimator.h"
+
+#include <algorithm>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+#include "core/clock.h"
+#include "vision/moire/det_linalg.h"
+
+namespace deckhand::moire {
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kTwoPi = 2.0 * kDetPi;
+
+constexpr std::array<std::string_view, kColCount> kColumnNames{
+    "lights",       "init_source",  "att_x_src",     "att_y_src",    "phase_fx_rad",
+    "wrap_fx",      "phase_cx_rad", "wrap_cx",       "phase_fy_rad", "wrap_fy",
+    "phase_cy_rad", "wrap_cy",      "phase_px_rad",  "phase_py_rad", "z_eq1_m",
+    "yaw_eq17_deg", "x_eq10_m",     "y_eq10_m",      "pnp_x_m",      "pnp_y_m",
+    "pnp_z_m",      "pnp_roll_deg", "pnp_pitch_deg", "pnp_yaw_deg",  "light_rms_px"};
+constexpr std::array<std::string_view, 5> kStageNames{"lights", "pose", "sample", "dft",
+                                                      "attitude"};
+enum Stage { kStageLights, kStagePose, kStageSample, kStageDft, kStageAttitude };
+
+constexpr double rad2deg(double r) {
+  return r * (180.0 / kDetPi);
+}
+
+}  // namespace
+
+struct MoireEstimator::State {
+  CameraModel camera;
+  SensorModel sensor;
+  MoireTarget target;
+  CameraMount mount;
+  Pose camera_from_body;
+  MoireSettings settings;
+  LightDetector detector;
+  ChannelLut lut;
+  std::array<const MoireWindow*, kWindowCount> windows{};
+  std::array<WindowOptics, kWindowCount> optics{};
+  PaperUnwrapper paper_x;
+  PaperUnwrapper paper_y;
+  Detail detail;
+
+  // Tracking state.
+  bool have_history = false;
+  int frames_lost = 0;
+  IdentifiedLights last_lights;
+  CameraPoseCT last_camera;
+  std::array<double, 2> last_principal_phase{kNaN, kNaN};
+  std::int64_t last_t_ns = 0;
+
+  State(const CameraModel& cam, const SensorModel& sen, const MoireTarget& tgt,
+        const CameraMount& mnt, const MoireSettings& set, std::array<const MoireWindow*, 4> w,
+        std::array<WindowOptics, 4> o)
+      : camera(cam),
+        sensor(sen),
+        target(tgt),
+        mount(mnt),
+        camera_from_body(invert(mnt.body_from_camera)),
+        settings(set),
+        detector(cam.width(), cam.height(), cam.pixel_format(), set.lights),
+        lut(ChannelLut::make(sen.gamma, set.linearize_gamma)),
+        windows(w),
+        optics(o),
+        paper_x(o[kFx], w[kFx]->start_m, o[kCx], w[kCx]->start_m),
+        paper_y(o[kFy], w[kFy]->start_m, o[kCy], w[kCy]->start_m) {}
+};
+
+namespace {
+
+std::array<const MoireWindow*, 4> find_windows(const MoireTarget& t) {
+  std::array<const MoireWindow*, 4> w{};
+  for (int i = 0; i < kWindowCount; ++i) {
+    w[static_cast<std::size_t>(i)] = t.window(kWindowNames[static_cast<std::size_t>(i)]);
+    if (w[static_cast<std::size_t>(i)] == nullptr) {
+      throw std::invalid_argument(std::string("moire target ") + t.name + " has no window " +
+                                  kWindowNames[static_cast<std::size_t>(i)]);
+    }
+  }
+  return w;
+}
+
+std::array<WindowOptics, 4> make_optics(const MoireTarget& t,
+                                        const std::array<const MoireWindow*, 4>& w,
+                                        RefractionModel m) {
+  std::array<WindowOptics, 4> o{};
+  for (int i = 0; i < kWindowCount; ++i) {
+    o[static_cast<std::size_t>(i)] = window_optics(t, *w[static_cast<std::size_t>(i)], m);
+  }
+  return o;
+}
+
+}  // namespace
+
+MoireEstimator::MoireEstimator(const CameraModel& camera, const SensorModel& sensor,
+                               const MoireTarget& target, const CameraMount& mount,
+                               const MoireSettings& settings) {
+  if (camera.pixel_format() == PixelFormat::kGrey) {
+    throw std::invalid_argument(
+        "the moire estimator needs colour (YUYV or RGB24) to see the red lights; camera " +
+        camera.name() + " is GREY");
+  }
+  const auto w = find_windows(target);
+  s_ = std::make_unique<State>(camera, sensor, target, mount, settings, w,
+                               make_optics(target, w, settings.refraction));
+}
+
+MoireEstimator::~MoireEstimator() = default;
+
+const MoireEstimator::Detail& MoireEstimator::detail() const noexcept {
+  return s_->detail;
+}
+const MoireSettings& MoireEstimator::settings() const noexcept {
+  return s_->settings;
+}
+const CameraModel& MoireEstimator::camera() const noexcept {
+  return s_->camera;
+}
+const std::array<WindowOptics, kWindowCount>& MoireEstimator::optics() const noexcept {
+  return s_->optics;
+}
+
+std::span<const std::string_view> MoireEstimator::extra_column_names() const {
+  return kColumnNames;
+}
+std::span<const std::string_view> MoireEstimator::stage_names() const {
+  return kStageNames;
+}
+
+void MoireEstimator::reset() {
+  s_->have_history = false;
+  s_->frames_lost = 0;
+  s_->last_principal_phase = {kNaN, kNaN};
+  s_->paper_x.reset();
+  s_->paper_y.reset();
+}
+
+VisionMeasurement MoireEstimator::process(const ImageView& image, std::uint64_t frame,
+                                          std::int64_t t_capture_ns) {
+  State& s = *s_;
+  Detail& d = s.detail;
+  const MoireSettings& set = s.settings;
+  VisionMeasurement m;
+  m.frame = frame;
+  m.t_capture_ns = t_capture_ns;
+  m.extra.fill(kNaN);
+  d.ok = false;
+  d.blob_count = 0;
+  d.lights = IdentifiedLights{};
+  for (auto& p : d.phases) {
+    p.valid = false;
+  }
+  for (auto& p : d.plans) {
+    p.valid = false;
+  }
+  d.source = {AttitudeSource::kLights, AttitudeSource::kLights};
+  d.principal_phase = {kNaN, kNaN};
+  std::int64_t t_stage = monotonic_ns();
+  auto stage_done = [&](Stage st) {
+    const std::int64_t now = monotonic_ns();
+    m.stage_ns[static_cast<std::size_t>(st)] = now - t_stage;
+    t_stage = now;
+  };
+  auto lose = [&]() {
+    if (++s.frames_lost > set.history_frames) {
+      s.have_history = false;
+      s.last_principal_phase = {kNaN, kNaN};
+      s.paper_x.reset();
+      s.paper_y.reset();
+    }
+    m.status = VisionStatus::kLost;
+    return m;
+  };
+  if (image.width != s.camera.width() || image.height != s.camera.height() ||
+      image.format != s.camera.pixel_format() || !image.valid()) {
+    return lose();
+  }
+
+  // ---- lights ----
+  const IdentifiedLights* prev = s.have_history ? &s.last_lights : nullptr;
+  bool identified = false;
+  if (set.tracking && prev != nullptr) {
+    double x0 = 1e9, y0 = 1e9, x1 = -1e9, y1 = -1e9;
+    for (int i = 0; i < kLightCount; ++i) {
+      if (prev->present[static_cast<std::size_t>(i)]) {
+        const Vec2& p = prev->pixel[static_cast<std::size_t>(i)];
+        x0 = std::min(x0, p.x());
+        y0 = std::min(y0, p.y());
+        x1 = std::max(x1, p.x());
+        y1 = std::max(y1, p.y());
+      }
+    }
+    const double mx = set.roi_margin_px + set.roi_margin_frac * (x1 - x0);
+    const double my = set.roi_margin_px + set.roi_margin_frac * (y1 - y0);
+    const PixelRect roi{static_cast<int>(x0 - mx), static_cast<int>(y0 - my),
+                        static_cast<int>(x1 + mx) + 1, static_cast<int>(y1 + my) + 1};
+    d.blob_count = s.detector.detect(image, roi, d.blobs);
+    m.flags |= kFlagTracking;
+    identified = identify_lights(std::span<const LightBlob>(d.blobs.data(), d.blob_count), s.camera,
+                                 prev, set.identify, &d.lights);
+  }
+  if (!identified) {
+    if ((m.flags & kFlagTracking) != 0) {
+      m.flags |= kMoireFlagFullSearch;
+    }
+    d.blob_count = s.detector.detect(image, s.detector.full_frame(), d.blobs);
+    identified = identify_lights(std::span<const LightBlob>(d.blobs.data(), d.blob_count), s.camera,
+                                 prev, set.identify, &d.lights);
+  }
+  stage_done(kStageLights);
+  m.extra[kColLights] = identified ? d.lights.count : 0;
+  if (!identified) {
+    return lose();
+  }
+  if (d.lights.count < kLightCount) {
+    m.flags |= kFlagLightMissing;
+  }
+  for (int b = 0; b < d.blob_count; ++b) {
+    if (d.blobs[static_cast<std::size_t>(b)].touches_border) {
+      m.flags |= kFlagPartialTarget;
+    }
+  }
+
+  // ---- pose from the lights ----
+  PlanarPoints pts;
+  for (int i = 0; i < kLightCount; ++i) {
+    if (d.lights.present[static_cast<std::size_t>(i)]) {
+      pts.add(s.target.lights[static_cast<std::size_t>(i)].position_m,
+              d.lights.normalized[static_cast<std::size_t>(i)]);
+    }
+  }
+  d.pnp = solve_planar_pnp(pts);
+  if (pts.count == 4 && s.have_history) {
+    // Four points fit a homography exactly, so the planar ambiguity has no residual to decide
+    // it: continuity does.
+    const PnpResult cont = refine_pnp(pts, s.last_camera);
+    if (cont.ok) {
+      d.pnp = cont;
+    }
+  }
+  const double f = s.camera.intrinsics().fx;
+  if (!d.pnp.ok || d.pnp.rms_residual_n * f > set.max_light_residual_px) {
+    stage_done(kStagePose);
+    return lose();
+  }
+  m.extra[kColLightRms] = d.pnp.rms_residual_n * f;
+  // Paper eq. 1 over BC, CD, ED, EB and eq. 17 from EB and DC (image directions, in body axes).
+  {
+    PlanarPoints all;
+    std::array<int, 5> at{{-1, -1, -1, -1, -1}};
+    for (int i = 0; i < kLightCount; ++i) {
+      if (d.lights.present[static_cast<std::size_t>(i)]) {
+        at[static_cast<std::size_t>(i)] = all.count;
+        all.add(s.target.lights[static_cast<std::size_t>(i)].position_m,
+                d.lights.normalized[static_cast<std::size_t>(i)]);
+      }
+    }
+    std::array<int, 8> edges{};
+    int ne = 0;
+    const int pairs[4][2] = {{1, 2}, {2, 3}, {4, 3}, {4, 1}};  // BC, CD, ED, EB
+    for (const auto& p : pairs) {
+      if (at[static_cast<std::size_t>(p[0])] >= 0 && at[static_cast<std::size_t>(p[1])] >= 0) {
+        edges[static_cast<std::size_t>(2 * ne)] = at[static_cast<std::size_t>(p[0])];
+        edges[static_cast<std::size_t>(2 * ne + 1)] = at[static_cast<std::size_t>(p[1])];
+        ++ne;
+      }
+    }
+    d.altitude_eq1_m = altitude_similar_triangles(all, edges, ne);
+    // Yaw: the target's +x (E→B, D→C) seen in the image, expressed in body axes.
+    double sx = 0, sy = 0;
+    const int lines[2][2] = {{4, 1}, {3, 2}};  // E→B, D→C
+    for (const auto& l : lines) {
+      if (d.lights.present[static_cast<std::size_t>(l[0])] &&
+          d.lights.present[static_cast<std::size_t>(l[1])]) {
+        const Vec2 dir = d.lights.normalized[static_cast<std::size_t>(l[1])] -
+                         d.lights.normalized[static_cast<std::size_t>(l[0])];
+        const Vec3 dir_B = mulv(s.mount.body_from_camera.R, Vec3(dir.x(), dir.y(), 0.0));
+        const double len = det_sqrt(dir_B.x() * dir_B.x() + dir_B.y() * dir_B.y());
+        if (len > 0) {
+          sx += dir_B.x() / len;
+          sy += dir_B.y() / len;
+        }
+      }
+    }
+    // T's x axis appears in B at angle −yaw (SPEC §1 level case).
+    d.yaw_eq17_rad = (sx != 0 || sy != 0) ? -det_atan2(sy, sx) : kNaN;
+    m.extra[kColZEq1] = -d.altitude_eq1_m;
+    m.extra[kColYawEq17] = rad2deg(d.yaw_eq17_rad);
+  }
+  const CameraPoseCT pnp_camera = d.pnp.pose;
+  {
+    const Pose T_C{pnp_camera.R_TC(), pnp_camera.camera_in_target()};
+    const Pose T_B = compose(T_C, s.camera_from_body);
+    const EulerZyx e = det_euler_from_rotation(T_B.R);
+    m.extra[kColPnpX] = T_B.p.x();
+    m.extra[kColPnpY] = T_B.p.y();
+    m.extra[kColPnpZ] = T_B.p.z();
+    m.extra[kColPnpRoll] = rad2deg(e.roll_rad);
+    m.extra[kColPnpPitch] = rad2deg(e.pitch_rad);
+    m.extra[kColPnpYaw] = rad2deg(e.yaw_rad);
+  }
+  m.extra[kColInitSource] = static_cast<double>(InitSource::kPlanarPnp);
+  stage_done(kStagePose);
+
+  CameraPoseCT cam = pnp_camera;
+  const double h_pnp = -cam.camera_in_target().z();
+  if (set.mode == MoireMode::kMoire) {
+    // ---- sample ----
+    for (int w = 0; w < kWindowCount; ++w) {
+      const auto k = static_cast<std::size_t>(w);
+      build_window_plan(s.camera, pnp_camera, *s.windows[k], s.optics[k], set.plan, &d.plans[k]);
+      sample_window_fixed(image, d.plans[k], set.channel, s.lut, &d.sums[k]);
+    }
+    stage_done(kStageSample);
+    // ---- dft ----
+    for (int w = 0; w < kWindowCount; ++w) {
+      const auto k = static_cast<std::size_t>(w);
+      measure_window_phase(d.plans[k], d.sums[k], set.phase, &d.phases[k]);
+      select_model_points(d.plans[k], d.phases[k], &d.model[k]);
+      const WindowPhase& p = d.phases[k];
+      if (!p.valid || p.occluded || p.saturated) {
+        m.flags |= kFlagDegradedWindow;
+      }
+      if (p.partial) {
+        m.flags |= kFlagPartialTarget;
+      }
+      if (p.saturated) {
+        m.flags |= kMoireFlagSaturated;
+      }
+      if (p.occluded) {
+        m.flags |= kMoireFlagOccluded;
+      }
+    }
+    stage_done(kStageDft);
+
+    // ---- unwrap and attitude ----
+    const Mat3 R0 = pnp_camera.R_TC();
+    auto axis_of = [&](int w, double eps) {
+      const auto k = static_cast<std::size_t>(w);
+      AxisMeasurement a;
+      a.valid = d.phases[k].valid && d.model[k].count > 0;
+      a.points = &d.model[k];
+      a.optics = s.optics[k];
+      a.epsilon_rad = eps;
+      return a;
+    };
+    // Coarse first: its half fringe (about 7° of tilt) covers the lights' attitude error.
+    std::array<AxisMeasurement, 2> coarse{axis_of(kCx, d.phases[kCx].phase_rad),
+                                          axis_of(kCy, d.phases[kCy].phase_rad)};
+    for (const auto& c : coarse) {
+      if (c.valid && det_abs(c.epsilon_rad) > 0.75 * kDetPi) {
+        m.flags |= kMoireFlagCoarseWrapUncertain;
+      }
+    }
+    std::array<double, 2> pp{};
+    const Mat3 Rc = solve_tilt(coarse, R0, &pp);
+    // Fine wraps from the coarse attitude (the paper's rule), checked against last frame.
+    std::array<AxisMeasurement, 2> fine{axis_of(kFx, 0.0), axis_of(kFy, 0.0)};
+    for (int a = 0; a < 2; ++a) {
+      const auto ka = static_cast<std::size_t>(a);
+      const int w = a == 0 ? kFx : kFy;
+      AxisMeasurement& fm = fine[ka];
+      if (!fm.valid) {
+        continue;
+      }
+      const double meas = d.phases[static_cast<std::size_t>(w)].phase_rad;
+      const Mat3& Rw = coarse[ka].valid ? Rc : R0;
+      int wrap = nearest_wrap(predicted_offset(*fm.points, fm.optics, Rw), meas);
+      fm.epsilon_rad = meas + kTwoPi * wrap;
+      const double last = s.last_principal_phase[ka];
+      if (s.have_history && last == last) {
+        const double now = principal_point_phase(fm, Rw);
+        const int jump = nearest_wrap(last, now);
+        if (jump != 0) {
+          m.flags |= kFlagWrapDisagreement;
+          if (!coarse[ka].valid) {
+            wrap += jump;  // no coarse window: continuity decides
+            fm.epsilon_rad = meas + kTwoPi * wrap;
+          }
+        }
+      }
+      d.fine_wrap[ka] = wrap;
+    }
+    std::array<AxisMeasurement, 2> use{};
+    for (int a = 0; a < 2; ++a) {
+      const auto ka = static_cast<std::size_t>(a);
+      if (fine[ka].valid) {
+        use[ka] = fine[ka];
+        d.source[ka] = AttitudeSource::kFine;
+      } else if (coarse[ka].valid) {
+        use[ka] = coarse[ka];
+        d.source[ka] = AttitudeSource::kCoarse;
+        m.flags |= kMoireFlagCoarseAttitude;
+      } else {
+        use[ka].valid = false;
+        d.source[ka] = AttitudeSource::kLights;
+        m.flags |= kMoireFlagLightsAttitude;
+      }
+    }
+    m.extra[kColAttXSource] = static_cast<double>(d.source[0]);
+    m.extra[kColAttYSource] = static_cast<double>(d.source[1]);
+    if (use[0].valid || use[1].valid) {
+      Mat3 R = R0;
+      Vec3 c = pnp_camera.camera_in_target();
+      for (int outer = 0; outer < 3; ++outer) {
+        R = solve_tilt(use, R, &pp);
+        CameraPoseCT start;
+        start.R_CT = transpose3(R);
+        start.t_CT = -mulv(start.R_CT, c);
+        PnpResult r = (use[0].valid && use[1].valid) ? refine_with_fixed_axis(pts, start)
+                                                     : refine_pnp(pts, start);
+        if (!r.ok) {
+          break;
+        }
+        R = r.pose.R_TC();
+        c = r.pose.camera_in_target();
+      }
+      R = solve_tilt(use, R, &pp);
+      cam.R_CT = transpose3(R);
+      cam.t_CT = -mulv(cam.R_CT, c);
+      d.principal_phase = pp;
+      m.extra[kColPhasePx] = pp[0];
+      m.extra[kColPhasePy] = pp[1];
+    }
+    // Paper eq. 10 positions (exact refraction, h from eq. 1), with the paper's unwrapping.
+    const Vec3 c_pnp = pnp_camera.camera_in_target();
+    for (int a = 0; a < 2; ++a) {
+      const int fw = a == 0 ? kFx : kFy, cw = a == 0 ? kCx : kCy;
+      PaperAxisInput in;
+      auto start_of = [&](int w, bool* valid, double* phase, double* other) {
+        const auto k = static_cast<std::size_t>(w);
+        *valid = d.phases[k].valid;
+        *phase = det_wrap_pi(d.plans[k].start_theta_rad + d.phases[k].phase_rad);
+        const Vec3 ray = mulv(R0, d.plans[k].start_ray_C);
+        *other = (a == 0 ? ray.y() : ray.x()) / ray.z();
+      };
+      start_of(fw, &in.fine_valid, &in.fine_phase_rad, &in.fine_other_slope);
+      start_of(cw, &in.coarse_valid, &in.coarse_phase_rad, &in.coarse_other_slope);
+      in.altitude_m = d.altitude_eq1_m;
+      in.seed_position_m = a == 0 ? c_pnp.x() : c_pnp.y();
+      in.t_ns = t_capture_ns;
+      const PaperAxisResult r = (a == 0 ? s.paper_x : s.paper_y).update(in);
+      if (r.valid) {
+        m.extra[a == 0 ? kColXEq10 : kColYEq10] = r.position_m;
+      }
+    }
+  }
+
+  // ---- output ----
+  d.camera = cam;
+  d.ok = true;
+  const Vec3 c = cam.camera_in_target();
+  if (set.mode == MoireMode::kMoire) {
+    // Phase and wrap count at each window's start under the final pose (the paper's φ and n).
+    for (int w = 0; w < kWindowCount; ++w) {
+      const auto k = static_cast<std::size_t>(w);
+      const MoireWindow& win = *s.windows[k];
+      const double across = 0.5 * (win.axis == MoireAxis::kX ? win.min_m.y() + win.max_m.y()
+                                                             : win.min_m.x() + win.max_m.x());
+      const Vec3 q0 = win.axis == MoireAxis::kX ? Vec3(win.start_m, across, 0.0)
+                                                : Vec3(across, win.start_m, 0.0);
+      const double phi = s.optics[k].phase(q0 - c);
+      const double wrapped = det_wrap_pi(phi);
+      m.extra[static_cast<std::size_t>(kColPhaseFx + 2 * w)] = wrapped;
+      m.extra[static_cast<std::size_t>(kColWrapFx + 2 * w)] =
+          static_cast<double>(nearest_wrap(phi, wrapped));
+    }
+  }
+  const Pose T_C{cam.R_TC(), c};
+  m.target_from_body = compose(T_C, s.camera_from_body);
+  m.status = VisionStatus::kOk;
+  m.flags |= kFlagAttitudeFromVision;
+  // 1σ figures: lights ~0.5 px per centroid, fringes from the fit's own noise.
+  const double h = h_pnp > 0 ? h_pnp : 0.5;
+  const double px_m = 0.5 * h / f;
+  m.covariance.setZero();
+  m.covariance(0, 0) = m.covariance(1, 1) = px_m * px_m;
+  m.covariance(2, 2) = (2 * px_m) * (2 * px_m);
+  const double tilt_lights = 4.0 * px_m / 0.24;
+  for (int a = 0; a < 2; ++a) {
+    double var = tilt_lights * tilt_lights;
+    if (set.mode == MoireMode::kMoire &&
+        d.source[static_cast<std::size_t>(a)] != AttitudeSource::kLights) {
+      const int w = d.source[static_cast<std::size_t>(a)] == AttitudeSource::kFine
+                        ? (a == 0 ? kFx : kFy)
+                        : (a == 0 ? kCx : kCy);
+      const auto& o = s.optics[static_cast<std::size_t>(w)];
+      const double per_rad = o.wavelength_m * o.optics.index / (kTwoPi * o.optics.gap_m);
+      const double sig = d.phases[static_cast<std::size_t>(w)].sigma_rad * per_rad + 2e-4;
+      var = sig * sig;
+    }
+    m.covariance(3 + a, 3 + a) = var;
+  }
+  m.covariance(5, 5) = (1.5 * px_m / 0.24) * (1.5 * px_m / 0.24);
+  stage_done(kStageAttitude);
+
+  // ---- tracking state ----
+  s.have_history = true;
+  s.frames_lost = 0;
+  s.last_lights = d.lights;
+  s.last_camera = cam;
+  s.last_t_ns = t_capture_ns;
+  for (int a = 0; a < 2; ++a) {
+    s.last_principal_phase[static_cast<std::size_t>(a)] =
+        (set.mode == MoireMode::kMoire &&
+         d.source[static_cast<std::size_t>(a)] == AttitudeSource::kFine)
+            ? d.principal_phase[static_cast<std::size_t>(a)]
+            : kNaN;
+  }
+  return m;
+}
+
+}  // namespace deckhand::moire

@@ -1,0 +1,163 @@
+#include "vision/moire/window_phase.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace deckhand::moire {
+
+namespace {
+
+struct Fit {
+  double a = 0, bc = 0, bs = 0;
+  bool ok = false;
+};
+
+Fit fit_sums(const DftSums& s) {
+  Fit f;
+  if (s.n < 4) {
+    return f;
+  }
+  const double n = static_cast<double>(s.n);
+  const double sv = static_cast<double>(s.sv), sc = static_cast<double>(s.sc),
+               ss = static_cast<double>(s.ss);
+  const double svc = static_cast<double>(s.svc) - sv * sc / n;
+  const double svs = static_cast<double>(s.svs) - sv * ss / n;
+  const double scc = static_cast<double>(s.scc) - sc * sc / n;
+  const double sss = static_cast<double>(s.sss) - ss * ss / n;
+  const double scs = static_cast<double>(s.scs) - sc * ss / n;
+  const double det = scc * sss - scs * scs;
+  if (!(det > 0)) {
+    return f;
+  }
+  f.bc = (sss * svc - scs * svs) / det;
+  f.bs = (scc * svs - scs * svc) / det;
+  f.a = (sv - f.bc * sc - f.bs * ss) / n;
+  f.ok = true;
+  return f;
+}
+
+// RMS of v − (a + bc·c + bs·s) over one segment, from its sums alone.
+double segment_rms(const DftSums& s, const Fit& f) {
+  if (s.n == 0) {
+    return 0;
+  }
+  const double n = static_cast<double>(s.n);
+  const double svv = static_cast<double>(s.svv), sv = static_cast<double>(s.sv);
+  const double svc = static_cast<double>(s.svc), svs = static_cast<double>(s.svs);
+  const double sc = static_cast<double>(s.sc), ss = static_cast<double>(s.ss);
+  const double scc = static_cast<double>(s.scc), sss = static_cast<double>(s.sss),
+               scs = static_cast<double>(s.scs);
+  const double cross = f.a * sv + f.bc * svc + f.bs * svs;
+  const double model2 = f.a * f.a * n + f.bc * f.bc * scc + f.bs * f.bs * sss +
+                        2.0 * (f.a * f.bc * sc + f.a * f.bs * ss + f.bc * f.bs * scs);
+  const double rss = std::max(0.0, svv - 2.0 * cross + model2);
+  return std::sqrt(rss / n);
+}
+
+}  // namespace
+
+void measure_window_phase(const WindowPlan& plan, const SegmentSums& sums,
+                          const WindowPhaseSettings& settings, WindowPhase* out) noexcept {
+  WindowPhase& w = *out;
+  w.valid = false;
+  w.occluded = w.saturated = w.partial = false;
+  w.segments_total = plan.valid ? plan.segment_count() : 0;
+  w.segments_inside = w.segments_kept = w.segments_saturated = 0;
+  if (w.segments_total == 0) {
+    return;
+  }
+  const int max_sat = static_cast<int>(settings.max_saturated_fraction * kSegmentSamples);
+  for (int i = 0; i < w.segments_total; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    w.kept[k] = false;
+    if (!sums.sampled[k]) {
+      continue;
+    }
+    ++w.segments_inside;
+    if (sums.saturated[k] > max_sat) {
+      ++w.segments_saturated;
+      continue;
+    }
+    w.kept[k] = true;
+  }
+  w.partial = w.segments_inside < w.segments_total;
+  w.saturated = w.segments_saturated > 0;
+
+  std::array<double, kMaxSegments> rms{};
+  std::array<double, kMaxSegments> scratch{};
+  DftSums total;
+  for (int pass = 0; pass < 3; ++pass) {
+    total = DftSums{};
+    for (int i = 0; i < w.segments_total; ++i) {
+      if (w.kept[static_cast<std::size_t>(i)]) {
+        total.add(sums.sums[static_cast<std::size_t>(i)]);
+      }
+    }
+    if (pass == 2) {
+      break;
+    }
+    const Fit f = fit_sums(total);
+    if (!f.ok) {
+      break;
+    }
+    int m = 0;
+    for (int i = 0; i < w.segments_total; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      if (w.kept[k]) {
+        rms[k] = segment_rms(sums.sums[k], f);
+        scratch[static_cast<std::size_t>(m++)] = rms[k];
+      }
+    }
+    if (m < 3) {
+      break;
+    }
+    std::nth_element(scratch.begin(), scratch.begin() + m / 2, scratch.begin() + m);
+    const double median = scratch[static_cast<std::size_t>(m / 2)];
+    // The floor keeps a clean window from shedding segments over noise alone.
+    const double amplitude = std::sqrt(f.bc * f.bc + f.bs * f.bs) * kQ15One;
+    const double limit = std::max(settings.outlier_factor * median, 0.08 * amplitude);
+    bool dropped = false;
+    for (int i = 0; i < w.segments_total; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      if (w.kept[k] && rms[k] > limit) {
+        w.kept[k] = false;
+        dropped = true;
+        w.occluded = true;
+      }
+    }
+    if (!dropped) {
+      break;
+    }
+  }
+  for (int i = 0; i < w.segments_total; ++i) {
+    w.segments_kept += w.kept[static_cast<std::size_t>(i)] ? 1 : 0;
+  }
+  const FixedPhaseResult r = solve_phase_fixed(total, settings.dc);
+  const FitQuality q = fit_quality(total);
+  w.phase_turns = r.phase_turns;
+  w.phase_rad = rad_from_turns(static_cast<Turns>(r.phase_turns));
+  w.amplitude = q.amplitude;
+  w.residual_rms = q.residual_rms;
+  w.conditioning = q.conditioning;
+  const double snr = q.residual_rms > 0 ? q.amplitude / q.residual_rms : 1e9;
+  w.sigma_rad = q.amplitude > 0 && total.n > 0
+                    ? q.residual_rms / (q.amplitude * std::sqrt(0.5 * static_cast<double>(total.n)))
+                    : 1.0;
+  w.valid = r.valid && w.segments_inside > 0 &&
+            w.segments_kept >= settings.min_kept_fraction * w.segments_inside &&
+            snr >= settings.min_snr;
+}
+
+double reference_window_phase(const WindowPlan& plan, const SegmentSumsF& sums,
+                              const WindowPhase& phase, DcHandling dc) noexcept {
+  DftSumsF total;
+  const int n = plan.valid ? plan.segment_count() : 0;
+  for (int i = 0; i < n; ++i) {
+    if (phase.kept[static_cast<std::size_t>(i)]) {
+      total.add(sums.sums[static_cast<std::size_t>(i)]);
+    }
+  }
+  return solve_phase_double(total, dc);
+}
+
+}  // namespace deckhand::moire
