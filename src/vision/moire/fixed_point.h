@@ -5,7 +5,7 @@
 // angle, so the reference oscillator is a plain integer accumulator. Twiddles come from a Q15
 // cosine table indexed by the top 12 bits (rounded), built at compile time with the
 // deterministic cosine, so every build holds the same table. The arctangent is a CORDIC in
-// vectoring mode on integers (30 micro-rotations, ~2^-30 turn resolution).
+// vectoring mode on integers (32 micro-rotations, ~1e-9 rad resolution).
 //
 // Free functions and constant tables; reentrant.
 #include <array>

@@ -2,7 +2,8 @@
 
 #include <algorithm>
 
-#include "vision/moire/det_math.h"
+#include "vision/moire/det_linalg.h"
+#include "vision/moire/planar_pose.h"
 
 namespace deckhand::moire {
 
@@ -118,11 +119,52 @@ bool label_four_from_line(const std::array<Vec2, kLightCount>& n, const int* idx
   return cross2(c - b, p - b) > 0;
 }
 
+// RMS distance of the five from the homography that maps the layout onto them, and how far
+// that homography is from one a calibrated camera can produce (columns 1 and 2 of
+// H ∝ [r1 r2 t] are orthogonal and of equal length): a homography can shear a wrong set into
+// place, a camera cannot.
+double homography_rms(const std::array<Vec2, kLightCount>& layout,
+                      const std::array<Vec2, kLightCount>& n, const std::array<int, kLightCount>& o,
+                      double* inconsistency) {
+  *inconsistency = 1e9;
+  PlanarPoints pts;
+  for (int k = 0; k < kLightCount; ++k) {
+    pts.add(layout[static_cast<std::size_t>(k)],
+            n[static_cast<std::size_t>(o[static_cast<std::size_t>(k)])]);
+  }
+  Mat3 H;
+  if (!fit_homography(pts, &H)) {
+    return 1e9;
+  }
+  const Vec3 h1 = H.col(0), h2 = H.col(1);
+  const double l1 = norm3(h1), l2 = norm3(h2);
+  *inconsistency = det_abs(l1 - l2) / (0.5 * (l1 + l2)) + det_abs(dot3(h1, h2)) / (l1 * l2);
+  double ss = 0;
+  for (int k = 0; k < kLightCount; ++k) {
+    const Vec2 L = layout[static_cast<std::size_t>(k)];
+    const Vec3 p = mulv(H, Vec3(L.x(), L.y(), 1.0));
+    if (!(p.z() > 0)) {
+      return 1e9;
+    }
+    const Vec2 d = pts.image_n[static_cast<std::size_t>(k)] - Vec2(p.x() / p.z(), p.y() / p.z());
+    ss += dot2(d, d);
+  }
+  return det_sqrt(ss / kLightCount);
+}
+
 }  // namespace
 
+std::array<Vec2, kLightCount> light_layout(const MoireTarget& target) {
+  std::array<Vec2, kLightCount> l{};
+  for (int k = 0; k < kLightCount; ++k) {
+    l[static_cast<std::size_t>(k)] = target.light("ABCDE"[k]).position_m;
+  }
+  return l;
+}
+
 bool identify_lights(std::span<const LightBlob> blobs, const CameraModel& camera,
-                     const IdentifiedLights* previous, const IdentifySettings& settings,
-                     IdentifiedLights* out) {
+                     const std::array<Vec2, kLightCount>& layout, const IdentifiedLights* previous,
+                     const IdentifySettings& settings, IdentifiedLights* out) {
   *out = IdentifiedLights{};
   // Undistort the candidates (border-clipped blobs are not trusted for geometry).
   std::array<Vec2, kMaxConsidered> px{}, nn{};
@@ -144,6 +186,7 @@ bool identify_lights(std::span<const LightBlob> blobs, const CameraModel& camera
 
   std::array<int, kLightCount> order{{-1, -1, -1, -1, -1}};
   bool found = false;
+  const double max_rms_n = settings.max_fit_rms_px / camera.intrinsics().fx;
   if (m >= 5) {
     double best = 1e9;
     // Every 5-subset of the (at most 8) strongest candidates; fewest first is the common case.
@@ -157,14 +200,24 @@ bool identify_lights(std::span<const LightBlob> blobs, const CameraModel& camera
         local[k] = k;
       }
       std::array<int, kLightCount> o{};
-      double score = 0;
-      if (label_five(pts, local, settings.max_collinearity, &o, &score) && score < best) {
-        best = score;
-        for (int k = 0; k < 5; ++k) {
-          order[static_cast<std::size_t>(k)] =
-              c[static_cast<std::size_t>(o[static_cast<std::size_t>(k)])];
+      double col = 0;
+      if (label_five(pts, local, settings.max_collinearity, &o, &col)) {
+        // A labelling is only as good as its fit to the layout: clutter can line up by chance,
+        // it cannot also sit where a homography of the target puts it.
+        double incons = 0;
+        const double rms = homography_rms(layout, pts, o, &incons);
+        // Rank by residual in pixels plus ~1 px per 5 % of inconsistency.
+        const double score = rms * camera.intrinsics().fx + 20.0 * incons;
+        if (score < best && rms < max_rms_n && incons < settings.max_inconsistency) {
+          best = score;
+          out->fit_rms_n = rms;
+          out->collinearity = col;
+          for (int k = 0; k < 5; ++k) {
+            order[static_cast<std::size_t>(k)] =
+                c[static_cast<std::size_t>(o[static_cast<std::size_t>(k)])];
+          }
+          found = true;
         }
-        found = true;
       }
       // Next combination in lexicographic order.
       int k = 4;
@@ -179,34 +232,44 @@ bool identify_lights(std::span<const LightBlob> blobs, const CameraModel& camera
         c[static_cast<std::size_t>(j)] = c[static_cast<std::size_t>(j - 1)] + 1;
       }
     }
-    if (found) {
-      out->collinearity = best;
-    }
   }
   if (!found && m >= 4 && previous != nullptr && previous->count >= 4) {
-    // Continuity: each previous light claims the nearest candidate inside the gate.
-    std::array<bool, kMaxConsidered> taken{};
-    int matched = 0;
+    // Continuity: closest (light, candidate) pairs inside the gate first, so a missing light's
+    // old position cannot steal its neighbour's blob.
+    struct Pair {
+      double d2;
+      int light, cand;
+    };
+    std::array<Pair, kLightCount * kMaxConsidered> pairs{};
+    int np = 0;
+    const double gate2 = settings.gate_px * settings.gate_px;
     for (int l = 0; l < kLightCount; ++l) {
       if (!previous->present[static_cast<std::size_t>(l)]) {
         continue;
       }
-      int best = -1;
-      double best_d2 = settings.gate_px * settings.gate_px;
       for (int k = 0; k < m; ++k) {
         const Vec2 d =
             px[static_cast<std::size_t>(k)] - previous->pixel[static_cast<std::size_t>(l)];
-        const double d2 = dot2(d, d);
-        if (!taken[static_cast<std::size_t>(k)] && d2 < best_d2) {
-          best_d2 = d2;
-          best = k;
+        if (dot2(d, d) < gate2) {
+          pairs[static_cast<std::size_t>(np++)] = {dot2(d, d), l, k};
         }
       }
-      if (best >= 0) {
-        taken[static_cast<std::size_t>(best)] = true;
-        order[static_cast<std::size_t>(l)] = best;
-        ++matched;
+    }
+    std::sort(pairs.begin(), pairs.begin() + np, [](const Pair& a, const Pair& b) {
+      return a.d2 != b.d2 ? a.d2 < b.d2
+                          : (a.light != b.light ? a.light < b.light : a.cand < b.cand);
+    });
+    std::array<bool, kMaxConsidered> taken{};
+    int matched = 0;
+    for (int i2 = 0; i2 < np; ++i2) {
+      const Pair& p = pairs[static_cast<std::size_t>(i2)];
+      if (taken[static_cast<std::size_t>(p.cand)] ||
+          order[static_cast<std::size_t>(p.light)] >= 0) {
+        continue;
       }
+      taken[static_cast<std::size_t>(p.cand)] = true;
+      order[static_cast<std::size_t>(p.light)] = p.cand;
+      ++matched;
     }
     found = matched >= 4;
     out->from_history = found;

@@ -30,17 +30,25 @@ struct IdentifiedLights {
   int count = 0;
   bool from_history = false;  // labels were carried over from the previous frame
   double collinearity = 0;    // A's distance from line BC / |BC| (0 = perfect)
+  double fit_rms_n = 0;       // homography residual of the five, normalised units
 };
 
 struct IdentifySettings {
-  double max_collinearity = 0.06;  // A off line BC, relative to |BC|
-  double gate_px = 40.0;           // 4-light continuity: max distance from the prediction
+  double max_collinearity = 0.06;   // A off line BC, relative to |BC|
+  double gate_px = 40.0;            // 4-light continuity: max distance from the prediction
+  double max_fit_rms_px = 6.0;      // five lights vs the homography of the layout
+  double max_inconsistency = 0.25;  // of that homography with a calibrated camera
 };
 
-// `previous` (optional) holds last frame's lights with their pixel positions (predicted for
-// this frame by the caller). Returns false when no labelling is consistent.
+// `layout_m` is the lights' positions on the target (A..E); a candidate set of five must fit
+// a homography to it. `previous` (optional) holds last frame's lights with their pixel
+// positions. Returns false when no labelling is consistent.
 bool identify_lights(std::span<const LightBlob> blobs, const CameraModel& camera,
+                     const std::array<Vec2, kLightCount>& layout_m,
                      const IdentifiedLights* previous, const IdentifySettings& settings,
                      IdentifiedLights* out);
+
+// The target's light layout in A..E order.
+std::array<Vec2, kLightCount> light_layout(const MoireTarget& target);
 
 }  // namespace deckhand::moire

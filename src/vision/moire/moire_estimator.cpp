@@ -44,6 +44,7 @@ struct MoireEstimator::State {
   std::array<WindowOptics, kWindowCount> optics{};
   PaperUnwrapper paper_x;
   PaperUnwrapper paper_y;
+  std::array<Vec2, kLightCount> layout;
   Detail detail;
 
   // Tracking state.
@@ -68,7 +69,8 @@ struct MoireEstimator::State {
         windows(w),
         optics(o),
         paper_x(o[kFx], w[kFx]->start_m, o[kCx], w[kCx]->start_m),
-        paper_y(o[kFy], w[kFy]->start_m, o[kCy], w[kCy]->start_m) {}
+        paper_y(o[kFy], w[kFy]->start_m, o[kCy], w[kCy]->start_m),
+        layout(light_layout(tgt)) {}
 };
 
 namespace {
@@ -202,7 +204,7 @@ VisionMeasurement MoireEstimator::process(const ImageView& image, std::uint64_t 
     d.blob_count = s.detector.detect(image, roi, d.blobs);
     m.flags |= kFlagTracking;
     identified = identify_lights(std::span<const LightBlob>(d.blobs.data(), d.blob_count), s.camera,
-                                 prev, set.identify, &d.lights);
+                                 s.layout, prev, set.identify, &d.lights);
   }
   if (!identified) {
     if ((m.flags & kFlagTracking) != 0) {
@@ -210,7 +212,7 @@ VisionMeasurement MoireEstimator::process(const ImageView& image, std::uint64_t 
     }
     d.blob_count = s.detector.detect(image, s.detector.full_frame(), d.blobs);
     identified = identify_lights(std::span<const LightBlob>(d.blobs.data(), d.blob_count), s.camera,
-                                 prev, set.identify, &d.lights);
+                                 s.layout, prev, set.identify, &d.lights);
   }
   stage_done(kStageLights);
   m.extra[kColLights] = identified ? d.lights.count : 0;

@@ -1,0 +1,3 @@
+deckhand_add_test(NAME test_moire
+  SOURCES test_fixed_point.cpp test_phase_dft.cpp test_refraction.cpp test_planar_pose.cpp
+  LIBS deckhand_vision_moire deckhand_alloc_counter)
