@@ -65,7 +65,7 @@ struct MoireEstimator::State {
         camera_from_body(invert(mnt.body_from_camera)),
         settings(set),
         detector(cam.width(), cam.height(), cam.pixel_format(), set.lights),
-        lut(ChannelLut::make(sen.gamma, set.linearize_gamma)),
+        lut(ChannelLut::make(sen.gamma, set.linearize_gamma, cam.pixel_format())),
         windows(w),
         optics(o),
         paper_x(o[kFx], w[kFx]->start_m, o[kCx], w[kCx]->start_m),

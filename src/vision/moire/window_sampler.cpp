@@ -9,7 +9,8 @@ namespace deckhand::moire {
 
 namespace {
 
-constexpr int kSaturatedCode = 250;
+constexpr int kSaturatedCode = 250;  // full-range codes this close to 255 are clipped
+constexpr int kSaturatedLuma = 232;  // limited-range luma: white is 235
 
 std::int32_t to_q16(double px) {
   return static_cast<std::int32_t>(std::floor(px * 65536.0 + 0.5));  // floor is exact IEEE
@@ -36,7 +37,7 @@ inline int code_at(const std::uint8_t* row, int x, const ChannelLut& lut) noexce
 template <PixelFormat kFormat>
 inline bool clipped_at(const std::uint8_t* row, int x) noexcept {
   if constexpr (kFormat == PixelFormat::kYuyv) {
-    return row[2 * x] >= kSaturatedCode;
+    return row[2 * x] >= kSaturatedLuma;
   } else if constexpr (kFormat == PixelFormat::kGrey) {
     return row[x] >= kSaturatedCode;
   } else {
@@ -93,10 +94,7 @@ void sample_impl(const ImageView& image, const WindowPlan& plan, const ChannelLu
 
 double code_double(const std::uint8_t* row, int x, PixelFormat f, SampleChannel ch, double gamma,
                    bool linearize) {
-  auto lin = [&](int c) {
-    const double u = c / 255.0;
-    return (linearize ? std::pow(u, gamma) : u) * 4095.0;
-  };
+  auto lin = [&](int c) { return linear_from_code(c, gamma, linearize, f); };
   if (f == PixelFormat::kYuyv) {
     return lin(row[2 * x]);
   }
@@ -114,14 +112,26 @@ double code_double(const std::uint8_t* row, int x, PixelFormat f, SampleChannel 
 
 }  // namespace
 
-ChannelLut ChannelLut::make(double gamma, bool linearize) {
+namespace {
+double unit_from_code(int code, PixelFormat f) {
+  const double u = f == PixelFormat::kYuyv ? (code - 16) / 219.0 : code / 255.0;
+  return u < 0 ? 0.0 : (u > 1 ? 1.0 : u);
+}
+}  // namespace
+
+ChannelLut ChannelLut::make(double gamma, bool linearize, PixelFormat format) {
   ChannelLut l;
   for (int i = 0; i < 256; ++i) {
-    const double u = i / 255.0;
-    const double v = linearize ? det_pow_unit(u, gamma) * 4095.0 : i * 16.0;
+    const double u = unit_from_code(i, format);
+    const double v = (linearize ? det_pow_unit(u, gamma) : u) * 4095.0;
     l.lin[static_cast<std::size_t>(i)] = static_cast<std::uint16_t>(std::floor(v + 0.5));
   }
   return l;
+}
+
+double linear_from_code(int code, double gamma, bool linearize, PixelFormat format) {
+  const double u = unit_from_code(code, format);
+  return (linearize ? std::pow(u, gamma) : u) * 4095.0;
 }
 
 void build_window_plan(const CameraModel& camera, const CameraPoseCT& pose,

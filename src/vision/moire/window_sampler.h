@@ -37,11 +37,15 @@ enum class SampleChannel : std::uint8_t {
   kGreen,    // G alone (RGB24 only; Y elsewhere)
 };
 
-// 8-bit code → linear intensity in Q12 (0..4095). With linearisation off it is code × 16.
+// 8-bit code → linear intensity in Q12 (0..4095). YUYV luma is BT.601 limited range (16–235,
+// what V4L2 YUYV cameras deliver); GREY and RGB24 are full range. With linearisation off the
+// code is only rescaled.
 struct ChannelLut {
   std::array<std::uint16_t, 256> lin{};
-  static ChannelLut make(double gamma, bool linearize);
+  static ChannelLut make(double gamma, bool linearize, PixelFormat format);
 };
+// The same mapping in double, for the reference path.
+double linear_from_code(int code, double gamma, bool linearize, PixelFormat format);
 
 struct Knot {
   std::int32_t x_q16 = 0, y_q16 = 0;
