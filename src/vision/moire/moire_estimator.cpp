@@ -294,6 +294,46 @@ VisionMeasurement MoireEstimator::process(const ImageView& image, std::uint64_t 
     m.extra[kColZEq1] = -d.altitude_eq1_m;
     m.extra[kColYawEq17] = rad2deg(d.yaw_eq17_rad);
   }
+  // The planar ambiguity of four lights: continuity decides, else the fringes (a wrong pose puts
+  // the sample lines off the windows), else the frame is lost rather than guessed.
+  auto measure_windows = [&](const CameraPoseCT& pose) {
+    double score = 0;
+    for (int w = 0; w < kWindowCount; ++w) {
+      const auto k = static_cast<std::size_t>(w);
+      build_window_plan(s.camera, pose, *s.windows[k], s.optics[k], set.plan, &d.plans[k]);
+      sample_window_fixed(image, d.plans[k], set.channel, s.lut, &d.sums[k]);
+      measure_window_phase(d.plans[k], d.sums[k], set.phase, &d.phases[k]);
+      const WindowPhase& p = d.phases[k];
+      if (p.valid && p.residual_rms > 0 && p.segments_inside > 0) {
+        score += p.amplitude / p.residual_rms * p.segments_kept / p.segments_inside;
+      }
+    }
+    return score;
+  };
+  bool windows_measured = false;
+  if (d.pnp.ambiguous) {
+    m.flags |= kMoireFlagAmbiguousLights;
+    if (s.have_history) {
+      const Vec3 last = s.last_camera.camera_in_target();
+      const Vec3 da = d.pnp.pose.camera_in_target() - last;
+      const Vec3 db = d.pnp.alternative.camera_in_target() - last;
+      if (dot3(db, db) < dot3(da, da)) {
+        d.pnp.pose = d.pnp.alternative;
+      }
+    } else if (set.mode == MoireMode::kMoire) {
+      const CameraPoseCT first = d.pnp.pose;
+      const double alt_score = measure_windows(d.pnp.alternative);
+      const double first_score = measure_windows(first);
+      if (alt_score > first_score) {
+        d.pnp.pose = d.pnp.alternative;
+      } else {
+        windows_measured = true;  // the arrays hold the chosen pose's windows
+      }
+    } else {
+      stage_done(kStagePose);
+      return lose();
+    }
+  }
   const CameraPoseCT pnp_camera = d.pnp.pose;
   {
     const Pose T_C{pnp_camera.R_TC(), pnp_camera.camera_in_target()};
@@ -306,23 +346,28 @@ VisionMeasurement MoireEstimator::process(const ImageView& image, std::uint64_t 
     m.extra[kColPnpPitch] = rad2deg(e.pitch_rad);
     m.extra[kColPnpYaw] = rad2deg(e.yaw_rad);
   }
-  m.extra[kColInitSource] = static_cast<double>(InitSource::kPlanarPnp);
+  m.extra[kColInitSource] = static_cast<double>(
+      d.pnp.init == PnpInit::kHomography ? InitSource::kPlanarPnp : InitSource::kPaperEq1Eq17);
   stage_done(kStagePose);
 
   CameraPoseCT cam = pnp_camera;
   const double h_pnp = -cam.camera_in_target().z();
   if (set.mode == MoireMode::kMoire) {
-    // ---- sample ----
-    for (int w = 0; w < kWindowCount; ++w) {
-      const auto k = static_cast<std::size_t>(w);
-      build_window_plan(s.camera, pnp_camera, *s.windows[k], s.optics[k], set.plan, &d.plans[k]);
-      sample_window_fixed(image, d.plans[k], set.channel, s.lut, &d.sums[k]);
+    // ---- sample and dft (timed together when the ambiguity needed them early) ----
+    if (!windows_measured) {
+      for (int w = 0; w < kWindowCount; ++w) {
+        const auto k = static_cast<std::size_t>(w);
+        build_window_plan(s.camera, pnp_camera, *s.windows[k], s.optics[k], set.plan, &d.plans[k]);
+        sample_window_fixed(image, d.plans[k], set.channel, s.lut, &d.sums[k]);
+      }
+      stage_done(kStageSample);
+      for (int w = 0; w < kWindowCount; ++w) {
+        const auto k = static_cast<std::size_t>(w);
+        measure_window_phase(d.plans[k], d.sums[k], set.phase, &d.phases[k]);
+      }
     }
-    stage_done(kStageSample);
-    // ---- dft ----
     for (int w = 0; w < kWindowCount; ++w) {
       const auto k = static_cast<std::size_t>(w);
-      measure_window_phase(d.plans[k], d.sums[k], set.phase, &d.phases[k]);
       select_model_points(d.plans[k], d.phases[k], &d.model[k]);
       const WindowPhase& p = d.phases[k];
       if (!p.valid || p.occluded || p.saturated) {

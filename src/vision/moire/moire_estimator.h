@@ -46,6 +46,7 @@ enum MoireFlag : std::uint32_t {
   kMoireFlagOccluded = 1u << 19,             // outlier segments were dropped
   kMoireFlagCoarseWrapUncertain = 1u << 20,  // coarse phase near ±π of the lights' prediction
   kMoireFlagFullSearch = 1u << 21,           // tracking region failed; full frame searched again
+  kMoireFlagAmbiguousLights = 1u << 22,      // four lights fit two poses; fringes/continuity chose
 };
 
 // Where each axis' tilt came from (extra columns att_x_src / att_y_src).

@@ -229,8 +229,177 @@ PnpResult refine_pnp(const PlanarPoints& pts, const CameraPoseCT& start, int max
   return res;
 }
 
+bool level_pose_from_points(const PlanarPoints& pts, CameraPoseCT* pose) {
+  if (pts.count < 2) {
+    return false;
+  }
+  // (u, v) = [a -b; b a](x, y) + (tu, tv): a = cos(α)/h, b = sin(α)/h.
+  Vec2 mt = Vec2::Zero(), mi = Vec2::Zero();
+  for (int i = 0; i < pts.count; ++i) {
+    mt += pts.target_m[static_cast<std::size_t>(i)];
+    mi += pts.image_n[static_cast<std::size_t>(i)];
+  }
+  mt *= 1.0 / pts.count;
+  mi *= 1.0 / pts.count;
+  double sxx = 0, a_num = 0, b_num = 0;
+  for (int i = 0; i < pts.count; ++i) {
+    const Vec2 t = pts.target_m[static_cast<std::size_t>(i)] - mt;
+    const Vec2 n = pts.image_n[static_cast<std::size_t>(i)] - mi;
+    sxx += t.x() * t.x() + t.y() * t.y();
+    a_num += t.x() * n.x() + t.y() * n.y();
+    b_num += t.x() * n.y() - t.y() * n.x();
+  }
+  if (!(sxx > 0)) {
+    return false;
+  }
+  const double a = a_num / sxx, b = b_num / sxx;
+  const double scale = det_sqrt(a * a + b * b);
+  if (!(scale > 0)) {
+    return false;
+  }
+  const double h = 1.0 / scale, ca = a / scale, sa = b / scale;
+  Mat3 R;
+  R << ca, -sa, 0,  //
+      sa, ca, 0,    //
+      0, 0, 1;
+  // p_C = R (p_T − c) with c = (cx, cy, −h): the image of the layout's mean fixes c.
+  const Vec2 tt = mi - Vec2(a * mt.x() - b * mt.y(), b * mt.x() + a * mt.y());
+  const Vec3 c_rot(-tt.x() * h, -tt.y() * h, -h);  // R·c
+  pose->R_CT = R;
+  pose->t_CT = -c_rot;
+  return true;
+}
+
+namespace {
+
+// For four points with a collinear triple: order = {end, end, middle, off-line point}.
+bool has_collinear_triple(const PlanarPoints& pts, std::array<int, 4>* order) {
+  if (pts.count != 4) {
+    return false;
+  }
+  for (int off = 0; off < 4; ++off) {
+    int idx[3], n = 0;
+    for (int k = 0; k < 4; ++k) {
+      if (k != off) {
+        idx[n++] = k;
+      }
+    }
+    const Vec2 p = pts.target_m[static_cast<std::size_t>(idx[0])];
+    const Vec2 a = pts.target_m[static_cast<std::size_t>(idx[1])] - p;
+    const Vec2 b = pts.target_m[static_cast<std::size_t>(idx[2])] - p;
+    const double cross = a.x() * b.y() - a.y() * b.x();
+    if (det_abs(cross) < 1e-3 * (a.squaredNorm() + b.squaredNorm())) {
+      // The middle point is the one between the other two.
+      for (int m = 0; m < 3; ++m) {
+        const Vec2 pm = pts.target_m[static_cast<std::size_t>(idx[m])];
+        const Vec2 e1 = pts.target_m[static_cast<std::size_t>(idx[(m + 1) % 3])];
+        const Vec2 e2 = pts.target_m[static_cast<std::size_t>(idx[(m + 2) % 3])];
+        if ((pm - e1).dot(pm - e2) < 0) {
+          *order = {idx[(m + 1) % 3], idx[(m + 2) % 3], idx[m], off};
+          return true;
+        }
+      }
+    }
+  }
+  return false;
+}
+
+bool same_pose(const CameraPoseCT& a, const CameraPoseCT& b) {
+  const Vec3 d = a.camera_in_target() - b.camera_in_target();
+  double rd = 0;
+  for (int i = 0; i < 9; ++i) {
+    rd += det_abs(a.R_CT.data()[i] - b.R_CT.data()[i]);
+  }
+  return dot3(d, d) < 25e-6 && rd < 0.05;
+}
+
+// Four points, three on a line (A, B, C and one corner), in closed form: the three collinear
+// rays and their known spacing fix the line in the camera frame (a 1-D camera); the fourth
+// point lies on the sphere of its known distance around its foot on that line; each of the two
+// ray–sphere crossings starts a refinement. When both refine to good fits of different poses
+// (near-fronto-parallel views make the pair almost indistinguishable) the view is ambiguous.
+PnpResult solve_four_with_line(const PlanarPoints& pts, const std::array<int, 4>& order) {
+  PnpResult best;
+  const auto T = [&](int k) {
+    return pts.target_m[static_cast<std::size_t>(order[static_cast<std::size_t>(k)])];
+  };
+  const auto ray = [&](int k) {
+    const Vec2 n = pts.image_n[static_cast<std::size_t>(order[static_cast<std::size_t>(k)])];
+    return Vec3(n.x(), n.y(), 1.0);
+  };
+  // order: end 1, end 2, middle, off-line point.
+  const Vec2 d2 = T(1) - T(0);
+  const double L = det_sqrt(d2.squaredNorm());
+  const Vec2 dh = d2 * (1.0 / L), dp(-dh.y(), dh.x());
+  const double alpha = (T(2) - T(0)).dot(dh) / L;
+  const Vec3 r1 = ray(0), r2 = ray(1), rm = ray(2), rd = ray(3);
+  const Vec3 u = cross3(r1, rm), v = cross3(r2, rm);
+  if (!(dot3(u, u) > 0) || !(alpha > 0 && alpha < 1)) {
+    return best;
+  }
+  const double ratio = -alpha * dot3(v, u) / ((1.0 - alpha) * dot3(u, u));  // λ1 / λ2
+  const Vec3 span = r2 - r1 * ratio;
+  const double lambda2 = L / norm3(span);
+  const Vec3 P1 = r1 * (ratio * lambda2), P2 = r2 * lambda2;
+  if (!(P1.z() > 0 && P2.z() > 0)) {
+    return best;
+  }
+  const Vec3 el = (P2 - P1) * (1.0 / L);
+  const Vec2 rel = T(3) - T(0);
+  const double along = rel.dot(dh), perp = rel.dot(dp);
+  const Vec3 Q = P1 + el * along;
+  // |μ r − Q|² = perp²  →  μ²|r|² − 2μ r·Q + |Q|² − perp² = 0.
+  const double a = dot3(rd, rd), b = -2.0 * dot3(rd, Q), c = dot3(Q, Q) - perp * perp;
+  const double disc = b * b - 4.0 * a * c;
+  std::array<PnpResult, 2> sol{};
+  const double root = det_sqrt(disc > 0 ? disc : 0.0);
+  for (int s = 0; s < 2; ++s) {
+    const double mu = (-b + (s == 0 ? root : -root)) / (2.0 * a);
+    if (!(mu > 0)) {
+      continue;
+    }
+    Vec3 ep = rd * mu - Q;
+    ep = ep - el * dot3(ep, el);
+    const double len = norm3(ep);
+    if (!(len > 0)) {
+      continue;
+    }
+    ep = ep * ((perp < 0 ? -1.0 : 1.0) / len);
+    Mat3 C, Tm;
+    C.col(0) = el;
+    C.col(1) = ep;
+    C.col(2) = cross3(el, ep);
+    Tm << dh.x(), dp.x(), 0, dh.y(), dp.y(), 0, 0, 0, 1;
+    CameraPoseCT start;
+    start.R_CT = orthonormalize(mul3(C, transpose3(Tm)));
+    start.t_CT = P1 - mulv(start.R_CT, Vec3(T(0).x(), T(0).y(), 0.0));
+    sol[static_cast<std::size_t>(s)] = refine_pnp(pts, start, 25);
+    sol[static_cast<std::size_t>(s)].init = PnpInit::kLevel;
+  }
+  const int bi = !sol[1].ok   ? 0
+                 : !sol[0].ok ? 1
+                              : (sol[0].rms_residual_n <= sol[1].rms_residual_n ? 0 : 1);
+  if (!sol[static_cast<std::size_t>(bi)].ok) {
+    return best;
+  }
+  best = sol[static_cast<std::size_t>(bi)];
+  const PnpResult& other = sol[static_cast<std::size_t>(1 - bi)];
+  if (other.ok && other.rms_residual_n < 3.0 * best.rms_residual_n + 3e-4 &&
+      !same_pose(other.pose, best.pose)) {
+    best.ambiguous = true;
+    best.alternative = other.pose;
+  }
+  return best;
+}
+
+}  // namespace
+
 PnpResult solve_planar_pnp(const PlanarPoints& pts) {
   PnpResult best;
+  std::array<int, 4> line_order{};
+  if (has_collinear_triple(pts, &line_order)) {
+    return solve_four_with_line(pts, line_order);
+  }
   Mat3 H;
   if (!fit_homography(pts, &H)) {
     return best;

@@ -37,18 +37,32 @@ struct PlanarPoints {
 // Homography H with image ∝ H·[X Y 1]ᵀ (least squares with h33 = 1; 4 or 5 points).
 bool fit_homography(const PlanarPoints& pts, Mat3* H);
 
+enum class PnpInit : std::uint8_t { kHomography, kLevel };
+
 struct PnpResult {
   CameraPoseCT pose;
-  double rms_residual_n = 0;  // RMS reprojection residual, normalised units
+  PnpInit init = PnpInit::kHomography;  // which start the refinement came from
+  double rms_residual_n = 0;            // RMS reprojection residual, normalised units
   int iterations = 0;
   bool used_mirror = false;  // the mirrored start of the planar ambiguity won
   bool ok = false;
+  // Four lights with three on a line fit two poses (the board turned about that line); when the
+  // other one fits about as well it is here and `ambiguous` is set.
+  bool ambiguous = false;
+  CameraPoseCT alternative;
 };
 
 // Gauss–Newton on the reprojection error from `start` (max_iter steps).
 PnpResult refine_pnp(const PlanarPoints& pts, const CameraPoseCT& start, int max_iter = 10);
 // Homography start, refined; the mirrored ambiguity is also refined and the better one kept.
+// When the homography is undetermined (four points, three of them collinear: A, B, C and one
+// corner) the start is the level-camera pose of the paper's eqs. 1 and 17 instead.
 PnpResult solve_planar_pnp(const PlanarPoints& pts);
+
+// The paper's view of the lights: image plane parallel to the target, so the image is a
+// similarity of the layout; its scale is the altitude (eq. 1), its rotation the yaw (eq. 17).
+// Least squares over all points.
+bool level_pose_from_points(const PlanarPoints& pts, CameraPoseCT* pose);
 
 // Refines rotation about the camera's optical axis and the camera position with the optical
 // axis direction in T held fixed (the moiré measured it): 4 unknowns, light residuals only.

@@ -54,6 +54,103 @@ double segment_rms(const DftSums& s, const Fit& f) {
   return std::sqrt(rss / n);
 }
 
+struct BlockFit {
+  int line = 0, first = 0, count = 0;  // segments [first, first + count) of the line
+  double amplitude = 0, phase = 0;
+  bool judged = false;
+};
+
+double circular_distance(double a, double b) {
+  return std::abs(std::remainder(a - b, 2.0 * kDetPi));
+}
+
+// Fringe-long blocks fitted one by one: an occluder (flat, or a stray pattern) shows as a
+// block whose amplitude collapses or whose phase disagrees with the rest of the window. Those
+// segments are dropped before the joint fit. Blocks shorter than ~one fringe cannot be judged.
+void screen_blocks(const WindowPlan& plan, const SegmentSums& sums, WindowPhase* w) {
+  constexpr int kMaxBlocks = kMaxSegments;
+  static_assert(kMaxBlocks <= 1024);
+  std::array<BlockFit, kMaxBlocks> blocks;
+  int nb = 0;
+  const int spl = plan.segments_per_line();
+  for (int l = 0; l < plan.lines; ++l) {
+    int first = 0;
+    while (first < spl) {
+      int last = first;
+      // Grow until the block spans 0.9 of a fringe of reference phase.
+      while (last + 1 < spl && std::abs(plan.geom_at(l, last + 1).theta_rad -
+                                        plan.geom_at(l, first).theta_rad) < 0.9 * 2.0 * kDetPi) {
+        ++last;
+      }
+      BlockFit& b = blocks[static_cast<std::size_t>(nb++)];
+      b.line = l;
+      b.first = first;
+      b.count = last - first + 1;
+      DftSums sum;
+      for (int k = first; k <= last; ++k) {
+        const auto i = static_cast<std::size_t>(l * spl + k);
+        if (w->kept[i]) {
+          sum.add(sums.sums[i]);
+        }
+      }
+      const FitQuality q = fit_quality(sum);
+      const Fit f = fit_sums(sum);
+      b.judged = f.ok && q.conditioning > 0.5 && sum.n >= 3 * kSegmentSamples;
+      b.amplitude = q.amplitude;
+      b.phase = std::atan2(-f.bs, f.bc);
+      first = last + 1;
+    }
+  }
+  std::array<double, kMaxBlocks> amps{};
+  int nj = 0;
+  for (int i = 0; i < nb; ++i) {
+    if (blocks[static_cast<std::size_t>(i)].judged) {
+      amps[static_cast<std::size_t>(nj++)] = blocks[static_cast<std::size_t>(i)].amplitude;
+    }
+  }
+  if (nj < 3) {
+    return;
+  }
+  // The reference is the upper quartile: an occluder may cover more than half the window.
+  const int q3 = (3 * nj) / 4;
+  std::nth_element(amps.begin(), amps.begin() + q3, amps.begin() + nj);
+  const double amp_ref = amps[static_cast<std::size_t>(q3)];
+  // Circular medoid of the phases of the strong blocks.
+  double best_cost = 1e300, ref = 0;
+  auto strong = [&](const BlockFit& b) { return b.judged && b.amplitude >= 0.5 * amp_ref; };
+  for (int i = 0; i < nb; ++i) {
+    const BlockFit& a = blocks[static_cast<std::size_t>(i)];
+    if (!strong(a)) {
+      continue;
+    }
+    double cost = 0;
+    for (int j = 0; j < nb; ++j) {
+      if (strong(blocks[static_cast<std::size_t>(j)])) {
+        cost += circular_distance(a.phase, blocks[static_cast<std::size_t>(j)].phase);
+      }
+    }
+    if (cost < best_cost) {
+      best_cost = cost;
+      ref = a.phase;
+    }
+  }
+  for (int i = 0; i < nb; ++i) {
+    const BlockFit& b = blocks[static_cast<std::size_t>(i)];
+    const bool bad_amp = b.amplitude < 0.35 * amp_ref;
+    const bool bad_phase = strong(b) && circular_distance(b.phase, ref) > 0.6;
+    if (!bad_amp && !bad_phase) {
+      continue;
+    }
+    for (int k = b.first; k < b.first + b.count; ++k) {
+      const auto idx = static_cast<std::size_t>(b.line * spl + k);
+      if (w->kept[idx]) {
+        w->kept[idx] = false;
+        w->occluded = true;
+      }
+    }
+  }
+}
+
 }  // namespace
 
 void measure_window_phase(const WindowPlan& plan, const SegmentSums& sums,
@@ -81,8 +178,12 @@ void measure_window_phase(const WindowPlan& plan, const SegmentSums& sums,
     w.kept[k] = true;
   }
   w.partial = w.segments_inside < w.segments_total;
-  w.saturated = w.segments_saturated > 0;
+  for (int i = 0; i < w.segments_total && !w.saturated; ++i) {
+    w.saturated = sums.sampled[static_cast<std::size_t>(i)] &&
+                  sums.saturated[static_cast<std::size_t>(i)] > 0;
+  }
 
+  screen_blocks(plan, sums, &w);
   std::array<double, kMaxSegments> rms{};
   std::array<double, kMaxSegments> scratch{};
   DftSums total;
@@ -143,9 +244,10 @@ void measure_window_phase(const WindowPlan& plan, const SegmentSums& sums,
   w.sigma_rad = q.amplitude > 0 && total.n > 0
                     ? q.residual_rms / (q.amplitude * std::sqrt(0.5 * static_cast<double>(total.n)))
                     : 1.0;
-  w.valid = r.valid && w.segments_inside > 0 &&
-            w.segments_kept >= settings.min_kept_fraction * w.segments_inside &&
-            snr >= settings.min_snr;
+  // Clipped segments are not evidence of an occluder: the kept fraction counts the rest.
+  const int usable = w.segments_inside - w.segments_saturated;
+  w.valid = r.valid && usable > 0 && w.segments_kept >= settings.min_kept_fraction * usable &&
+            q.conditioning >= settings.min_conditioning && snr >= settings.min_snr;
 }
 
 double reference_window_phase(const WindowPlan& plan, const SegmentSumsF& sums,

@@ -18,10 +18,11 @@ namespace deckhand::moire {
 
 struct WindowPhaseSettings {
   DcHandling dc = DcHandling::kLeastSquares;
-  double outlier_factor = 3.0;          // × median segment residual
-  double min_kept_fraction = 0.5;       // of the segments inside the image
-  double max_saturated_fraction = 0.5;  // of a segment's samples
-  double min_snr = 4.0;                 // fringe amplitude / residual RMS
+  double outlier_factor = 3.0;            // × median segment residual
+  double min_kept_fraction = 0.5;         // of the segments inside the image
+  double max_saturated_fraction = 0.875;  // of a segment's samples (clipped ones are skipped)
+  double min_snr = 4.0;                   // fringe amplitude / residual RMS
+  double min_conditioning = 0.1;          // the kept samples must span enough of a fringe
 };
 
 struct WindowPhase {
@@ -37,7 +38,7 @@ struct WindowPhase {
   int segments_kept = 0;
   int segments_saturated = 0;
   bool occluded = false;   // segments dropped as outliers
-  bool saturated = false;  // segments dropped as clipped
+  bool saturated = false;  // clipped samples were left out (segments dropped if mostly clipped)
   bool partial = false;    // part of the window is out of the image
   std::array<bool, kMaxSegments> kept{};
 };

@@ -73,6 +73,13 @@ void sample_impl(const ImageView& image, const WindowPlan& plan, const ChannelLu
         const int fx = (x >> 8) & 255, fy = (y >> 8) & 255;
         const std::uint8_t* r0 = image.row(yi);
         const std::uint8_t* r1 = r0 + image.stride_bytes;
+        // A clipped pixel says only "at least this bright": leave the sample out. Clipping hits
+        // the fringe crests symmetrically, so the fit over the flanks stays unbiased.
+        if (clipped_at<kFormat>(r0, xi) || clipped_at<kFormat>(r0, xi + 1) ||
+            clipped_at<kFormat>(r1, xi) || clipped_at<kFormat>(r1, xi + 1)) {
+          ++sat;
+          continue;
+        }
         const int c00 = code_at<kChannel, kFormat>(r0, xi, lut);
         const int c01 = code_at<kChannel, kFormat>(r0, xi + 1, lut);
         const int c10 = code_at<kChannel, kFormat>(r1, xi, lut);
@@ -81,10 +88,6 @@ void sample_impl(const ImageView& image, const WindowPlan& plan, const ChannelLu
         const int bot = c10 * (256 - fx) + c11 * fx;
         const int v = (top * (256 - fy) + bot * fy + (1 << 15)) >> 16;
         s.add(v, th);
-        sat += (clipped_at<kFormat>(r0, xi) || clipped_at<kFormat>(r0, xi + 1) ||
-                clipped_at<kFormat>(r1, xi) || clipped_at<kFormat>(r1, xi + 1))
-                   ? 1
-                   : 0;
       }
       out->sums[idx] = s;
       out->saturated[idx] = static_cast<std::uint16_t>(sat);
@@ -108,6 +111,20 @@ double code_double(const std::uint8_t* row, int x, PixelFormat f, SampleChannel 
     case SampleChannel::kLuma: break;
   }
   return (77.0 * lin(p[0]) + 150.0 * lin(p[1]) + 29.0 * lin(p[2])) / 256.0;
+}
+
+bool clipped_any(const std::uint8_t* r0, const std::uint8_t* r1, int xi, PixelFormat f) {
+  switch (f) {
+    case PixelFormat::kYuyv:
+      return clipped_at<PixelFormat::kYuyv>(r0, xi) || clipped_at<PixelFormat::kYuyv>(r0, xi + 1) ||
+             clipped_at<PixelFormat::kYuyv>(r1, xi) || clipped_at<PixelFormat::kYuyv>(r1, xi + 1);
+    case PixelFormat::kGrey:
+      return clipped_at<PixelFormat::kGrey>(r0, xi) || clipped_at<PixelFormat::kGrey>(r0, xi + 1) ||
+             clipped_at<PixelFormat::kGrey>(r1, xi) || clipped_at<PixelFormat::kGrey>(r1, xi + 1);
+    case PixelFormat::kRgb24: break;
+  }
+  return clipped_at<PixelFormat::kRgb24>(r0, xi) || clipped_at<PixelFormat::kRgb24>(r0, xi + 1) ||
+         clipped_at<PixelFormat::kRgb24>(r1, xi) || clipped_at<PixelFormat::kRgb24>(r1, xi + 1);
 }
 
 }  // namespace
@@ -253,6 +270,9 @@ void sample_window_double(const ImageView& image, const WindowPlan& plan, Sample
           const double fx = p.x() - xi, fy = p.y() - yi;
           const std::uint8_t* r0 = image.row(yi);
           const std::uint8_t* r1 = r0 + image.stride_bytes;
+          if (clipped_any(r0, r1, xi, image.format)) {
+            continue;
+          }
           const double v =
               (code_double(r0, xi, image.format, channel, gamma, linearize) * (1 - fx) +
                code_double(r0, xi + 1, image.format, channel, gamma, linearize) * fx) *

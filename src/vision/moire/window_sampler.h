@@ -93,7 +93,7 @@ void build_window_plan(const CameraModel& camera, const CameraPoseCT& pose,
 
 struct SegmentSums {
   std::array<DftSums, kMaxSegments> sums{};
-  std::array<std::uint16_t, kMaxSegments> saturated{};  // samples touching a clipped pixel
+  std::array<std::uint16_t, kMaxSegments> saturated{};  // samples left out: a clipped pixel
   std::array<bool, kMaxSegments> sampled{};             // both knots inside the image
 };
 

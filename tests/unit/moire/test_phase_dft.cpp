@@ -62,8 +62,9 @@ TEST(PhaseDft, FixedAgreesWithDoubleWithin5mrad) {
   for (int i = 0; i < 2000; ++i) {
     const double phi = uphi(rng), fr = uf(rng);
     const int n = 64 + static_cast<int>(rng() % 2400);
-    const Signal s = make(n, fr, phi, 2000, 900 + 600 * (i % 3), i % 2 ? Wave::kTriangle : Wave::kCosine,
-                          30.0, static_cast<std::uint64_t>(i));
+    const Signal s =
+        make(n, fr, phi, 2000, 900 + 600 * (i % 3), i % 2 ? Wave::kTriangle : Wave::kCosine, 30.0,
+             static_cast<std::uint64_t>(i));
     for (DcHandling dc : {DcHandling::kNone, DcHandling::kMeanRemoval, DcHandling::kLeastSquares}) {
       const double f = fixed_rad(s.fixed, dc);
       const double d = solve_phase_double(s.exact, dc);
@@ -98,9 +99,11 @@ TEST(PhaseDft, DcLeakLeastSquaresBeatsMeanRemovalBeatsPlain) {
     double worst[3][2] = {};
     for (int wv = 0; wv < 2; ++wv) {
       for (double phi = -3.1; phi < 3.1; phi += 0.05) {
-        const Signal s = make(400, fr, phi, 1400, 700, wv ? Wave::kTriangle : Wave::kCosine, 0.0, 1);
+        const Signal s =
+            make(400, fr, phi, 1400, 700, wv ? Wave::kTriangle : Wave::kCosine, 0.0, 1);
         int k = 0;
-        for (DcHandling dc : {DcHandling::kNone, DcHandling::kMeanRemoval, DcHandling::kLeastSquares}) {
+        for (DcHandling dc :
+             {DcHandling::kNone, DcHandling::kMeanRemoval, DcHandling::kLeastSquares}) {
           worst[k][wv] = std::max(worst[k][wv], phase_error(fixed_rad(s.fixed, dc), phi));
           ++k;
         }
@@ -123,7 +126,8 @@ TEST(PhaseDft, NoiseGivesUnbiasedPhaseWithPredictedSpread) {
   const int trials = 400;
   for (int i = 0; i < trials; ++i) {
     const Signal s = make(600, 2.3, phi, 1500, 500, Wave::kCosine, 50.0, 100 + i);
-    const double e = std::remainder(fixed_rad(s.fixed, DcHandling::kLeastSquares) - phi, 2 * kDetPi);
+    const double e =
+        std::remainder(fixed_rad(s.fixed, DcHandling::kLeastSquares) - phi, 2 * kDetPi);
     sum += e;
     sum2 += e * e;
   }

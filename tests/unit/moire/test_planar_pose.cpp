@@ -16,8 +16,8 @@ namespace {
 
 struct Fixture {
   CameraModel cam = load_camera_file(DECKHAND_SOURCE_DIR "/config/cameras/cam-moire.toml").model;
-  MoireTarget mt =
-      std::get<MoireTarget>(load_target_file(DECKHAND_SOURCE_DIR "/config/targets/mt1.toml").target);
+  MoireTarget mt = std::get<MoireTarget>(
+      load_target_file(DECKHAND_SOURCE_DIR "/config/targets/mt1.toml").target);
 };
 
 // A random body pose in the SPEC envelope with all lights in view, as a camera pose.
@@ -59,13 +59,66 @@ TEST(PlanarPose, RecoversExactPoseAcrossTheEnvelope) {
     ASSERT_TRUE(random_pose(rng, f, 30, &truth, &px));
     PlanarPoints pts;
     for (int k = 0; k < 5; ++k) {
-      pts.add(f.mt.lights[static_cast<std::size_t>(k)].position_m, *f.cam.undistort_pixel(px[static_cast<std::size_t>(k)]));
+      pts.add(f.mt.lights[static_cast<std::size_t>(k)].position_m,
+              *f.cam.undistort_pixel(px[static_cast<std::size_t>(k)]));
     }
     const PnpResult r = solve_planar_pnp(pts);
     ASSERT_TRUE(r.ok);
     EXPECT_LT((r.pose.camera_in_target() - truth.camera_in_target()).norm(), 1e-9);
     EXPECT_LT((r.pose.R_CT - truth.R_CT).norm(), 1e-9);
   }
+}
+
+TEST(PlanarPose, FourPointsWithTheABCLineStartFromTheLevelPose) {
+  Fixture f;
+  int ambiguous = 0;
+  std::mt19937_64 rng(17);
+  for (int i = 0; i < 300; ++i) {
+    CameraPoseCT truth;
+    std::array<Vec2, 5> px;
+    ASSERT_TRUE(random_pose(rng, f, 30, &truth, &px));
+    PlanarPoints pts;
+    const int skip = 3 + i % 2;  // D or E missing: A, B, C collinear, no homography
+    for (int k = 0; k < 5; ++k) {
+      if (k != skip) {
+        pts.add(f.mt.lights[static_cast<std::size_t>(k)].position_m,
+                *f.cam.undistort_pixel(px[static_cast<std::size_t>(k)]));
+      }
+    }
+    const PnpResult r = solve_planar_pnp(pts);
+    ASSERT_TRUE(r.ok);
+    EXPECT_EQ(r.init, PnpInit::kLevel);
+    const bool best_right = (r.pose.camera_in_target() - truth.camera_in_target()).norm() < 1e-9;
+    const bool alt_right =
+        r.ambiguous && (r.alternative.camera_in_target() - truth.camera_in_target()).norm() < 1e-9;
+    // Either the fit is unique and right, or both fits are offered (the estimator decides with
+    // the fringes or continuity).
+    EXPECT_TRUE(best_right || alt_right)
+        << i << " amb " << r.ambiguous << " rms " << r.rms_residual_n << " err "
+        << (r.pose.camera_in_target() - truth.camera_in_target()).norm() << " alt "
+        << (r.alternative.camera_in_target() - truth.camera_in_target()).norm();
+    ambiguous += r.ambiguous ? 1 : 0;
+  }
+  std::printf("four lights with a line: %d of 300 views ambiguous\n", ambiguous);
+}
+
+TEST(PlanarPose, LevelPoseIsExactForALevelCamera) {
+  Fixture f;
+  CameraPoseCT truth;
+  const double yaw = 0.7, h = 0.55;
+  truth.R_CT << std::cos(yaw), -std::sin(yaw), 0, std::sin(yaw), std::cos(yaw), 0, 0, 0, 1;
+  const Vec3 c(0.03, -0.02, -h);
+  truth.t_CT = -mulv(truth.R_CT, c);
+  PlanarPoints pts;
+  for (int k = 0; k < 5; ++k) {
+    const Vec2 L = f.mt.lights[static_cast<std::size_t>(k)].position_m;
+    const Vec3 p = mulv(truth.R_CT, Vec3(L.x(), L.y(), 0)) + truth.t_CT;
+    pts.add(L, Vec2(p.x() / p.z(), p.y() / p.z()));
+  }
+  CameraPoseCT got;
+  ASSERT_TRUE(level_pose_from_points(pts, &got));
+  EXPECT_LT((got.camera_in_target() - c).norm(), 1e-12);
+  EXPECT_LT((got.R_CT - truth.R_CT).norm(), 1e-12);
 }
 
 TEST(PlanarPose, PaperAltitudeIsCloseOnlyWhenNearlyLevel) {
@@ -79,7 +132,8 @@ TEST(PlanarPose, PaperAltitudeIsCloseOnlyWhenNearlyLevel) {
       ASSERT_TRUE(random_pose(rng, f, tilt, &truth, &px));
       PlanarPoints pts;
       for (int k = 0; k < 5; ++k) {
-        pts.add(f.mt.lights[static_cast<std::size_t>(k)].position_m, *f.cam.undistort_pixel(px[static_cast<std::size_t>(k)]));
+        pts.add(f.mt.lights[static_cast<std::size_t>(k)].position_m,
+                *f.cam.undistort_pixel(px[static_cast<std::size_t>(k)]));
       }
       const std::array<int, 8> edges{1, 2, 2, 3, 4, 3, 4, 1};
       const double h = altitude_similar_triangles(pts, edges, 4);
@@ -105,7 +159,8 @@ TEST(Identify, LabelsShuffledLightsWithClutter) {
     std::vector<LightBlob> blobs;
     for (int k = 0; k < 5; ++k) {
       LightBlob b;
-      b.centroid_px = px[static_cast<std::size_t>(k)] + Vec2(0.7 * ((k * 7) % 3 - 1), 0.5 * ((k * 5) % 3 - 1));
+      b.centroid_px =
+          px[static_cast<std::size_t>(k)] + Vec2(0.7 * ((k * 7) % 3 - 1), 0.5 * ((k * 5) % 3 - 1));
       b.weight = 100 + k;
       blobs.push_back(b);
     }
@@ -119,10 +174,12 @@ TEST(Identify, LabelsShuffledLightsWithClutter) {
     IdentifiedLights out;
     ASSERT_TRUE(identify_lights(blobs, f.cam, light_layout(f.mt), nullptr, {}, &out)) << i;
     for (int k = 0; k < 5; ++k) {
-      EXPECT_LT((out.pixel[static_cast<std::size_t>(k)] - px[static_cast<std::size_t>(k)]).norm(), 1.5)
-          << "case " << i << " light " << "ABCDE"[k] << " rms " << out.fit_rms_n * 600 << " px "
-          << px[0].transpose() << " | " << px[1].transpose() << " | " << px[2].transpose() << " | "
-          << px[3].transpose() << " | " << px[4].transpose() << " clutter " << blobs.size();
+      EXPECT_LT((out.pixel[static_cast<std::size_t>(k)] - px[static_cast<std::size_t>(k)]).norm(),
+                1.5)
+          << "case " << i << " light "
+          << "ABCDE"[k] << " rms " << out.fit_rms_n * 600 << " px " << px[0].transpose() << " | "
+          << px[1].transpose() << " | " << px[2].transpose() << " | " << px[3].transpose() << " | "
+          << px[4].transpose() << " clutter " << blobs.size();
     }
   }
 }
@@ -149,13 +206,16 @@ TEST(Identify, FourLightsFromTheLineOrFromHistory) {
     // Without history only a complete A-B-C line can label four lights.
     const bool line_complete = missing == 3 || missing == 4;
     const bool ok = identify_lights(blobs, f.cam, light_layout(f.mt), nullptr, {}, &out);
-    EXPECT_EQ(ok, line_complete) << "missing " << "ABCDE"[missing];
+    EXPECT_EQ(ok, line_complete) << "missing "
+                                 << "ABCDE"[missing];
     if (ok) {
       ++from_line;
       EXPECT_FALSE(out.present[static_cast<std::size_t>(missing)]);
       for (int k = 0; k < 5; ++k) {
         if (k != missing) {
-          EXPECT_LT((out.pixel[static_cast<std::size_t>(k)] - px[static_cast<std::size_t>(k)]).norm(), 1e-9);
+          EXPECT_LT(
+              (out.pixel[static_cast<std::size_t>(k)] - px[static_cast<std::size_t>(k)]).norm(),
+              1e-9);
         }
       }
     }
@@ -170,7 +230,8 @@ TEST(Identify, FourLightsFromTheLineOrFromHistory) {
     EXPECT_TRUE(out.from_history || line_complete);
     for (int k = 0; k < 5; ++k) {
       if (k != missing) {
-        EXPECT_LT((out.pixel[static_cast<std::size_t>(k)] - px[static_cast<std::size_t>(k)]).norm(), 1e-9);
+        EXPECT_LT((out.pixel[static_cast<std::size_t>(k)] - px[static_cast<std::size_t>(k)]).norm(),
+                  1e-9);
       }
     }
   }
@@ -202,7 +263,8 @@ TEST(PlanarPose, FixedAxisRefinementKeepsTheAxis) {
   ASSERT_TRUE(random_pose(rng, f, 20, &truth, &px));
   PlanarPoints pts;
   for (int k = 0; k < 5; ++k) {
-    pts.add(f.mt.lights[static_cast<std::size_t>(k)].position_m, *f.cam.undistort_pixel(px[static_cast<std::size_t>(k)]));
+    pts.add(f.mt.lights[static_cast<std::size_t>(k)].position_m,
+            *f.cam.undistort_pixel(px[static_cast<std::size_t>(k)]));
   }
   // Start with the right optical axis, the wrong yaw and position.
   CameraPoseCT start = truth;

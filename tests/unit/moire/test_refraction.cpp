@@ -94,7 +94,8 @@ TEST(Refraction, WindowPhaseFollowsSpecConvention) {
   EXPECT_NEAR(fx.phase(v), 2 * kDetPi * delta / 0.001, 1e-12);
   fx.misalignment_m = delta;  // a bottom ruling shifted by the same amount realigns that ray
   EXPECT_NEAR(fx.phase(v), 0.0, 1e-12);
-  EXPECT_NEAR(fx.offset_from_phase(fx.phase(Vec3(0.1, 0.2, 1))), fx.optics.offset(Vec3(0.1, 0.2, 1)).x(), 1e-15);
+  EXPECT_NEAR(fx.offset_from_phase(fx.phase(Vec3(0.1, 0.2, 1))),
+              fx.optics.offset(Vec3(0.1, 0.2, 1)).x(), 1e-15);
 }
 
 TEST(Eq10, PositionAndPhaseAreInverse) {
@@ -112,7 +113,8 @@ TEST(Eq10, PositionAndPhaseAreInverse) {
   // Small angle is the paper's eq. 10 literally: x = s0 - hkλ(φ + ψ)/(2πd) in our signs.
   const WindowOptics fx = window_optics(mt, *mt.window("FX"), RefractionModel::kSmallAngle);
   const double phi = 7.3, h = 0.5;
-  EXPECT_NEAR(eq10_position(fx, -0.1, phi, 0.0, h), -0.1 - h * 1.49 * 0.001 * phi / (2 * kDetPi * 0.012), 1e-15);
+  EXPECT_NEAR(eq10_position(fx, -0.1, phi, 0.0, h),
+              -0.1 - h * 1.49 * 0.001 * phi / (2 * kDetPi * 0.012), 1e-15);
 }
 
 }  // namespace
