@@ -1,0 +1,263 @@
+// Accuracy of the moiré estimator in the paper's Table 1 conditions (issue 4), on renderer
+// frames with the issue's realistic settings, for three methods on the same frames:
+//   moire        the product (lights → PnP → fringes → attitude → position)
+//   lights-only  the PnP baseline on the five light centroids
+//   paper        the paper's own formulas on our measurements: x, y from eq. 10, z from eq. 1,
+//                yaw from eq. 17 (roll/pitch: the paper uses the principal-point phase, which is
+//                what the moiré method does)
+// Prints the markdown section of docs/accuracy.md; with --write FILE replaces the section
+// between the moire markers in FILE (one command regenerates the table:
+//   build/release/bench/moire_accuracy --write docs/accuracy.md).
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "tests/unit/moire/moire_scenes.h"
+
+using namespace deckhand;
+using namespace deckhand::moire;
+
+namespace {
+
+struct Band {
+  const char* name;
+  double lo, hi;
+};
+constexpr Band kBands[3] = {
+    {"30–51 cm", 0.30, 0.51}, {"51–66 cm", 0.51, 0.66}, {"66–90 cm", 0.66, 0.90}};
+constexpr double kTilts[2] = {5.0, 30.0};
+// Paper Table 1 (cm², deg²): [tilt class][band] for Z, X, Y, yaw, roll, pitch.
+constexpr double kPaper[2][3][6] = {{{2.19, 0.69, 0.34, 0.94, 1.53, 0.62},
+                                     {3.37, 0.58, 0.42, 1.55, 0.51, 0.88},
+                                     {5.26, 0.65, 0.54, 1.22, 0.27, 0.75}},
+                                    {{2.43, 1.17, 0.66, 3.59, 1.39, 0.57},
+                                     {4.22, 1.40, 0.87, 2.52, 1.77, 0.65},
+                                     {7.10, 1.31, 0.76, 0.97, 1.20, 0.59}}};
+// Our column order: X, Y, Z, roll, pitch, yaw → paper index.
+constexpr int kPaperIndex[6] = {1, 2, 0, 4, 5, 3};
+constexpr const char* kAxis[6] = {"X", "Y", "Z", "roll", "pitch", "yaw"};
+
+struct Stats {
+  std::vector<double> e[6];
+  int frames = 0, lost = 0;
+  void add(const double* err) {
+    for (int i = 0; i < 6; ++i) {
+      if (std::isfinite(err[i])) {
+        e[i].push_back(err[i]);
+      }
+    }
+  }
+  double variance(int i) const {
+    const auto& v = e[i];
+    if (v.size() < 2) {
+      return std::nan("");
+    }
+    double m = 0;
+    for (double x : v)
+      m += x;
+    m /= v.size();
+    double s = 0;
+    for (double x : v)
+      s += (x - m) * (x - m);
+    return s / (v.size() - 1);
+  }
+  double rms(int i) const {
+    double s = 0;
+    for (double x : e[i])
+      s += x * x;
+    return e[i].empty() ? std::nan("") : std::sqrt(s / static_cast<double>(e[i].size()));
+  }
+};
+
+// Units of the table: cm for X, Y, Z; degrees for angles.
+void errors_of(const Pose& got, const Pose& truth, double* out) {
+  const test::PoseError p = test::pose_error(got, truth);
+  for (int i = 0; i < 3; ++i)
+    out[i] = p.e[i] * 100.0;
+  for (int i = 3; i < 6; ++i)
+    out[i] = p.e[i];
+}
+
+std::string fmt(double v, int prec = 3) {
+  if (!std::isfinite(v))
+    return "–";
+  char b[32];
+  std::snprintf(b, sizeof b, "%.*f", prec, v);
+  return b;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int frames = 100;
+  std::string write_path;
+  std::uint64_t seed = 2024;
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--frames") && i + 1 < argc)
+      frames = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--write") && i + 1 < argc)
+      write_path = argv[++i];
+    else if (!std::strcmp(argv[i], "--seed") && i + 1 < argc)
+      seed = std::strtoull(argv[++i], nullptr, 10);
+    else {
+      std::fprintf(stderr,
+                   "usage: %s [--frames N per cell] [--seed S] [--write docs/accuracy.md]\n",
+                   argv[0]);
+      return 2;
+    }
+  }
+  const CameraFile cam = test::cam_moire(PixelFormat::kYuyv);
+  const TargetFile tf = test::mt1();
+  const MoireTarget& mt = test::moire_of(tf);
+  render::Renderer renderer(cam, tf);
+  MoireEstimator est(cam.model, cam.sensor, mt, CameraMount::spec_default(), MoireSettings{});
+  std::vector<std::uint8_t> frame(renderer.frame_bytes());
+  const ImageView view =
+      make_view(frame, cam.model.pixel_format(), cam.model.width(), cam.model.height());
+
+  Stats cells[3][2][3];  // [method][tilt][band]
+  std::mt19937_64 rng(seed);
+  for (int t = 0; t < 2; ++t) {
+    for (int b = 0; b < 3; ++b) {
+      test::SceneClass c;
+      c.altitude_lo_m = kBands[b].lo;
+      c.altitude_hi_m = kBands[b].hi;
+      c.tilt_max_deg = kTilts[t];
+      c.realistic = true;
+      for (int i = 0; i < frames; ++i) {
+        const test::Scene s = test::random_scene(rng, c, cam.model, mt);
+        renderer.render_into(s.request, frame);
+        est.reset();  // single frames: no history helps any method
+        const VisionMeasurement m = est.process(view, static_cast<std::uint64_t>(i), 0);
+        for (int k = 0; k < 3; ++k) {
+          ++cells[k][t][b].frames;
+        }
+        if (!m.ok()) {
+          for (int k = 0; k < 3; ++k)
+            ++cells[k][t][b].lost;
+          continue;
+        }
+        double e[6];
+        errors_of(m.target_from_body, s.truth, e);
+        cells[0][t][b].add(e);
+        // Lights-only PnP: the same frame's PnP pose (identical to mode = lights-only).
+        Pose pnp;
+        pnp.p = Vec3(m.extra[kColPnpX], m.extra[kColPnpY], m.extra[kColPnpZ]);
+        pnp.R = rotation_from_euler({deg_to_rad(m.extra[kColPnpRoll]),
+                                     deg_to_rad(m.extra[kColPnpPitch]),
+                                     deg_to_rad(m.extra[kColPnpYaw])});
+        errors_of(pnp, s.truth, e);
+        cells[1][t][b].add(e);
+        // Paper formulas (camera at the CG, so camera x, y = body x, y).
+        const Vec3 cam_true = test::camera_position(s.truth);
+        const EulerZyx te = det_euler_from_rotation(s.truth.R);
+        double p[6] = {(m.extra[kColXEq10] - cam_true.x()) * 100.0,
+                       (m.extra[kColYEq10] - cam_true.y()) * 100.0,
+                       (m.extra[kColZEq1] - s.truth.p.z()) * 100.0,
+                       NAN,
+                       NAN,
+                       rad_to_deg(det_wrap_pi(deg_to_rad(m.extra[kColYawEq17]) - te.yaw_rad))};
+        cells[2][t][b].add(p);
+      }
+      std::fprintf(stderr, "tilt ±%g° %s: done\n", kTilts[t], kBands[b].name);
+    }
+  }
+
+  std::ostringstream o;
+  o << "<!-- moire:begin (generated by build/release/bench/moire_accuracy --write "
+       "docs/accuracy.md) -->\n";
+  o << "## Moiré estimator (issue 4)\n\n";
+  o << "Renderer frames (`src/render`), camera `cam-moire` 640×480 YUYV, target MT-1, the issue's "
+       "realistic settings: per-light hotspot offsets up to 1.2 mm and brightness ±30 % "
+       "(`random_light_appearance`), read noise 5 DN, PSF σ 1.1 px, gamma 2.2, motion blur (up to "
+       "0.3 m/s and 20 °/s during the 8 ms exposure). Random body poses: altitude uniform in the "
+       "band, "
+       "roll and pitch uniform in ±5° or ±30°, any yaw, any lateral offset that keeps all five "
+       "lights "
+       "in view. "
+    << frames << " frames per cell, seed " << seed
+    << ", each frame alone (no tracking history). Error **variance** as in the paper's Table 1: "
+       "X, Y, Z in cm², angles in deg². `paper` and `goal` are the paper's Table 1 value and a "
+       "quarter of it; ✓ marks a cell at or under the goal.\n\n";
+  const char* methods[3] = {"moiré", "lights-only PnP", "paper eqs. 1, 10, 17"};
+  for (int t = 0; t < 2; ++t) {
+    o << "### Attitude ±" << kTilts[t] << "°\n\n";
+    o << "| altitude | axis | moiré | lights-only PnP | paper eqs. | paper Table 1 | goal (¼) |\n";
+    o << "|---|---|---|---|---|---|---|\n";
+    for (int b = 0; b < 3; ++b) {
+      for (int a = 0; a < 6; ++a) {
+        const double paper = kPaper[t][b][kPaperIndex[a]];
+        const double goal = paper / 4;
+        const double v0 = cells[0][t][b].variance(a);
+        o << "| " << (a == 0 ? kBands[b].name : "") << " | " << kAxis[a] << " | " << fmt(v0, 4)
+          << (v0 <= goal ? " ✓" : " ✗") << " | " << fmt(cells[1][t][b].variance(a), 4) << " | "
+          << fmt(cells[2][t][b].variance(a), 4) << " | " << fmt(paper, 2) << " | " << fmt(goal, 3)
+          << " |\n";
+      }
+    }
+    o << "\n";
+  }
+  o << "### RMSE and the 2× goal\n\n";
+  o << "| attitude | method | lateral RMSE (mm) | roll/pitch RMSE (°) | Z RMSE (mm) | yaw RMSE (°) "
+       "| lost |\n";
+  o << "|---|---|---|---|---|---|---|\n";
+  double lat_rmse[2][2] = {}, tilt_rmse[2][2] = {};
+  for (int t = 0; t < 2; ++t) {
+    for (int k = 0; k < 3; ++k) {
+      Stats all;
+      int lost = 0, n = 0;
+      for (int b = 0; b < 3; ++b) {
+        for (int a = 0; a < 6; ++a) {
+          all.e[a].insert(all.e[a].end(), cells[k][t][b].e[a].begin(), cells[k][t][b].e[a].end());
+        }
+        lost += cells[k][t][b].lost;
+        n += cells[k][t][b].frames;
+      }
+      const double lat = std::hypot(all.rms(0), all.rms(1)) * 10.0;
+      const double tilt = std::hypot(all.rms(3), all.rms(4)) / std::sqrt(2.0);
+      if (k < 2) {
+        lat_rmse[t][k] = lat;
+        tilt_rmse[t][k] = tilt;
+      }
+      o << "| ±" << kTilts[t] << "° | " << methods[k] << " | " << fmt(lat, 2) << " | "
+        << (k == 2 ? "–" : fmt(tilt, 3)) << " | " << fmt(all.rms(2) * 10.0, 2) << " | "
+        << fmt(all.rms(5), 3) << " | " << lost << "/" << n << " |\n";
+    }
+  }
+  o << "\nLateral RMSE is √(RMSE_x² + RMSE_y²); roll/pitch RMSE is the RMS of both angles. "
+       "Lights-only PnP ÷ moiré: lateral "
+    << fmt(lat_rmse[0][1] / lat_rmse[0][0], 1) << "× (±5°), "
+    << fmt(lat_rmse[1][1] / lat_rmse[1][0], 1) << "× (±30°); roll/pitch "
+    << fmt(tilt_rmse[0][1] / tilt_rmse[0][0], 1) << "× (±5°), "
+    << fmt(tilt_rmse[1][1] / tilt_rmse[1][0], 1) << "× (±30°) (goal ≥ 2×).\n";
+  o << "<!-- moire:end -->\n";
+  const std::string section = o.str();
+  std::fputs(section.c_str(), stdout);
+  if (!write_path.empty()) {
+    std::string doc;
+    {
+      std::ifstream in(write_path);
+      std::stringstream ss;
+      ss << in.rdbuf();
+      doc = ss.str();
+    }
+    const auto b = doc.find("<!-- moire:begin");
+    const auto e = doc.find("<!-- moire:end -->");
+    if (b != std::string::npos && e != std::string::npos) {
+      doc.replace(b, e + std::strlen("<!-- moire:end -->\n") - b, section);
+    } else {
+      if (doc.empty())
+        doc = "# Accuracy\n\nEach estimator's section is generated by its own program.\n\n";
+      doc += "\n" + section;
+    }
+    std::ofstream out(write_path);
+    out << doc;
+    std::fprintf(stderr, "wrote %s\n", write_path.c_str());
+  }
+  return 0;
+}
