@@ -161,6 +161,7 @@ VisionMeasurement MoireEstimator::process(const ImageView& image, std::uint64_t 
     p.valid = false;
   }
   d.source = {AttitudeSource::kLights, AttitudeSource::kLights};
+  d.paper_valid = {false, false};
   d.principal_phase = {kNaN, kNaN};
   std::int64_t t_stage = monotonic_ns();
   auto stage_done = [&](Stage st) {
@@ -492,6 +493,12 @@ VisionMeasurement MoireEstimator::process(const ImageView& image, std::uint64_t 
       in.seed_position_m = a == 0 ? c_pnp.x() : c_pnp.y();
       in.t_ns = t_capture_ns;
       const PaperAxisResult r = (a == 0 ? s.paper_x : s.paper_y).update(in);
+      d.paper_valid[static_cast<std::size_t>(a)] = r.valid && !r.from_coarse;
+      d.paper_fine_phase[static_cast<std::size_t>(a)] = in.fine_phase_rad;
+      d.paper_fine_wrap[static_cast<std::size_t>(a)] = r.fine_wrap;
+      if (r.disagreement) {
+        m.flags |= kFlagWrapDisagreement;
+      }
       if (r.valid) {
         m.extra[a == 0 ? kColXEq10 : kColYEq10] = r.position_m;
       }

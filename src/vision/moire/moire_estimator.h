@@ -84,6 +84,10 @@ class MoireEstimator final : public PoseEstimator {
     std::array<int, 2> fine_wrap{};  // 2π steps added to the fine offsets (x, y)
     std::array<double, 2> principal_phase{};
     std::array<AttitudeSource, 2> source{};
+    // The paper's eq. 10 unwrapping (x, y): wrapped fine start phase and its n.
+    std::array<double, 2> paper_fine_phase{};
+    std::array<int, 2> paper_fine_wrap{};
+    std::array<bool, 2> paper_valid{};
     CameraPoseCT camera;  // final camera pose
     bool ok = false;
   };

@@ -5,3 +5,7 @@ deckhand_add_test(NAME test_moire
 deckhand_add_test(NAME test_moire_render
   SOURCES test_moire_render.cpp
   LIBS deckhand_vision_moire deckhand_render deckhand_alloc_counter)
+deckhand_add_test(NAME test_moire_accuracy
+  SOURCES test_moire_accuracy.cpp
+  LIBS deckhand_vision_moire deckhand_render deckhand_alloc_counter
+  LABELS unit slow TIMEOUT 1200)
