@@ -9,3 +9,7 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/moire_probe.cpp)  # local scratch, never c
   target_link_libraries(moire_probe PRIVATE deckhand_vision_moire deckhand_render)
   target_compile_definitions(moire_probe PRIVATE DECKHAND_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
+
+deckhand_add_bench(bench_moire bench_moire.cpp)
+target_link_libraries(bench_moire PRIVATE deckhand_vision_moire deckhand_render deckhand_alloc_counter)
+target_compile_definitions(bench_moire PRIVATE DECKHAND_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

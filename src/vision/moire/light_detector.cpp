@@ -1,6 +1,7 @@
 #include "vision/moire/light_detector.h"
 
 #include <algorithm>
+#include <cstring>
 
 namespace deckhand::moire {
 
@@ -86,11 +87,31 @@ int LightDetector::detect(const ImageView& image, PixelRect roi, std::span<Light
   const int step = std::max(1, settings_.coarse_step_rows);
   if (format_ == PixelFormat::kYuyv) {
     const int p0 = roi.x0 >> 1, p1 = (roi.x1 + 1) >> 1;
-    const std::uint8_t vthr = static_cast<std::uint8_t>(std::clamp(128 + thr, 0, 255));
+    const int vthr = std::clamp(128 + thr, 0, 255);
+    // Little-endian Y0 U Y1 V: V is the top byte of the pair's 32-bit word, so "V > thr" is one
+    // unsigned compare, and a block of 16 pairs is rejected with a vectorisable OR.
+    const std::uint32_t lim = (static_cast<std::uint32_t>(vthr + 1) << 24) - 1u;
+    static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__, "YUYV word trick assumes LE");
     for (int y = roi.y0; y < roi.y1; y += step) {
-      const std::uint8_t* v = image.row(y) + 3;
-      for (int p = p0; p < p1; ++p) {
-        if (v[4 * p] > vthr) {
+      const std::uint8_t* row = image.row(y);
+      int p = p0;
+      for (; p + 16 <= p1; p += 16) {
+        std::uint32_t w[16];
+        std::memcpy(w, row + 4 * p, sizeof w);
+        unsigned any = 0;
+        for (int k = 0; k < 16; ++k) {
+          any |= w[k] > lim ? 1u : 0u;
+        }
+        if (any != 0) {
+          for (int k = 0; k < 16; ++k) {
+            if (w[k] > lim) {
+              add_hit(2 * (p + k), y);
+            }
+          }
+        }
+      }
+      for (; p < p1; ++p) {
+        if (row[4 * p + 3] > vthr) {
           add_hit(2 * p, y);
         }
       }

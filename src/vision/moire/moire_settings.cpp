@@ -27,6 +27,8 @@ MoireSettings read_moire_settings(TableReader& t) {
   s.plan.lines = static_cast<int>(t.integer_or("lines_per_window", s.plan.lines, 1, kMaxLines));
   s.plan.sample_spacing_px = t.number_or("sample_spacing_px", s.plan.sample_spacing_px, 0.25, 8.0);
   s.plan.edge_margin_px = t.number_or("edge_margin_px", s.plan.edge_margin_px, 0.0, 50.0);
+  s.plan.max_segments_per_line = static_cast<int>(
+      t.integer_or("max_segments_per_line", s.plan.max_segments_per_line, 2, kMaxKnotsPerLine - 1));
   s.phase.outlier_factor = t.number_or("outlier_factor", s.phase.outlier_factor, 1.5, 100.0);
   s.phase.min_kept_fraction =
       t.number_or("min_kept_fraction", s.phase.min_kept_fraction, 0.05, 1.0);

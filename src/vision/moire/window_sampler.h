@@ -63,6 +63,9 @@ struct PlanSettings {
   int lines = 6;
   double sample_spacing_px = 1.2;
   double edge_margin_px = 3.0;
+  // Low over the target a window is 400 px long; beyond this many segments per line the spacing
+  // grows instead (precision there is the lights', not the fringe noise: docs/moire.md).
+  int max_segments_per_line = 24;
 };
 
 struct WindowPlan {
