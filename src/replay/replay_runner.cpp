@@ -90,10 +90,12 @@ ReplaySummary run_replay(const ReplayOptions& o) {
   // Sidecars: the first fault limits how many frames run.
   std::uint64_t limit = dump.frame_count();
   std::optional<InputError> limit_error;
-  auto limit_to = [&](std::uint64_t n, const InputError& e) {
+  bool count_mismatch = false;  // the sidecar is fine, it just does not match the dump
+  auto limit_to = [&](std::uint64_t n, const InputError& e, bool mismatch = false) {
     if (!limit_error || n < limit) {
       limit = std::min(limit, n);
       limit_error = e;
+      count_mismatch = mismatch;
     }
   };
   std::optional<TimestampFile> ts;
@@ -107,12 +109,14 @@ ReplaySummary run_replay(const ReplayOptions& o) {
       limit_to(ts->rows.size(),
                InputError{ts_path, 0, -1,
                           std::to_string(ts->rows.size()) + " timestamps for " +
-                              std::to_string(dump.frame_count()) + " frames in " + o.dump_path});
+                              std::to_string(dump.frame_count()) + " frames in " + o.dump_path},
+               true);
     } else if (ts->rows.size() > dump.frame_count()) {
       limit_to(dump.frame_count(),
                InputError{ts_path, static_cast<std::int64_t>(dump.frame_count()) + 2, -1,
                           "more timestamps than the dump's " + std::to_string(dump.frame_count()) +
-                              " frames"});
+                              " frames"},
+               true);
     }
   }
   const double fps = o.fps.value_or(30.0);
@@ -186,7 +190,8 @@ ReplaySummary run_replay(const ReplayOptions& o) {
     sum.stages.push_back(stats_of(std::string(stages[k]), std::move(stage_ns[k])));
   }
   sum.stages.push_back(stats_of("total", std::move(total_ns)));
-  if (limit_error) {
+  // A cut-off dump explains a timestamp count that does not match, so it is the one reported.
+  if (limit_error && !(count_mismatch && dump.error())) {
     sum.error = limit_error;
   } else if (dump.error()) {
     sum.error = dump.error();  // the trailing partial frame
