@@ -93,10 +93,90 @@ std::string fmt(double v, int prec = 3) {
 
 }  // namespace
 
+// --options: the measurements behind the estimator's defaults (docs/moire.md): the same scenes
+// through each variant of one setting at a time.
+int measure_options(int frames, std::uint64_t seed) {
+  const TargetFile tf = test::mt1();
+  const MoireTarget& mt = test::moire_of(tf);
+  struct Variant {
+    const char* name;
+    PixelFormat format;
+    MoireSettings s;
+  };
+  std::vector<Variant> v;
+  auto add = [&](const char* n, PixelFormat f, auto&& edit) {
+    MoireSettings s;
+    edit(s);
+    v.push_back({n, f, s});
+  };
+  add("YUYV luma, gamma linearised, least squares (default)", PixelFormat::kYuyv,
+      [](MoireSettings&) {});
+  add("YUYV luma, no linearisation", PixelFormat::kYuyv,
+      [](MoireSettings& s) { s.linearize_gamma = false; });
+  add("YUYV, DC by mean removal", PixelFormat::kYuyv,
+      [](MoireSettings& s) { s.phase.dc = DcHandling::kMeanRemoval; });
+  add("YUYV, plain DFT (no DC handling)", PixelFormat::kYuyv,
+      [](MoireSettings& s) { s.phase.dc = DcHandling::kNone; });
+  add("YUYV, small-angle refraction (paper's k = n)", PixelFormat::kYuyv,
+      [](MoireSettings& s) { s.refraction = RefractionModel::kSmallAngle; });
+  add("YUYV, 3 lines per window", PixelFormat::kYuyv, [](MoireSettings& s) { s.plan.lines = 3; });
+  add("YUYV, 8 lines, 48 segments per line", PixelFormat::kYuyv, [](MoireSettings& s) {
+    s.plan.lines = 8;
+    s.plan.max_segments_per_line = 48;
+  });
+  add("RGB24 luma", PixelFormat::kRgb24,
+      [](MoireSettings& s) { s.channel = SampleChannel::kLuma; });
+  add("RGB24 band sum R+G+B (the paper's; default)", PixelFormat::kRgb24, [](MoireSettings&) {});
+  add("RGB24 green only", PixelFormat::kRgb24,
+      [](MoireSettings& s) { s.channel = SampleChannel::kGreen; });
+  std::printf(
+      "| variant | lateral RMSE (mm) | roll/pitch RMSE (°) | fine-window phase σ (mrad) | lost "
+      "|\n");
+  std::printf("|---|---|---|---|---|\n");
+  for (const Variant& var : v) {
+    const CameraFile cam = test::cam_moire(var.format);
+    render::Renderer renderer(cam, tf);
+    MoireEstimator est(cam.model, cam.sensor, mt, CameraMount::spec_default(), var.s);
+    std::vector<std::uint8_t> frame(renderer.frame_bytes());
+    const ImageView view =
+        make_view(frame, cam.model.pixel_format(), cam.model.width(), cam.model.height());
+    std::mt19937_64 rng(seed);
+    test::SceneClass c;
+    c.tilt_max_deg = 30;
+    double lat2 = 0, tilt2 = 0, sig = 0;
+    int n = 0, nsig = 0, lost = 0;
+    for (int i = 0; i < frames; ++i) {
+      const test::Scene s = test::random_scene(rng, c, cam.model, mt);
+      renderer.render_into(s.request, frame);
+      est.reset();
+      const VisionMeasurement m = est.process(view, 0, 0);
+      if (!m.ok()) {
+        ++lost;
+        continue;
+      }
+      const test::PoseError e = test::pose_error(m.target_from_body, s.truth);
+      lat2 += e.e[0] * e.e[0] + e.e[1] * e.e[1];
+      tilt2 += 0.5 * (e.e[3] * e.e[3] + e.e[4] * e.e[4]);
+      ++n;
+      for (int w : {kFx, kFy}) {
+        if (est.detail().phases[static_cast<std::size_t>(w)].valid) {
+          sig += est.detail().phases[static_cast<std::size_t>(w)].sigma_rad;
+          ++nsig;
+        }
+      }
+    }
+    std::printf("| %s | %.3f | %.4f | %.2f | %d/%d |\n", var.name, std::sqrt(lat2 / n) * 1e3,
+                std::sqrt(tilt2 / n), sig / nsig * 1e3, lost, frames);
+    std::fflush(stdout);
+  }
+  return 0;
+}
+
 int main(int argc, char** argv) {
   int frames = 100;
   std::string write_path;
   std::uint64_t seed = 2024;
+  bool options = false;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--frames") && i + 1 < argc)
       frames = std::atoi(argv[++i]);
@@ -104,12 +184,18 @@ int main(int argc, char** argv) {
       write_path = argv[++i];
     else if (!std::strcmp(argv[i], "--seed") && i + 1 < argc)
       seed = std::strtoull(argv[++i], nullptr, 10);
+    else if (!std::strcmp(argv[i], "--options"))
+      options = true;
     else {
-      std::fprintf(stderr,
-                   "usage: %s [--frames N per cell] [--seed S] [--write docs/accuracy.md]\n",
-                   argv[0]);
+      std::fprintf(
+          stderr,
+          "usage: %s [--frames N per cell] [--seed S] [--write docs/accuracy.md] [--options]\n",
+          argv[0]);
       return 2;
     }
+  }
+  if (options) {
+    return measure_options(frames, seed);
   }
   const CameraFile cam = test::cam_moire(PixelFormat::kYuyv);
   const TargetFile tf = test::mt1();

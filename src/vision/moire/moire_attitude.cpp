@@ -109,7 +109,7 @@ Mat3 solve_tilt(const std::array<AxisMeasurement, 2>& axes, const Mat3& R_TC_sta
     const Mat3 turn = rotation_between(normalized3(axis), target);
     R = orthonormalize(mul3(turn, R));
     const Vec2 d = slope - current;
-    if (d.x() * d.x() + d.y() * d.y() < 1e-26) {
+    if (d.x() * d.x() + d.y() * d.y() < 1e-20) {  // 1e-10 of slope: far below any error
       break;
     }
   }

@@ -455,7 +455,7 @@ VisionMeasurement MoireEstimator::process(const ImageView& image, std::uint64_t 
     if (use[0].valid || use[1].valid) {
       Mat3 R = R0;
       Vec3 c = pnp_camera.camera_in_target();
-      for (int outer = 0; outer < 3; ++outer) {
+      for (int outer = 0; outer < 2; ++outer) {
         R = solve_tilt(use, R, &pp);
         CameraPoseCT start;
         start.R_CT = transpose3(R);

@@ -11,7 +11,7 @@ MoireSettings read_moire_settings(TableReader& t) {
   s.mode = t.choice_or("mode", "moire", {"moire", "lights-only"}) == "moire"
                ? MoireMode::kMoire
                : MoireMode::kLightsOnly;
-  const std::string ch = t.choice_or("channel", "luma", {"luma", "band-sum", "green"});
+  const std::string ch = t.choice_or("channel", "band-sum", {"luma", "band-sum", "green"});
   s.channel = ch == "luma"       ? SampleChannel::kLuma
               : ch == "band-sum" ? SampleChannel::kBandSum
                                  : SampleChannel::kGreen;

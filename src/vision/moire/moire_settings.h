@@ -4,7 +4,7 @@
 //
 //   [moire]
 //   mode = "moire"               # moire | lights-only (the PnP baseline)
-//   channel = "luma"             # luma | band-sum | green (RGB24; YUYV and GREY use Y)
+//   channel = "band-sum"         # band-sum | luma | green (RGB24; YUYV and GREY use Y)
 //   linearize_gamma = true       # undo the camera's output gamma before the DFT
 //   dc = "least-squares"         # none | mean-removal | least-squares
 //   refraction = "exact"         # exact | small-angle (the paper's k)
@@ -28,7 +28,7 @@ enum class MoireMode : std::uint8_t { kMoire, kLightsOnly };
 
 struct MoireSettings {
   MoireMode mode = MoireMode::kMoire;
-  SampleChannel channel = SampleChannel::kLuma;
+  SampleChannel channel = SampleChannel::kBandSum;  // RGB24 only; measured in docs/moire.md
   bool linearize_gamma = true;
   RefractionModel refraction = RefractionModel::kExact;
   PlanSettings plan;

@@ -187,8 +187,8 @@ void build_window_plan(const CameraModel& camera, const CameraPoseCT& pose,
     }
   }
   const double per_segment = std::max(0.25, settings.sample_spacing_px) * kSegmentSamples;
-  const int nseg =
-      std::clamp(static_cast<int>(std::ceil(len_px / per_segment)), 2, kMaxKnotsPerLine - 1);
+  const int max_seg = std::clamp(settings.max_segments_per_line, 2, kMaxKnotsPerLine - 1);
+  const int nseg = std::clamp(static_cast<int>(std::ceil(len_px / per_segment)), 2, max_seg);
   plan->lines = lines;
   plan->knots_per_line = nseg + 1;
   const Vec3 c = pose.camera_in_target();

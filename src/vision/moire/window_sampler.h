@@ -65,7 +65,7 @@ struct PlanSettings {
   double edge_margin_px = 3.0;
   // Low over the target a window is 400 px long; beyond this many segments per line the spacing
   // grows instead (precision there is the lights', not the fringe noise: docs/moire.md).
-  int max_segments_per_line = 24;
+  int max_segments_per_line = 16;
 };
 
 struct WindowPlan {

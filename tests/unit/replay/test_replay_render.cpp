@@ -151,7 +151,7 @@ TEST_F(ReplayRender, GoldenDigestOnEveryArchitecture) {
   std::printf("dump digest %016llx, csv digest %016llx\n",
               static_cast<unsigned long long>(dump_digest_), static_cast<unsigned long long>(csv));
   constexpr std::uint64_t kDumpDigest = 0x7d7d36e4942ef7b9ull;
-  constexpr std::uint64_t kCsvDigest = 0x7a39f318beea2457ull;
+  constexpr std::uint64_t kCsvDigest = 0xb48f21962c8e09c6ull;
   ASSERT_EQ(dump_digest_, kDumpDigest) << "the renderer's frames differ on this build";
   EXPECT_EQ(csv, kCsvDigest) << "replay output differs on this build";
 }
