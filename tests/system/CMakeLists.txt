@@ -1,0 +1,56 @@
+# System tests: real Debian kernels in qemu-system-x86_64 (vmtest.py, docs/system-tests.md).
+# One boot per kernel target runs every scenario; each scenario is then its own ctest test that
+# reads the boot's results (ctest fixtures), so `ctest -L system` lists them one by one.
+if(CMAKE_CROSSCOMPILING OR NOT DECKHAND_STATIC OR NOT DECKHAND_SANITIZE STREQUAL "")
+  message(STATUS "system tests: not registered in this flavour (the VM runs the static x86-64 "
+                 "deckhand of the release/debug flavours)")
+  return()
+endif()
+
+find_program(DECKHAND_PYTHON3 python3)
+set(vmtest ${CMAKE_CURRENT_SOURCE_DIR}/vmtest.py)
+if(NOT DECKHAND_PYTHON3)
+  add_test(NAME system_harness COMMAND sh -c "echo 'system tests need python3'; exit 1")
+  set_tests_properties(system_harness PROPERTIES LABELS "system")
+  message(WARNING "system tests: python3 not found; the system_harness test will fail")
+  return()
+endif()
+
+# Re-run CMake when scenarios come or go, or their directives change.
+file(GLOB scenario_files CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/*.sh)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${scenario_files} ${vmtest})
+
+set(extra_tools)
+if(TARGET deckhand-libcamera)
+  list(APPEND extra_tools --tool $<TARGET_FILE:deckhand-libcamera>)
+endif()
+
+foreach(target generic rt)
+  execute_process(COMMAND ${DECKHAND_PYTHON3} ${vmtest} list --target ${target}
+                  OUTPUT_VARIABLE listing ERROR_VARIABLE list_error RESULT_VARIABLE list_rc)
+  if(NOT list_rc EQUAL 0)
+    message(FATAL_ERROR "tests/system: ${list_error}")
+  endif()
+  string(REPLACE "\n" ";" lines "${listing}")
+  set(names)
+  set(total_s 240)  # boot, initramfs, results disk
+  foreach(line ${lines})
+    if(line MATCHES "^([^\t]+)\t([0-9]+)$")
+      list(APPEND names ${CMAKE_MATCH_1})
+      math(EXPR total_s "${total_s} + ${CMAKE_MATCH_2} + 30")
+    endif()
+  endforeach()
+  set(results ${CMAKE_CURRENT_BINARY_DIR}/${target})
+  add_test(NAME system_boot_${target}
+           COMMAND ${DECKHAND_PYTHON3} ${vmtest} boot --target ${target}
+                   --build-dir ${PROJECT_BINARY_DIR} --results ${results} ${extra_tools})
+  set_tests_properties(system_boot_${target} PROPERTIES LABELS "system;slow"
+                       TIMEOUT ${total_s} FIXTURES_SETUP vm_${target})
+  foreach(name ${names})
+    add_test(NAME system.${target}.${name}
+             COMMAND ${DECKHAND_PYTHON3} ${vmtest} check --results ${results} --scenario ${name}
+                     --build-dir ${PROJECT_BINARY_DIR})
+    set_tests_properties(system.${target}.${name} PROPERTIES LABELS "system;slow" TIMEOUT 120
+                         FIXTURES_REQUIRED vm_${target})
+  endforeach()
+endforeach()

@@ -1,0 +1,80 @@
+#!/bin/busybox sh
+# PID 1 of the system-test VM (tests/system/vmtest.py puts it at /init of the initramfs).
+#
+# Runs every scenario listed in /etc/dh/scenarios, one after the other, each in its own work
+# directory and with its own timeout, and reports on the serial console between markers that
+# vmtest.py parses:
+#   @@DH-BOOTED kernel=<release>@@
+#   @@DH-BEGIN <name>@@ ... scenario output ... @@DH-END <name> rc=<status>@@
+#   @@DH-PEER <name>@@   (the scenario wants its host peer on ttyS1; we wait for "@@GO@@")
+#   @@DH-ALL-DONE@@  then the results disk is written: @@DH-DISK rc=<status>@@
+# The contract a scenario sees is documented in docs/system-tests.md.
+
+/bin/busybox mkdir -p /proc /sys /dev /tmp /run /usr/bin /usr/sbin /sbin /bin
+/bin/busybox --install -s
+export PATH=/usr/local/bin:/usr/bin:/bin:/usr/sbin:/sbin
+export HOME=/root LD_LIBRARY_PATH=/usr/local/lib
+
+mount -t proc proc /proc
+mount -t sysfs sysfs /sys
+mount -t devtmpfs devtmpfs /dev
+mkdir -p /dev/pts /dev/shm /root
+mount -t devpts devpts /dev/pts
+mount -t tmpfs tmpfs /dev/shm
+mount -t tmpfs -o size=75% tmpfs /tmp
+mount -t debugfs debugfs /sys/kernel/debug 2>/dev/null
+if modprobe configfs 2>/dev/null || [ -d /sys/kernel/config ]; then
+  mount -t configfs configfs /sys/kernel/config 2>/dev/null
+fi
+hostname dh-vm
+ip link set lo up 2>/dev/null
+# The console is also the harness's input (the "@@GO@@" handshake): do not echo it back.
+stty -echo 2>/dev/null
+
+modprobe virtio_pci 2>/dev/null
+modprobe virtio_blk 2>/dev/null
+mkdir -p /out
+kernel=$(uname -r)
+echo "@@DH-BOOTED kernel=$kernel@@"
+
+# One scenario per line: "<name> <timeout_s> <wants_peer 0|1>".
+while read -r name timeout_s wants_peer; do
+  [ -n "$name" ] || continue
+  out=/out/$name
+  work=/tmp/work/$name
+  mkdir -p "$out" "$work"
+  dmesg -c >/dev/null 2>&1
+  if [ "$wants_peer" = 1 ]; then
+    echo "@@DH-PEER $name@@"
+    go=""
+    while [ "$go" != "@@GO@@" ]; do
+      read -r go </dev/console || break
+    done
+  fi
+  echo "@@DH-BEGIN $name@@"
+  (
+    cd "$work" || exit 125
+    export DH_SCENARIO="$name" DH_OUT="$out" DH_WORK="$work" DH_KERNEL="$kernel"
+    export DH_FILES="/scenarios/$name.files" DH_INPUTS=/inputs DH_SERIAL1=/dev/ttyS1
+    export DH_TIMEOUT_S="$timeout_s"
+    timeout -s TERM "$timeout_s" sh /scenarios/"$name".sh </dev/null
+    echo $? >"$out/.rc"
+  ) 2>&1 | tee "$out/log.txt"
+  rc=$(cat "$out/.rc" 2>/dev/null || echo 126)
+  rm -f "$out/.rc"
+  dmesg -c >"$out/dmesg.txt" 2>&1
+  echo "@@DH-END $name rc=$rc@@"
+  rm -rf "$work"
+done </etc/dh/scenarios
+
+echo "@@DH-ALL-DONE@@"
+sync
+if [ -b /dev/vda ]; then
+  tar -c -f /dev/vda -C /out .
+  disk_rc=$?
+  sync
+else
+  disk_rc=127
+fi
+echo "@@DH-DISK rc=$disk_rc@@"
+poweroff -f
