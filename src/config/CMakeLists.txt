@@ -1,2 +1,2 @@
-deckhand_library(deckhand_config toml_reader.cpp daemon_config.cpp)
+deckhand_library(deckhand_config toml_reader.cpp daemon_config.cpp camera_config.cpp)
 target_link_libraries(deckhand_config PUBLIC deckhand_core)

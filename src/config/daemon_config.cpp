@@ -116,6 +116,9 @@ DaemonConfig read_daemon_config(TableReader& root) {
     }
     threads->finish();
   }
+  if (auto camera = root.optional_table("camera")) {
+    c.camera = read_camera_config(*camera);
+  }
   root.finish();
   return c;
 }

@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "config/camera_config.h"
 #include "config/toml_reader.h"
 #include "core/log.h"
 #include "core/rt_thread.h"
@@ -39,6 +40,7 @@ struct DaemonConfig {
   RealtimeConfig realtime;
   LogConfig log;
   std::vector<ThreadSpec> threads;  // indexed by ThreadRole
+  CameraConfig camera;
   const ThreadSpec& thread(ThreadRole role) const {
     return threads[static_cast<std::size_t>(role)];
   }
