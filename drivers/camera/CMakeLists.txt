@@ -3,6 +3,7 @@
 deckhand_library(deckhand_drv_camera
   formats.cpp
   probe.cpp
+  raw_dump_writer.cpp
   v4l2_camera.cpp
   v4l2_io.cpp
   v4l2_setup.cpp

@@ -22,6 +22,7 @@
 #include "config/daemon_config.h"
 #include "drivers/camera/formats.h"
 #include "drivers/camera/probe.h"
+#include "drivers/camera/raw_dump_writer.h"
 #include "drivers/camera/v4l2_camera.h"
 #include "geometry/camera_file.h"
 
@@ -123,60 +124,6 @@ CaptureSettings resolve_settings(const CaptureOptions& o) {
   return s;
 }
 
-// The SPEC §5 dump: packed rows (no driver padding), frames back to back, plus FILE.ts.csv with
-// the frame's position in the dump and its capture time.
-class DumpWriter {
- public:
-  explicit DumpWriter(const std::string& path) : path_(path) {
-    frames_ = std::fopen(path.c_str(), "wb");
-    ts_ = std::fopen((path + ".ts.csv").c_str(), "w");
-    if (frames_ == nullptr || ts_ == nullptr) {
-      throw std::runtime_error("cannot write " + path + " or its .ts.csv: " +
-                               std::strerror(errno));
-    }
-    std::fputs("frame,t_ns\n", ts_);
-  }
-  DumpWriter(const DumpWriter&) = delete;
-  DumpWriter& operator=(const DumpWriter&) = delete;
-  ~DumpWriter() { close(); }
-
-  void write(const FrameRef& f) {
-    const FrameInfo& info = f.info();
-    const ImageView v = f.view();
-    const std::size_t row = bytes_per_pixel(info.format) * static_cast<std::size_t>(info.width);
-    bool ok = true;
-    for (int y = 0; y < info.height && ok; ++y) {
-      ok = std::fwrite(v.row(y), 1, row, frames_) == row;
-    }
-    ok = ok && std::fprintf(ts_, "%llu,%lld\n", static_cast<unsigned long long>(count_),
-                            static_cast<long long>(info.t_capture_ns)) > 0;
-    if (!ok) {
-      throw std::runtime_error("writing " + path_ + ": " + std::strerror(errno));
-    }
-    ++count_;
-    bytes_ += row * static_cast<std::size_t>(info.height);
-  }
-  void close() {
-    if (frames_ != nullptr) {
-      std::fclose(frames_);
-      frames_ = nullptr;
-    }
-    if (ts_ != nullptr) {
-      std::fclose(ts_);
-      ts_ = nullptr;
-    }
-  }
-  std::uint64_t count() const noexcept { return count_; }
-  std::uint64_t bytes() const noexcept { return bytes_; }
-
- private:
-  std::string path_;
-  std::FILE* frames_ = nullptr;
-  std::FILE* ts_ = nullptr;
-  std::uint64_t count_ = 0;
-  std::uint64_t bytes_ = 0;
-};
-
 int exit_for(const CameraStatus& s) {
   switch (s.code) {
     case CameraErrc::kFormat:
@@ -199,9 +146,9 @@ int run_capture(const CaptureOptions& o) {
   }
   std::printf("granted: %s\n", describe(cam.granted()).c_str());
   std::fflush(stdout);
-  std::unique_ptr<DumpWriter> dump;
+  std::unique_ptr<RawDumpWriter> dump;
   if (!o.out.empty()) {
-    dump = std::make_unique<DumpWriter>(o.out);
+    dump = std::make_unique<RawDumpWriter>(o.out);
   }
 
   const std::int64_t t_start = monotonic_ns();
@@ -257,8 +204,10 @@ int run_capture(const CaptureOptions& o) {
   const double elapsed_s = static_cast<double>(monotonic_ns() - t_start) / 1e9;
   const CaptureStats stats = cam.stats();
   cam.stop();
-  if (dump) {
-    dump->close();
+  if (dump && !dump->close()) {
+    std::fprintf(stderr, "deckhand camera capture: writing %s failed: %s\n", o.out.c_str(),
+                 std::strerror(errno));
+    return kExitFailure;
   }
 
   const double span_s = static_cast<double>(ts_last - ts_first) / 1e9;
