@@ -16,6 +16,10 @@ if(NOT DECKHAND_PYTHON3)
   return()
 endif()
 
+# The harness's host-side pieces, without booting (fast: label unit).
+add_test(NAME system_harness_selftest COMMAND ${DECKHAND_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/test_vmtest.py)
+set_tests_properties(system_harness_selftest PROPERTIES LABELS unit TIMEOUT 60)
+
 # Re-run CMake when scenarios come or go, or their directives change.
 file(GLOB scenario_files CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/*.sh)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${scenario_files} ${vmtest})
