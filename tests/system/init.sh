@@ -35,6 +35,30 @@ modprobe virtio_pci 2>/dev/null
 modprobe virtio_blk 2>/dev/null
 mkdir -p /out
 kernel=$(uname -r)
+cut -d' ' -f1 /proc/modules >/run/dh-base-modules
+
+# Every scenario starts from the same VM: what one leaves behind (processes, loaded modules
+# with their devices and interfaces, /dev/v4l links) must not change the next one.
+cleanup() {
+  for p in /proc/[0-9]*; do
+    pid=${p#/proc/}
+    [ "$pid" = 1 ] && continue
+    [ -e "$p/exe" ] || continue # kernel threads have no executable
+    kill -9 "$pid" 2>/dev/null
+  done
+  wait 2>/dev/null
+  # /proc/modules lists the newest first, so users go before what they use; a second pass
+  # catches modules that were still referenced during the first.
+  for pass in 1 2 3; do
+    for m in $(cut -d' ' -f1 /proc/modules); do
+      grep -qx "$m" /run/dh-base-modules || rmmod "$m" 2>/dev/null
+    done
+  done
+  left=$(cut -d' ' -f1 /proc/modules | grep -vxF -f /run/dh-base-modules | tr '\n' ' ')
+  [ -z "$left" ] || echo "init: could not unload after the scenario: $left"
+  rm -rf /dev/v4l
+}
+
 echo "@@DH-BOOTED kernel=$kernel@@"
 
 # One scenario per line: "<name> <timeout_s> <wants_peer 0|1>".
@@ -52,16 +76,18 @@ while read -r name timeout_s wants_peer; do
     done
   fi
   echo "@@DH-BEGIN $name@@"
+  # Output goes to a file, not through a pipe: a background process the scenario leaves behind
+  # would hold a pipe open and hang us; a file it may keep.
   (
     cd "$work" || exit 125
     export DH_SCENARIO="$name" DH_OUT="$out" DH_WORK="$work" DH_KERNEL="$kernel"
     export DH_FILES="/scenarios/$name.files" DH_INPUTS=/inputs DH_SERIAL1=/dev/ttyS1
     export DH_TIMEOUT_S="$timeout_s"
-    timeout -s TERM "$timeout_s" sh /scenarios/"$name".sh </dev/null
-    echo $? >"$out/.rc"
-  ) 2>&1 | tee "$out/log.txt"
-  rc=$(cat "$out/.rc" 2>/dev/null || echo 126)
-  rm -f "$out/.rc"
+    exec timeout -s TERM "$timeout_s" sh /scenarios/"$name".sh </dev/null >"$out/log.txt" 2>&1
+  )
+  rc=$?
+  cleanup
+  cat "$out/log.txt"
   dmesg -c >"$out/dmesg.txt" 2>&1
   echo "@@DH-END $name rc=$rc@@"
   rm -rf "$work"
