@@ -60,17 +60,17 @@ std::string describe(const GrantedFormat& g);
 
 enum class CameraErrc : std::uint8_t {
   kOk,
-  kOpen,         // open(2) failed (no such node, permission)
-  kNotCapture,   // not a single-planar video capture device with streaming I/O
-  kFormat,       // requested pixel format refused (not supported by deckhand or device)
-  kSize,         // the device would not give the requested size
-  kFrameRate,    // S_PARM/G_PARM failed in a way that is not "unsupported"
-  kControl,      // exposure/gain control missing or out of range
-  kBuffers,      // REQBUFS/QUERYBUF/QBUF failed or buffers too small/large
-  kMap,          // mmap of a buffer failed
-  kStream,       // STREAMON failed
-  kNoDevice,     // the device went away (ENODEV) during set-up
-  kState,        // call not valid in this state (e.g. next() before start())
+  kOpen,        // open(2) failed (no such node, permission)
+  kNotCapture,  // not a single-planar video capture device with streaming I/O
+  kFormat,      // requested pixel format refused (not supported by deckhand or device)
+  kSize,        // the device would not give the requested size
+  kFrameRate,   // S_PARM/G_PARM failed in a way that is not "unsupported"
+  kControl,     // exposure/gain control missing or out of range
+  kBuffers,     // REQBUFS/QUERYBUF/QBUF failed or buffers too small/large
+  kMap,         // mmap of a buffer failed
+  kStream,      // STREAMON failed
+  kNoDevice,    // the device went away (ENODEV) during set-up
+  kState,       // call not valid in this state (e.g. next() before start())
 };
 
 const char* errc_name(CameraErrc c) noexcept;
@@ -108,17 +108,17 @@ struct CaptureEvent {
 
 // Running counters. Thread-bound to the capture thread; copy them out to publish.
 struct CaptureStats {
-  std::uint64_t frames = 0;            // frames handed to the pipeline
-  std::uint64_t dropped = 0;           // frames the sequence numbers say were never delivered
-  std::uint64_t overruns = 0;          // frames re-queued because the pipeline held the rest
-  std::uint64_t frame_errors = 0;      // V4L2_BUF_FLAG_ERROR buffers
-  std::uint64_t short_frames = 0;      // bytesused smaller than one image
-  std::uint64_t stalls = 0;            // stall timeouts (each one, not episodes)
-  std::uint64_t disconnects = 0;       // unplugs seen
-  std::uint64_t reconnects = 0;        // successful reconnects
+  std::uint64_t frames = 0;        // frames handed to the pipeline
+  std::uint64_t dropped = 0;       // frames the sequence numbers say were never delivered
+  std::uint64_t overruns = 0;      // frames re-queued because the pipeline held the rest
+  std::uint64_t frame_errors = 0;  // V4L2_BUF_FLAG_ERROR buffers
+  std::uint64_t short_frames = 0;  // bytesused smaller than one image
+  std::uint64_t stalls = 0;        // stall timeouts (each one, not episodes)
+  std::uint64_t disconnects = 0;   // unplugs seen
+  std::uint64_t reconnects = 0;    // successful reconnects
   std::uint64_t reconnect_failures = 0;
-  std::uint64_t sequence_resets = 0;   // the driver's count went backwards mid-stream
-  std::uint64_t timestamp_fallbacks = 0;  // buffers without a monotonic driver timestamp
+  std::uint64_t sequence_resets = 0;        // the driver's count went backwards mid-stream
+  std::uint64_t timestamp_fallbacks = 0;    // buffers without a monotonic driver timestamp
   std::uint64_t timestamp_regressions = 0;  // timestamps not after the previous frame's
 };
 

@@ -41,8 +41,7 @@ struct FormatOffer {
 // True when deckhand reads `wanted` and the device offers it.
 bool acceptable(const FormatOffer& offer, std::uint32_t wanted) noexcept;
 // Why `wanted` is refused on `device`: names it, what deckhand reads and the device's list.
-std::string format_refusal(const FormatOffer& offer, std::uint32_t wanted,
-                           std::string_view device);
+std::string format_refusal(const FormatOffer& offer, std::uint32_t wanted, std::string_view device);
 
 // A frame interval (seconds per frame) as V4L2's v4l2_fract.
 struct FrameInterval {

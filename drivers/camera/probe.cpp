@@ -15,7 +15,8 @@ namespace {
 
 template <std::size_t N>
 std::string text(const std::uint8_t (&s)[N]) {
-  return std::string(reinterpret_cast<const char*>(s), strnlen(reinterpret_cast<const char*>(s), N));
+  return std::string(reinterpret_cast<const char*>(s),
+                     strnlen(reinterpret_cast<const char*>(s), N));
 }
 
 std::string rates(V4l2Io& io, int fd, std::uint32_t code, std::uint32_t w, std::uint32_t h) {
@@ -65,8 +66,8 @@ CameraStatus probe_device(const std::string& path, DeviceDescription& d, V4l2Io&
   d.driver = text(cap.driver);
   d.card = text(cap.card);
   d.bus_info = text(cap.bus_info);
-  d.device_caps = (cap.capabilities & V4L2_CAP_DEVICE_CAPS) != 0 ? cap.device_caps
-                                                                  : cap.capabilities;
+  d.device_caps =
+      (cap.capabilities & V4L2_CAP_DEVICE_CAPS) != 0 ? cap.device_caps : cap.capabilities;
   const std::uint32_t need = V4L2_CAP_VIDEO_CAPTURE | V4L2_CAP_STREAMING;
   d.capture = (d.device_caps & need) == need;
 
@@ -105,12 +106,11 @@ CameraStatus probe_device(const std::string& path, DeviceDescription& d, V4l2Io&
                            std::to_string(s.discrete.height) +
                            rates(io, fd, f.pixelformat, s.discrete.width, s.discrete.height));
       } else {
-        pf.sizes.push_back(std::to_string(s.stepwise.min_width) + ".." +
-                           std::to_string(s.stepwise.max_width) + " step " +
-                           std::to_string(s.stepwise.step_width) + " x " +
-                           std::to_string(s.stepwise.min_height) + ".." +
-                           std::to_string(s.stepwise.max_height) + " step " +
-                           std::to_string(s.stepwise.step_height));
+        pf.sizes.push_back(
+            std::to_string(s.stepwise.min_width) + ".." + std::to_string(s.stepwise.max_width) +
+            " step " + std::to_string(s.stepwise.step_width) + " x " +
+            std::to_string(s.stepwise.min_height) + ".." + std::to_string(s.stepwise.max_height) +
+            " step " + std::to_string(s.stepwise.step_height));
         break;
       }
     }

@@ -172,8 +172,9 @@ CaptureEvent V4l2Camera::enter_gone(int error_number) noexcept {
   backoff_.reset();
   backoff_.schedule(monotonic_ns());
   if (log_ != nullptr) {
-    log_->log(LogLevel::kWarning, "camera: device lost (errno {}); reconnecting, first try in {} ms",
-              error_number, settings_.reconnect_min_ns / kNsPerMs);
+    log_->log(LogLevel::kWarning,
+              "camera: device lost (errno {}); reconnecting, first try in {} ms", error_number,
+              settings_.reconnect_min_ns / kNsPerMs);
   }
   CaptureEvent e;
   e.kind = CaptureEventKind::kDisconnected;
@@ -188,8 +189,7 @@ CaptureEvent V4l2Camera::stream_step() noexcept {
   const std::int64_t deadline = monotonic_ns() + settings_.stall_timeout_ns;
   for (;;) {
     const std::int64_t left_ns = deadline - monotonic_ns();
-    const int timeout_ms =
-        left_ns <= 0 ? 0 : static_cast<int>((left_ns + kNsPerMs - 1) / kNsPerMs);
+    const int timeout_ms = left_ns <= 0 ? 0 : static_cast<int>((left_ns + kNsPerMs - 1) / kNsPerMs);
     short revents = 0;
     const int p = io_.poll(fd_, POLLIN, timeout_ms, &revents);
     if (p == -EINTR) {

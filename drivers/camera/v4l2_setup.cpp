@@ -189,8 +189,7 @@ V4l2Camera::Failure V4l2Camera::negotiate_rate() noexcept {
     parm.parm.capture.timeperframe.numerator = want.numerator;
     parm.parm.capture.timeperframe.denominator = want.denominator;
     if (int r = io_.ioctl(fd_, VIDIOC_S_PARM, &parm); r < 0) {
-      return {r == -ENODEV ? CameraErrc::kNoDevice : CameraErrc::kFrameRate, -r,
-              "VIDIOC_S_PARM"};
+      return {r == -ENODEV ? CameraErrc::kNoDevice : CameraErrc::kFrameRate, -r, "VIDIOC_S_PARM"};
     }
   }
   const FrameInterval got{g >= 0 ? parm.parm.capture.timeperframe.numerator : 0u,
@@ -301,8 +300,7 @@ V4l2Camera::Failure V4l2Camera::map_and_queue() noexcept {
     b.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
     b.memory = V4L2_MEMORY_MMAP;
     if (int r = io_.ioctl(fd_, VIDIOC_QUERYBUF, &b); r < 0) {
-      return {r == -ENODEV ? CameraErrc::kNoDevice : CameraErrc::kBuffers, -r,
-              "VIDIOC_QUERYBUF"};
+      return {r == -ENODEV ? CameraErrc::kNoDevice : CameraErrc::kBuffers, -r, "VIDIOC_QUERYBUF"};
     }
     if (b.length < granted_.image_bytes) {
       return {CameraErrc::kBuffers, 0, "VIDIOC_QUERYBUF length"};
@@ -349,13 +347,12 @@ std::string V4l2Camera::explain(const Failure& f) const {
   const std::string dev = settings_.device == path_.data()
                               ? settings_.device
                               : settings_.device + " (" + path_.data() + ")";
-  const std::string who = dev + (detail_.driver[0] != '\0'
-                                     ? " [" + text(detail_.driver.data()) + " '" +
-                                           text(detail_.card.data()) + "']"
-                                     : std::string());
+  const std::string who =
+      dev + (detail_.driver[0] != '\0'
+                 ? " [" + text(detail_.driver.data()) + " '" + text(detail_.card.data()) + "']"
+                 : std::string());
   switch (f.code) {
-    case CameraErrc::kOpen:
-      return "cannot open " + dev + ": " + errno_text(f.error_number);
+    case CameraErrc::kOpen: return "cannot open " + dev + ": " + errno_text(f.error_number);
     case CameraErrc::kNotCapture: {
       if (f.error_number != 0) {
         return who + ": " + f.what + " failed: " + errno_text(f.error_number) +
@@ -363,8 +360,8 @@ std::string V4l2Camera::explain(const Failure& f) const {
       }
       char caps[16];
       std::snprintf(caps, sizeof caps, "0x%08x", detail_.device_caps);
-      std::string m = who + ": not a video capture device with streaming I/O (device caps " +
-                      caps + ")";
+      std::string m =
+          who + ": not a video capture device with streaming I/O (device caps " + caps + ")";
       if ((detail_.device_caps & V4L2_CAP_VIDEO_CAPTURE_MPLANE) != 0) {
         m += "; it is multi-planar (VIDEO_CAPTURE_MPLANE), which deckhand does not read";
       }
@@ -382,16 +379,15 @@ std::string V4l2Camera::explain(const Failure& f) const {
       return format_refusal(offer_, settings_.fourcc, who);
     case CameraErrc::kSize: {
       std::string m = who + ": asked for " + std::to_string(settings_.width_px) + "x" +
-                      std::to_string(settings_.height_px) + " " +
-                      fourcc_text(settings_.fourcc) + ", the device granted " +
-                      std::to_string(detail_.granted_width) + "x" +
+                      std::to_string(settings_.height_px) + " " + fourcc_text(settings_.fourcc) +
+                      ", the device granted " + std::to_string(detail_.granted_width) + "x" +
                       std::to_string(detail_.granted_height) +
                       " (the camera calibration is for one size); it offers ";
       if (detail_.is_stepwise) {
         const auto& s = detail_.stepwise;
-        m += std::to_string(s[0]) + ".." + std::to_string(s[1]) + " (step " +
-             std::to_string(s[2]) + ") x " + std::to_string(s[3]) + ".." + std::to_string(s[4]) +
-             " (step " + std::to_string(s[5]) + ")";
+        m += std::to_string(s[0]) + ".." + std::to_string(s[1]) + " (step " + std::to_string(s[2]) +
+             ") x " + std::to_string(s[3]) + ".." + std::to_string(s[4]) + " (step " +
+             std::to_string(s[5]) + ")";
       } else if (detail_.size_count == 0) {
         m += "no size list (VIDIOC_ENUM_FRAMESIZES unsupported)";
       }
@@ -418,8 +414,9 @@ std::string V4l2Camera::explain(const Failure& f) const {
       }
       if (f.what == kOutOfRange) {
         const std::int64_t scale = gain ? 1 : 100;
-        return who + ": " + (gain ? "gain " + std::to_string(settings_.gain)
-                                  : "exposure_us " + std::to_string(settings_.exposure_us)) +
+        return who + ": " +
+               (gain ? "gain " + std::to_string(settings_.gain)
+                     : "exposure_us " + std::to_string(settings_.exposure_us)) +
                " is outside the device's range " + std::to_string(detail_.control_min * scale) +
                ".." + std::to_string(detail_.control_max * scale);
       }

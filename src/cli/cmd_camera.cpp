@@ -217,8 +217,8 @@ int run_capture(const CaptureOptions& o) {
               static_cast<unsigned long long>(seq_last));
   if (frames > 1) {
     std::printf("mean %.3f ms, min %.3f, max %.3f\n",
-                span_s * 1e3 / static_cast<double>(frames - 1),
-                static_cast<double>(gap_min) / 1e6, static_cast<double>(gap_max) / 1e6);
+                span_s * 1e3 / static_cast<double>(frames - 1), static_cast<double>(gap_min) / 1e6,
+                static_cast<double>(gap_max) / 1e6);
   } else {
     std::printf("n/a\n");
   }

@@ -13,8 +13,8 @@ struct CameraConfig {
   std::string device = "/dev/video0";  // node or /dev/v4l/by-id/... link
   // Camera model (SPEC §7 camera file); a relative path is relative to the daemon file.
   std::string model_path;
-  double fps = 30.0;            // requested frame rate; 0 leaves the device's
-  int buffers = 4;              // mmap buffers
+  double fps = 30.0;             // requested frame rate; 0 leaves the device's
+  int buffers = 4;               // mmap buffers
   std::int32_t exposure_us = 0;  // manual exposure; 0 leaves the device's (auto) exposure
   std::int32_t gain = -1;        // manual gain, device units; -1 leaves it
   std::int32_t stall_timeout_ms = 200;

@@ -149,9 +149,9 @@ CameraStatus LibcameraCamera::start(const CaptureSettings& settings) {
       sizes += (sizes.empty() ? "" : ", ") + size.toString();
     }
     const std::string m = who + ": asked for " + std::to_string(settings.width_px) + "x" +
-                          std::to_string(settings.height_px) + " " +
-                          fourcc_text(settings.fourcc) + ", libcamera adjusted it to " +
-                          sc.toString() + "; sizes offered: " + (sizes.empty() ? "?" : sizes);
+                          std::to_string(settings.height_px) + " " + fourcc_text(settings.fourcc) +
+                          ", libcamera adjusted it to " + sc.toString() +
+                          "; sizes offered: " + (sizes.empty() ? "?" : sizes);
     release();
     return {CameraErrc::kSize, 0, m};
   }

@@ -59,7 +59,7 @@ class LibcameraCamera {
 
  private:
   void on_request_completed(libcamera::Request* request);  // libcamera's thread
-  void on_disconnected();                                   // libcamera's thread
+  void on_disconnected();                                  // libcamera's thread
   void release() noexcept;
 
   std::unique_ptr<libcamera::CameraManager> manager_;

@@ -86,11 +86,10 @@ int capture(const Options& o) {
   }
   const CaptureStats st = cam.stats();
   cam.stop();
-  std::printf("summary frames=%d dropped=%llu frame_errors=%llu stalls=%llu disconnects=%llu\n",
-              frames, static_cast<unsigned long long>(st.dropped),
-              static_cast<unsigned long long>(st.frame_errors),
-              static_cast<unsigned long long>(st.stalls),
-              static_cast<unsigned long long>(st.disconnects));
+  std::printf(
+      "summary frames=%d dropped=%llu frame_errors=%llu stalls=%llu disconnects=%llu\n", frames,
+      static_cast<unsigned long long>(st.dropped), static_cast<unsigned long long>(st.frame_errors),
+      static_cast<unsigned long long>(st.stalls), static_cast<unsigned long long>(st.disconnects));
   if (dump && !dump->close()) {
     std::fprintf(stderr, "deckhand-libcamera: writing %s failed\n", o.out.c_str());
     return 1;
@@ -104,8 +103,8 @@ int main(int argc, char** argv) {
   CLI::App app{"deckhand-libcamera - the libcamera capture backend of deckhand (dynamic build)",
                "deckhand-libcamera"};
   app.require_subcommand(1);
-  app.set_version_flag("-V,--version", "deckhand-libcamera, libcamera " +
-                                           LibcameraCamera::libcamera_version());
+  app.set_version_flag("-V,--version",
+                       "deckhand-libcamera, libcamera " + LibcameraCamera::libcamera_version());
   app.add_subcommand("list", "List the cameras libcamera supports on this system");
   Options o;
   auto* cap = app.add_subcommand("capture", "Capture frames into a SPEC §5 raw dump");

@@ -44,8 +44,8 @@ void FakeV4l2Device::configure(Config c) {
     ctrls_[1] = {V4L2_CID_GAIN, "Gain", 0, 255, 100, true};
   }
   if (config_.exposure) {
-    ctrls_[2] = {V4L2_CID_EXPOSURE_AUTO, "Auto Exposure", 0, 3, V4L2_EXPOSURE_APERTURE_PRIORITY,
-                 true};
+    ctrls_[2] = {
+        V4L2_CID_EXPOSURE_AUTO, "Auto Exposure", 0, 3, V4L2_EXPOSURE_APERTURE_PRIORITY, true};
     ctrls_[3] = {V4L2_CID_EXPOSURE_ABSOLUTE, "Exposure Time, Absolute", 1, 10000, 156, true};
   }
 }
@@ -112,8 +112,8 @@ bool FakeV4l2Device::produce(std::uint32_t flags, std::uint32_t bytesused) {
   b.flags = flags | (config_.monotonic_timestamps ? V4L2_BUF_FLAG_TIMESTAMP_MONOTONIC
                                                   : V4L2_BUF_FLAG_TIMESTAMP_UNKNOWN);
   b.bytesused = bytesused != 0 ? bytesused : static_cast<std::uint32_t>(image);
-  b.t_ns = config_.t0_ns + static_cast<std::int64_t>(seq - config_.first_sequence) *
-                               config_.period_ns;
+  b.t_ns =
+      config_.t0_ns + static_cast<std::int64_t>(seq - config_.first_sequence) * config_.period_ns;
   done_q_[(done_head_ + done_n_) % kMaxBuffers] = index;
   ++done_n_;
   return true;
@@ -175,8 +175,8 @@ int FakeV4l2Device::map_fixed(void* addr, std::size_t length, int fd, off_t offs
   if (offset % kOffsetStep != 0 || index >= count_ || length < length_) {
     return -EINVAL;
   }
-  void* p = ::mmap(addr, length, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS | MAP_FIXED,
-                   -1, 0);
+  void* p =
+      ::mmap(addr, length, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS | MAP_FIXED, -1, 0);
   if (p == MAP_FAILED) {
     return -errno;
   }

@@ -29,18 +29,18 @@ class FakeV4l2Device final : public V4l2Io {
     std::string path = "/dev/video7";
     std::string driver = "fake";
     std::string card = "Fake Camera";
-    std::uint32_t device_caps = 0;  // 0: video capture + streaming
+    std::uint32_t device_caps = 0;                               // 0: video capture + streaming
     std::vector<std::pair<std::uint32_t, std::string>> formats;  // empty: GREY, YUYV, RGB3, NV12
     // S_FMT grants this size instead of the requested one when non-zero (a fixed-size sensor).
     std::uint32_t fixed_width = 0;
     std::uint32_t fixed_height = 0;
     std::vector<std::pair<std::uint32_t, std::uint32_t>> sizes;  // ENUM_FRAMESIZES (discrete)
-    std::uint32_t row_padding = 0;       // bytesperline = width * bpp + row_padding
-    bool timeperframe = true;            // S_PARM supported
-    std::uint32_t max_fps = 60;          // S_PARM clamps the rate to this
-    bool gain = true;                    // V4L2_CID_GAIN 0..255 with V4L2_CID_AUTOGAIN
-    bool exposure = false;               // V4L2_CID_EXPOSURE_ABSOLUTE 1..10000 (+ _AUTO)
-    std::uint32_t max_buffers = 8;       // REQBUFS grants at most this many
+    std::uint32_t row_padding = 0;        // bytesperline = width * bpp + row_padding
+    bool timeperframe = true;             // S_PARM supported
+    std::uint32_t max_fps = 60;           // S_PARM clamps the rate to this
+    bool gain = true;                     // V4L2_CID_GAIN 0..255 with V4L2_CID_AUTOGAIN
+    bool exposure = false;                // V4L2_CID_EXPOSURE_ABSOLUTE 1..10000 (+ _AUTO)
+    std::uint32_t max_buffers = 8;        // REQBUFS grants at most this many
     std::uint32_t first_sequence = 1000;  // drivers start anywhere
     std::int64_t t0_ns = 5'000'000'000;
     std::int64_t period_ns = 33'333'333;

@@ -67,8 +67,7 @@ TEST(FormatNegotiation, RefusalListsWhatTheDeviceOffers) {
   EXPECT_EQ(unsupported.find("MJPG (Motion-JPEG) [usable]"), std::string::npos);
 
   const std::string absent = format_refusal(o, V4L2_PIX_FMT_GREY, "/dev/video3");
-  EXPECT_NE(absent.find("GREY refused: the device does not offer it"), std::string::npos)
-      << absent;
+  EXPECT_NE(absent.find("GREY refused: the device does not offer it"), std::string::npos) << absent;
   EXPECT_NE(format_refusal(FormatOffer(), V4L2_PIX_FMT_GREY, "x").find("no capture formats"),
             std::string::npos);
 }

@@ -97,8 +97,7 @@ TEST(V4l2Camera, RefusesAFormatItDoesNotReadListingTheDevicesFormats) {
   const CameraStatus s = cam.start(settings_for(dev, V4L2_PIX_FMT_NV12));
   EXPECT_EQ(s.code, CameraErrc::kFormat);
   EXPECT_NE(s.message.find("/dev/video7"), std::string::npos) << s.message;
-  EXPECT_NE(s.message.find("NV12 refused: deckhand reads GREY, YUYV and RGB24"),
-            std::string::npos)
+  EXPECT_NE(s.message.find("NV12 refused: deckhand reads GREY, YUYV and RGB24"), std::string::npos)
       << s.message;
   for (const char* f : {"GREY (8-bit Greyscale) [usable]", "YUYV (YUYV 4:2:2) [usable]",
                         "RGB3 (24-bit RGB 8-8-8) [usable]", "NV12 (Y/UV 4:2:0)"}) {
@@ -131,8 +130,7 @@ TEST(V4l2Camera, RefusesAnotherSizeNamingTheSizesOnOffer) {
   V4l2Camera cam(dev);
   const CameraStatus s = cam.start(settings_for(dev));
   EXPECT_EQ(s.code, CameraErrc::kSize);
-  EXPECT_NE(s.message.find("asked for 64x48 YUYV, the device granted 752x480"),
-            std::string::npos)
+  EXPECT_NE(s.message.find("asked for 64x48 YUYV, the device granted 752x480"), std::string::npos)
       << s.message;
   EXPECT_NE(s.message.find("752x480, 376x240"), std::string::npos) << s.message;
 }
@@ -204,8 +202,7 @@ TEST(V4l2Camera, MissingExposureControlListsTheDevicesControls) {
   s.exposure_us = 5000;
   const CameraStatus st = cam.start(s);
   EXPECT_EQ(st.code, CameraErrc::kControl);
-  EXPECT_NE(st.message.find("no exposure (V4L2_CID_EXPOSURE_ABSOLUTE) control"),
-            std::string::npos)
+  EXPECT_NE(st.message.find("no exposure (V4L2_CID_EXPOSURE_ABSOLUTE) control"), std::string::npos)
       << st.message;
   EXPECT_NE(st.message.find("its controls: Gain, Automatic, Gain"), std::string::npos)
       << st.message;
