@@ -15,9 +15,9 @@ namespace deckhand::camera {
 // V4L2_PIX_FMT_GREY, _YUYV, _RGB24 ("RGB3").
 std::uint32_t fourcc_of(PixelFormat f) noexcept;
 // The deckhand format for a fourcc, or nullopt for any other (NV12, MJPG, ...).
-std::optional<PixelFormat> pixel_format_of(std::uint32_t fourcc) noexcept;
+std::optional<PixelFormat> pixel_format_of(std::uint32_t code) noexcept;
 // "YUYV"; non-printable bytes as '?', and "-BE" for V4L2's big-endian flag.
-std::string fourcc_text(std::uint32_t fourcc);
+std::string fourcc_text(std::uint32_t code);
 // "GREY", "YUYV", "RGB24" or "RGB3" (both RGB24), and any other four characters ("NV12") as a
 // fourcc the device may be asked for; case-sensitive beyond the three deckhand names.
 std::optional<std::uint32_t> parse_fourcc(std::string_view text) noexcept;
@@ -34,8 +34,8 @@ struct FormatOffer {
   std::array<OfferedFormat, kMax> formats{};
   std::size_t count = 0;
 
-  bool offers(std::uint32_t fourcc) const noexcept;
-  void add(std::uint32_t fourcc, const char* description) noexcept;
+  bool offers(std::uint32_t code) const noexcept;
+  void add(std::uint32_t code, const char* description) noexcept;
 };
 
 // True when deckhand reads `wanted` and the device offers it.

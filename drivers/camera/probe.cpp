@@ -48,7 +48,8 @@ std::string rates(V4l2Io& io, int fd, std::uint32_t code, std::uint32_t w, std::
 
 }  // namespace
 
-CameraStatus probe_device(const std::string& path, DeviceDescription& d, V4l2Io& io) {
+CameraStatus probe_device(const std::string& path, DeviceDescription& description, V4l2Io& io) {
+  DeviceDescription& d = description;
   d = DeviceDescription();
   d.path = path;
   char resolved[PATH_MAX];

@@ -41,7 +41,7 @@ struct DeviceDescription {
   std::vector<ProbedControl> controls;
 };
 
-CameraStatus probe_device(const std::string& path, DeviceDescription& out,
+CameraStatus probe_device(const std::string& path, DeviceDescription& description,
                           V4l2Io& io = kernel_v4l2_io());
 // Multi-line report of a probe.
 std::string format_report(const DeviceDescription& d);

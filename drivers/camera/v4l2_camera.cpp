@@ -26,8 +26,11 @@ void sleep_ns(std::int64_t ns) noexcept {
 
 // Replaces a buffer mapping by inaccessible anonymous memory in one step (MAP_FIXED), so the
 // range stays ours and nothing else can be mapped there between unmap and remap.
+// It can fail only when the kernel is out of memory for the mapping; the buffer's mapping then
+// stays in place, which keeps that buffer alive but harms nothing (a reconnect maps over it).
 void reserve(void* addr, std::size_t bytes) noexcept {
-  ::mmap(addr, bytes, PROT_NONE, MAP_PRIVATE | MAP_ANONYMOUS | MAP_FIXED | MAP_NORESERVE, -1, 0);
+  (void)::mmap(addr, bytes, PROT_NONE, MAP_PRIVATE | MAP_ANONYMOUS | MAP_FIXED | MAP_NORESERVE, -1,
+               0);
 }
 
 }  // namespace
