@@ -6,8 +6,12 @@
 
 #include "config/camera_config.h"
 #include "config/toml_reader.h"
+#include "control/control_config.h"
 #include "core/log.h"
 #include "core/rt_thread.h"
+#include "estimation/ekf_config.h"
+#include "flight/flight_config.h"
+#include "telemetry/telemetry_config.h"
 
 namespace deckhand {
 
@@ -41,6 +45,11 @@ struct DaemonConfig {
   LogConfig log;
   std::vector<ThreadSpec> threads;  // indexed by ThreadRole
   CameraConfig camera;
+  // Estimator, control loops, flight modes, telemetry: structs and readers in their areas.
+  EkfConfig ekf;
+  ControlConfig control;
+  FlightConfig flight;
+  TelemetryConfig telemetry;
   const ThreadSpec& thread(ThreadRole role) const {
     return threads[static_cast<std::size_t>(role)];
   }
