@@ -52,9 +52,13 @@ expect_grep '^gain: 77' ctrl.txt
 expect_grep '^gain_automatic: 0' ctrl.txt
 
 # The same from a daemon config's [camera] section (size and format from its camera model).
-sed -e 's|^device = .*|device = "/dev/video0"|' -e 's|^gain = .*|gain = 33|' \
-  -e 's|^fps = .*|fps = 15.0|' /etc/deckhand/deckhand.toml >daemon.toml
-sed -i 's|^model = .*|model = "/etc/deckhand/cameras/cam-moire.toml"|' daemon.toml
+cat >daemon.toml <<EOF
+[camera]
+device = "/dev/video0"
+model = "/etc/deckhand/cameras/cam-moire.toml"
+fps = 15.0
+gain = 33
+EOF
 expect_ok deckhand camera capture --config daemon.toml --count 4 >cap.txt
 expect_grep 'YUYV 640x480, .*15.000 fps, 4 buffers, gain 33$' cap.txt
 
