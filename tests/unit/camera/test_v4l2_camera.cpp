@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "core/alloc_counter.h"
+#include "core/log.h"
 #include "core/spsc_ring.h"
 #include "drivers/camera/probe.h"
 #include "drivers/camera/v4l2_camera.h"
@@ -432,6 +433,50 @@ TEST(V4l2Camera, NothingAllocatesAfterStartUpEvenThroughAReconnect) {
   EXPECT_EQ(scope.allocations(), 0u);
   EXPECT_EQ(frames, 57u);
   EXPECT_EQ(cam.stats().reconnects, 3u);
+}
+
+TEST(V4l2Camera, LogsStallUnplugAndReconnectThroughItsChannelWithoutAllocating) {
+  std::FILE* out = std::tmpfile();
+  ASSERT_NE(out, nullptr);
+  LogDrain drain(LogDrainOptions{}, out);
+  LogChannel& channel = drain.make_channel("dh-capture");
+  FakeV4l2Device dev;
+  V4l2Camera cam(dev);
+  cam.set_log(&channel);
+  ASSERT_TRUE(cam.start(settings_for(dev)).ok());
+  {
+    AllocationScope scope;  // logging from the capture thread is a ring push, nothing more
+    cam.next();             // stall begins: logged once ...
+    cam.next();             // ... not again while it lasts
+    dev.produce();
+    cam.next();  // frames again
+    dev.unplug();
+    cam.next();
+    cam.next();
+    dev.replug();
+    cam.next();
+    EXPECT_EQ(scope.allocations(), 0u);
+  }
+  drain.drain();
+  std::fflush(out);
+  std::rewind(out);
+  std::string text;
+  char buf[512];
+  while (std::fgets(buf, sizeof buf, out) != nullptr) {
+    text += buf;
+  }
+  std::fclose(out);
+  const auto count = [&](const std::string& what) {
+    std::size_t n = 0;
+    for (std::size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) {
+      ++n;
+    }
+    return n;
+  };
+  EXPECT_EQ(count("camera: stalled, no frame for 5 ms"), 1u) << text;
+  EXPECT_EQ(count("camera: frames again after a stall (frame 0)"), 1u) << text;
+  EXPECT_EQ(count("camera: device lost (errno 19)"), 1u) << text;
+  EXPECT_EQ(count("camera: reconnected after 2 attempts"), 1u) << text;
 }
 
 TEST(V4l2Camera, ConsumersOnAnotherThreadReleaseBuffers) {
