@@ -116,6 +116,9 @@ DaemonConfig read_daemon_config(TableReader& root) {
     }
     threads->finish();
   }
+  if (auto camera = root.optional_table("camera")) {
+    c.camera = read_camera_config(*camera);
+  }
   // Estimator, control loops, flight modes, telemetry (readers in their areas, inline).
   if (auto t = root.optional_table("ekf")) {
     c.ekf = read_ekf_config(*t);

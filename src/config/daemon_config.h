@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "config/ppm_config.h"
+#include "config/camera_config.h"
 #include "config/toml_reader.h"
 #include "control/control_config.h"
 #include "core/log.h"
@@ -46,6 +47,7 @@ struct DaemonConfig {
   RealtimeConfig realtime;
   LogConfig log;
   std::vector<ThreadSpec> threads;  // indexed by ThreadRole
+  CameraConfig camera;
   // Estimator, control loops, flight modes, telemetry: structs and readers in their areas.
   EkfConfig ekf;
   ControlConfig control;
