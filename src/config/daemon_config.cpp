@@ -116,6 +116,32 @@ DaemonConfig read_daemon_config(TableReader& root) {
     }
     threads->finish();
   }
+  if (auto camera = root.optional_table("camera")) {
+    c.camera = read_camera_config(*camera);
+  }
+  // Estimator, control loops, flight modes, telemetry (readers in their areas, inline).
+  if (auto t = root.optional_table("ekf")) {
+    c.ekf = read_ekf_config(*t);
+  }
+  if (auto t = root.optional_table("control")) {
+    c.control = read_control_config(*t);
+  }
+  if (auto t = root.optional_table("flight")) {
+    c.flight = read_flight_config(*t);
+  }
+  if (auto t = root.optional_table("telemetry")) {
+    c.telemetry = read_telemetry_config(*t);
+  }
+  if (auto ppm = root.optional_table("ppm")) {
+    c.ppm = read_ppm_config(*ppm);
+  }
+  // Serial IMU and DroneCAN (readers in src/imu and src/dronecan, inline).
+  if (auto imu = root.optional_table("imu")) {
+    c.imu = imu::read_imu_config(*imu);
+  }
+  if (auto can = root.optional_table("can")) {
+    c.can = dronecan::read_can_config(*can);
+  }
   root.finish();
   return c;
 }
