@@ -86,6 +86,35 @@ class GaussianSampler {
       spare_ = static_cast<std::uint32_t>(r >> 32);
       have_spare_ = true;
     }
+    return from_bits(bits);
+  }
+  // n samples into out, the same stream as n calls of next() (rounded to float), without the
+  // per-sample bookkeeping: one 64-bit draw per two samples.
+  void fill(float* out, std::size_t n) noexcept {
+    std::size_t k = 0;
+    if (have_spare_ && n > 0) {
+      have_spare_ = false;
+      out[k++] = static_cast<float>(from_bits(spare_));
+    }
+    for (; k + 1 < n; k += 2) {
+      const std::uint64_t r = rng_.next();
+      out[k] = static_cast<float>(from_bits(static_cast<std::uint32_t>(r)));
+      out[k + 1] = static_cast<float>(from_bits(static_cast<std::uint32_t>(r >> 32)));
+    }
+    if (k < n) {
+      const std::uint64_t r = rng_.next();
+      out[k] = static_cast<float>(from_bits(static_cast<std::uint32_t>(r)));
+      spare_ = static_cast<std::uint32_t>(r >> 32);
+      have_spare_ = true;
+    }
+  }
+  Xoshiro256& rng() noexcept { return rng_; }
+
+ private:
+  static const double* layer_edges() noexcept;  // 257 entries, built once (random.cpp)
+  const double* kX = layer_edges();
+  double slow_path(int layer, double x, bool negative) noexcept;
+  double from_bits(std::uint32_t bits) noexcept {
     const int layer = static_cast<int>(bits & 0xffu);
     const bool negative = (bits & 0x100u) != 0;
     const double x = static_cast<double>(bits >> 9) * 0x1.0p-23 * kX[layer];
@@ -94,12 +123,6 @@ class GaussianSampler {
     }
     return slow_path(layer, x, negative);
   }
-  Xoshiro256& rng() noexcept { return rng_; }
-
- private:
-  static const double* layer_edges() noexcept;  // 257 entries, built once (random.cpp)
-  const double* kX = layer_edges();
-  double slow_path(int layer, double x, bool negative) noexcept;
   Xoshiro256 rng_;
   std::uint32_t spare_ = 0;
   bool have_spare_ = false;

@@ -179,6 +179,11 @@ struct Renderer::Impl {
   int S = 0;
   std::shared_ptr<const std::vector<Ray>> rays;  // (W·S) × (H·S) sub-pixel rays, row-major
   std::vector<float> frame;  // C planes of W × H, linear radiance integrated over the exposure
+  struct CentreHit {
+    PlaneHit h;
+    bool valid;
+  };
+  std::vector<CentreHit> centres;  // the previous row's pixel-centre hits (rasterize)
   SensorChain sensor;
   TextureTile texture;
   GaussianSampler gauss{1};
@@ -209,6 +214,7 @@ struct Renderer::Impl {
     }
     frame.resize(static_cast<std::size_t>(C) * static_cast<std::size_t>(W) *
                  static_cast<std::size_t>(H));
+    centres.resize(static_cast<std::size_t>(W));
     clutter.reserve(kMaxClutter);
     occluder_bounds.reserve(16);
     shadows.reserve(16);
@@ -220,41 +226,109 @@ struct Renderer::Impl {
     rays = shared_ray_table(camera.model, s);
   }
 
-  // Adds weight × (mean radiance over each pixel's sub-pixel rays) to `frame`.
+  // Adds weight × (each pixel's radiance) to `frame`.
+  //
+  // Fast path: the ray through the pixel centre (the mean of its sub-pixel rays) is hit first;
+  // the pixel's footprint on the plane comes from the hits of the previous pixel in the row and
+  // of the pixel above. When no region boundary lies within the footprint the pixel is shaded
+  // once from its centre (plain surfaces) or integrated over the footprint (the rulings).
+  // Otherwise its S×S sub-pixel rays are classified; if they still agree the pixel is shaded
+  // whole, else sub-pixel by sub-pixel.
   template <class Shader>
-  void rasterize(const Shader& shade, float weight) {
+  void rasterize(const Shader& shade, const FrameGeometry& g, float weight) {
+    constexpr int kMaxS = 8;
     const int SW = W * S, SH = H * S;
-    const float w = weight / static_cast<float>(S * S);
     const std::size_t plane = static_cast<std::size_t>(W) * static_cast<std::size_t>(H);
-    for (int sy = 0; sy < SH; ++sy) {
-      const Ray* row = &(*rays)[static_cast<std::size_t>(sy) * SW];
-      const Ray* next = sy + 1 < SH ? row + SW : row - SW;  // neighbour row for the footprint
-      const std::size_t out_row = static_cast<std::size_t>(sy / S) * static_cast<std::size_t>(W);
-      float* R = &frame[out_row];
+    const Ray* table = rays->data();
+    const float inv_n = 1.0f / static_cast<float>(S * S);
+    Sample samples[kMaxS * kMaxS];
+    for (int py = 0; py < H; ++py) {
+      float* R = &frame[static_cast<std::size_t>(py) * static_cast<std::size_t>(W)];
+      CentreHit left{};
       for (int px = 0; px < W; ++px) {
-        float sr = 0, sg = 0, sb = 0;
-        for (int i = 0; i < S; ++i) {
-          const int sx = px * S + i;
-          const Ray& r = row[sx];
-          if (std::isnan(r.x)) {
-            continue;
+        CentreHit& up = centres[static_cast<std::size_t>(px)];
+        // The pixel centre's ray.
+        float cx = 0, cy = 0;
+        bool rays_ok = true;
+        for (int j = 0; j < S; ++j) {
+          const Ray* row = table + static_cast<std::size_t>(py * S + j) * SW + px * S;
+          for (int i = 0; i < S; ++i) {
+            cx += row[i].x;
+            cy += row[i].y;
           }
-          // Neighbouring rays give the sub-pixel footprint (used by the moiré windows only).
-          const Ray& ru = sx + 1 < SW ? row[sx + 1] : row[sx - 1];
-          const Rgb c = shade(r, ru, next[sx]);
-          sr += c.r;
-          sg += c.g;
-          sb += c.b;
+        }
+        rays_ok = !std::isnan(cx);
+        CentreHit here{};
+        here.valid = rays_ok && hit_plane(g, cx * inv_n, cy * inv_n, 0.0, here.h);
+        Rgb c{};
+        bool done = false;
+        if (here.valid && left.valid && up.valid) {
+          const double eu[2] = {here.h.x - left.h.x, here.h.y - left.h.y};
+          const double ev[2] = {here.h.x - up.h.x, here.h.y - up.h.y};
+          // Sub-pixel centres lie within 0.36 px of the pixel centre: 0.6 of the larger step
+          // bounds their distance on the plane, with room for the footprint's variation.
+          const double rho = 0.6 * std::sqrt(std::max(eu[0] * eu[0] + eu[1] * eu[1],
+                                                      ev[0] * ev[0] + ev[1] * ev[1]));
+          int region = -1;
+          if (shade.interior(here.h, rho, region)) {
+            c = shade.shade_centre(region, here.h, eu, ev);
+            done = true;
+          }
+        }
+        up = here;
+        left = here;
+        if (!done) {
+          c = shade_sub_pixels(shade, samples, px, py, SW, SH, table);
         }
         if (C == 1) {
-          R[px] += w * ((sr + sg + sb) * (1.0f / 3.0f));
+          R[px] += weight * ((c.r + c.g + c.b) * (1.0f / 3.0f));
         } else {
-          R[px] += w * sr;
-          R[px + plane] += w * sg;
-          R[px + 2 * plane] += w * sb;
+          R[px] += weight * c.r;
+          R[px + plane] += weight * c.g;
+          R[px + 2 * plane] += weight * c.b;
         }
       }
     }
+  }
+
+  template <class Shader>
+  Rgb shade_sub_pixels(const Shader& shade, Sample* samples, int px, int py, int SW, int SH,
+                       const Ray* table) const {
+    bool all_same = S > 1;
+    for (int j = 0; j < S; ++j) {
+      const Ray* row = table + static_cast<std::size_t>(py * S + j) * SW;
+      for (int i = 0; i < S; ++i) {
+        Sample& s = samples[j * S + i];
+        const Ray& r = row[px * S + i];
+        if (std::isnan(r.x) || !shade.classify(r, s)) {
+          s.region = -1;
+        }
+        all_same = all_same && s.region == samples[0].region;
+      }
+    }
+    if (all_same && Shader::uniform(samples[0].region)) {
+      return shade.shade_pixel(samples, S);
+    }
+    Rgb c{};
+    for (int j = 0; j < S; ++j) {
+      const int sy = py * S + j;
+      const Ray* row = table + static_cast<std::size_t>(sy) * SW;
+      const Ray* next = sy + 1 < SH ? row + SW : row - SW;  // for the footprint
+      for (int i = 0; i < S; ++i) {
+        const Sample& s = samples[j * S + i];
+        if (s.region < 0) {
+          continue;
+        }
+        const int sx = px * S + i;
+        const Ray& ru = sx + 1 < SW ? row[sx + 1] : row[sx - 1];
+        const Rgb v = shade.shade_sub(s, row[sx], ru, next[sx]);
+        c.r += v.r;
+        c.g += v.g;
+        c.b += v.b;
+      }
+    }
+    const float n = static_cast<float>(S * S);
+    return {c.r / n, c.g / n, c.b / n};
   }
 
   void update_lights(const MoireSceneOptions& o, const MoireTarget& m) {
@@ -322,6 +396,7 @@ struct Renderer::Impl {
     s.backlight = kBacklight * req.moire.backlight_gain;
     s.gradient_per_m = req.moire.backlight_gradient / s.half;
     s.optics = RulingOptics(camera.sensor.psf_sigma_px, S);
+    s.pixel_optics = RulingOptics(camera.sensor.psf_sigma_px, 1);
     return s;
   }
 
@@ -371,7 +446,6 @@ struct Renderer::Impl {
     s.C = 0.5 * hm.crossbar_height_m;
     s.rin = hm.ring_outer_radius_m - hm.ring_width_m;
     s.rout = hm.ring_outer_radius_m;
-    s.outline = hm.vertices();
     const double reach = std::max(std::hypot(s.L, s.W), s.rout) + 2 * s.band;
     s.reach2 = reach * reach;
     s.draw_marker = req.h.draw_marker;
@@ -609,10 +683,11 @@ struct Renderer::Impl {
         body = interpolate(req.target_from_body, *req.target_from_body_end, 2.0 * tau);
       }
       const FrameGeometry g = geometry_of(body, req.mount);
+      std::fill(centres.begin(), centres.end(), CentreHit{});
       if (target.is_moire()) {
-        rasterize(moire_shader(req, g), weight);
+        rasterize(moire_shader(req, g), g, weight);
       } else {
-        rasterize(h_shader(req, g), weight);
+        rasterize(h_shader(req, g), g, weight);
       }
     }
     if (target.is_h_marker()) {

@@ -125,9 +125,7 @@ std::uint32_t SensorChain::encode(std::span<const float> planes, int channels, d
   for (int y = 0; y < height_; ++y) {
     const std::size_t row = static_cast<std::size_t>(y) * static_cast<std::size_t>(width_);
     if (noise) {
-      for (std::size_t k = 0; k < row_values; ++k) {
-        nz[k] = static_cast<float>(gauss.next());
-      }
+      gauss.fill(nz, row_values);
     }
     for (int x = 0; x < width_; ++x) {
       for (int c = 0; c < channels; ++c) {

@@ -102,8 +102,8 @@ TEST(Renderer, GoldenFramesAreTheSameOnEveryArchitecture) {
   const auto hf = h.render(busy_h_request(), &st);
   RecordProperty("moire_hash", std::to_string(fnv1a(m)));
   RecordProperty("h_hash", std::to_string(fnv1a(hf)));
-  EXPECT_EQ(fnv1a(m), 2918722014047367775ull) << "moire frame hash";
-  EXPECT_EQ(fnv1a(hf), 9045582089145767537ull) << "H frame hash";
+  EXPECT_EQ(fnv1a(m), 13600073904642357617ull) << "moire frame hash";
+  EXPECT_EQ(fnv1a(hf), 8374205930927170548ull) << "H frame hash";
 }
 
 TEST(Renderer, NoAllocationPerFrame) {
