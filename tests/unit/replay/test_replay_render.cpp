@@ -143,15 +143,16 @@ TEST_F(ReplayRender, PosesMatchTheTruthAndRerunsAreByteIdentical) {
 
 // The same bytes on every architecture: the renderer promises the dump, replay the CSV. A
 // change of either digest on one flavour only is a determinism bug; a deliberate change of the
-// estimator updates kCsvDigest (printed on failure).
+// estimator updates kCsvDigest (printed on failure); a deliberate renderer change updates both
+// (last: whole-pixel shading of interiors, wip/render).
 TEST_F(ReplayRender, GoldenDigestOnEveryArchitecture) {
   const ReplaySummary s = run_replay(options(kDir + "/seq.raw", kDir + "/out_golden.csv"));
   ASSERT_FALSE(s.error);
   const std::uint64_t csv = fnv1a(slurp(kDir + "/out_golden.csv"));
   std::printf("dump digest %016llx, csv digest %016llx\n",
               static_cast<unsigned long long>(dump_digest_), static_cast<unsigned long long>(csv));
-  constexpr std::uint64_t kDumpDigest = 0x7d7d36e4942ef7b9ull;
-  constexpr std::uint64_t kCsvDigest = 0xb48f21962c8e09c6ull;
+  constexpr std::uint64_t kDumpDigest = 0x75dde698ce6291b2ull;
+  constexpr std::uint64_t kCsvDigest = 0xd86b02c89b6080dbull;
   ASSERT_EQ(dump_digest_, kDumpDigest) << "the renderer's frames differ on this build";
   EXPECT_EQ(csv, kCsvDigest) << "replay output differs on this build";
 }
