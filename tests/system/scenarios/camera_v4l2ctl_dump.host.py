@@ -51,7 +51,7 @@ torn.write_bytes(dump.read_bytes()[:size - 1000])
 r = replay(torn, out / "torn.csv")
 message = r.stderr.strip()
 if r.returncode == 0 or str(torn) not in message and torn.name not in message or \
-        str(FRAME) not in message or str(size - 1000) not in message:
+        str(FRAME) not in message or str(FRAME - 1000) not in message:
     print(f"FAIL: torn dump: exit {r.returncode}, message {message!r}")
     sys.exit(1)
 print("deckhand replay read it (20 rows) and refused a torn copy:", message)
