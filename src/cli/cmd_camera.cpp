@@ -2,6 +2,7 @@
 // deckhand camera capture [--config FILE] [--camera FILE] [--device PATH] [--format F]
 //                         [--size WxH] [--fps F] [--buffers N] [--gain G] [--exposure-us U]
 //                         [--count N] [--duration-s S] [--out DUMP] [--events]
+// deckhand camera import FILE ...  (cmd_camera_import.cpp)
 //
 // A tool for bring-up and for the VM system tests (tests/system/scenarios/camera_*.sh): it
 // drives the flight V4L2 driver (drivers/camera) exactly as the daemon does and checks what
@@ -18,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "cli/camera_import.h"
 #include "cli/command_registry.h"
 #include "config/daemon_config.h"
 #include "drivers/camera/formats.h"
@@ -301,7 +303,8 @@ int run_probe(const std::string& device) {
 
 const CommandRegistration registration{
     300, "camera", [](CLI::App& app) -> CommandMain {
-      auto* cmd = app.add_subcommand("camera", "V4L2 camera: probe a device, capture frames");
+      auto* cmd = app.add_subcommand(
+          "camera", "Camera: probe a V4L2 device, capture frames, import an OpenCV calibration");
       cmd->require_subcommand(1);
       auto probe_device_path = std::make_shared<std::string>();
       auto* probe = cmd->add_subcommand(
@@ -330,9 +333,14 @@ const CommandRegistration registration{
       cap->add_option("--stall-timeout-ms", o->stall_timeout_ms, "Stall timeout");
       cap->add_option("--reconnect-min-ms", o->reconnect_min_ms, "First reconnect delay");
       cap->add_option("--reconnect-max-ms", o->reconnect_max_ms, "Longest reconnect delay");
-      return [probe, cap, o, probe_device_path] {
+      CommandMain run_import = add_camera_import(*cmd);  // cmd_camera_import.cpp
+      CLI::App* imp = cmd->get_subcommand("import");
+      return [probe, cap, imp, run_import, o, probe_device_path] {
         if (probe->parsed()) {
           return run_probe(*probe_device_path);
+        }
+        if (imp->parsed()) {
+          return run_import();
         }
         (void)cap;
         return run_capture(*o);

@@ -20,6 +20,7 @@
 // Gaussian sampler, own elementary functions; see det_math.h).
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <span>
@@ -76,8 +77,17 @@ struct RenderRequest {
   HSceneOptions h;
   // Additions to the fixed API:
   std::uint64_t scene_seed = 1;  // static scene content: textures, clutter
-  int max_time_samples = 32;     // motion blur: upper bound on time samples
+  int max_time_samples = 16;     // motion blur: upper bound on time samples (1 per px of motion)
 };
+
+namespace detail {
+template <std::size_t N>
+std::array<Vec2, N> nan_points() {
+  std::array<Vec2, N> a;
+  a.fill(Vec2::Constant(std::numeric_limits<double>::quiet_NaN()));
+  return a;
+}
+}  // namespace detail
 
 struct RenderStats {
   double h_occluded_fraction = 0;  // of the H's area hidden by occluders (0..1)
@@ -85,10 +95,11 @@ struct RenderStats {
   int time_samples = 1;                // exposure sub-frames used (motion blur)
   std::uint32_t saturated_values = 0;  // pixel channels clipped at full scale
   // Ground truth at mid-exposure, distorted pixel coordinates (SPEC §2):
-  std::array<Vec2, 5> light_px{};           // projected light centres A..E
-  std::array<Vec2, 5> light_centroid_px{};  // projected brightness centroids (with hotspot)
+  std::array<Vec2, 5> light_px = detail::nan_points<5>();  // projected light centres A..E
+  // Projected brightness centroids (with the hotspot offsets).
+  std::array<Vec2, 5> light_centroid_px = detail::nan_points<5>();
   std::array<bool, 5> light_in_view{};
-  std::array<Vec2, 12> h_corner_px{};  // HMarkerTarget::vertices(), projected
+  std::array<Vec2, 12> h_corner_px = detail::nan_points<12>();  // H vertices, projected
   int h_corners_in_view = 0;
 };
 
@@ -98,9 +109,10 @@ struct RenderStats {
 std::array<LightAppearance, 5> random_light_appearance(std::uint64_t seed, double max_offset_m,
                                                        double brightness_spread);
 
-// Thread-bound: construct once (tabulates the camera's rays, ~0.1 s), render many frames from
-// one thread. render_into() does not allocate as long as the supersample factor, the clutter
-// count (≤ 256) and the occluder vertex count stay within what the renderer has seen before.
+// Thread-bound: construct once (tabulates the camera's rays, ~0.1 s, shared between renderers
+// of the same camera), render many frames from one thread. render_into() does not allocate as long
+// as the supersample factor, the clutter count (≤ 256) and the occluder vertex count stay within
+// what the renderer has seen before.
 class Renderer {
  public:
   Renderer(const CameraFile& camera, const TargetFile& target);
