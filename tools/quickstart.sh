@@ -1,9 +1,14 @@
 #!/usr/bin/env bash
-# Quick start: install the build dependencies, build the release deckhand, run it.
+# Quick start: install the build dependencies, build the release deckhand, render the bundled
+# sample dump (tools/make-sample.sh) and replay it: the pose summary, with the error against the
+# renderer's ground truth, is printed; the poses land in build/sample/mt1-hover.poses.csv.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
 tools/install-deps.sh build
 cmake --preset release >/dev/null
 cmake --build --preset release -j "$(nproc)" --target deckhand
-build/release/deckhand version --self-check
+tools/make-sample.sh build/release/deckhand build/sample
+build/release/deckhand replay build/sample/mt1-hover.yuyv \
+  --camera config/cameras/cam-moire.toml --target config/targets/mt1.toml \
+  --out build/sample/mt1-hover.poses.csv

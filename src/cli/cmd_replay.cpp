@@ -19,6 +19,7 @@ struct ReplayCli {
   std::string pixel_format;
   double fps = 0;
   std::string config;
+  std::string truth;
 };
 
 int run_replay_command(ReplayCli& c) {
@@ -47,6 +48,9 @@ int run_replay_command(ReplayCli& c) {
   }
   if (!c.config.empty()) {
     c.o.config_path = c.config;
+  }
+  if (!c.truth.empty()) {
+    c.o.truth_path = c.truth;
   }
   replay::ReplaySummary s;
   try {
@@ -84,6 +88,9 @@ const CommandRegistration registration{
       sub->add_option("--fps", c->fps, "Frame rate when there is no DUMP.ts.csv (default 30)")
           ->check(CLI::PositiveNumber);
       sub->add_option("--config", c->config, "Daemon config: estimator settings ([moire] ...)")
+          ->check(CLI::ExistingFile);
+      sub->add_option("--truth", c->truth,
+                      "Ground truth CSV to compare with (default: DUMP.truth.csv if present)")
           ->check(CLI::ExistingFile);
       sub->add_flag("--timings", c->o.timing_columns,
                     "Append per-stage time columns (t_<stage>_us); these differ run to run");

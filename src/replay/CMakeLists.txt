@@ -6,6 +6,7 @@ deckhand_library(deckhand_replay
   pose_csv.cpp
   estimator_factory.cpp
   replay_runner.cpp
+  truth.cpp
 )
 target_link_libraries(deckhand_replay PUBLIC deckhand_vision_moire deckhand_vision deckhand_config
                       deckhand_geometry deckhand_targets deckhand_core)

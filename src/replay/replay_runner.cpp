@@ -17,6 +17,7 @@
 #include "replay/raw_dump.h"
 #include "replay/sidecars.h"
 #include "targets/target_file.h"
+#include "vision/moire/det_linalg.h"
 
 namespace deckhand::replay {
 
@@ -164,6 +165,19 @@ ReplaySummary run_replay(const ReplayOptions& o) {
     v.reserve(limit);
   }
   total_ns.reserve(limit);
+  std::optional<TruthComparison> truth;
+  {
+    std::string path = o.truth_path.value_or(o.dump_path + ".truth.csv");
+    if (!o.truth_path && !file_exists(path)) {
+      path.clear();
+    }
+    if (!path.empty()) {
+      TruthFile t = read_truth(path);
+      sum.truth_path = path;
+      sum.truth_error = t.error;
+      truth.emplace(std::move(t));
+    }
+  }
   std::vector<std::uint8_t> buffer(frame_bytes);
   const ImageView view = make_view(buffer, sum.format, sum.width, sum.height);
   for (std::uint64_t i = 0; i < limit; ++i) {
@@ -176,6 +190,15 @@ ReplaySummary run_replay(const ReplayOptions& o) {
     writer.row(m);
     ++sum.frames_processed;
     sum.frames_ok += m.ok() ? 1 : 0;
+    if (truth && m.ok()) {
+      // The same Euler extraction as the CSV, so the figures describe the written numbers.
+      const EulerZyx e = moire::det_euler_from_rotation(m.target_from_body.R);
+      const double xyz[3] = {m.target_from_body.p.x(), m.target_from_body.p.y(),
+                             m.target_from_body.p.z()};
+      const double rpy[3] = {rad_to_deg(e.roll_rad), rad_to_deg(e.pitch_rad),
+                             rad_to_deg(e.yaw_rad)};
+      truth->add(frame_no, xyz, rpy);
+    }
     std::int64_t tot = 0;
     for (std::size_t k = 0; k < stages.size(); ++k) {
       stage_ns[k].push_back(m.stage_ns[k]);
@@ -190,6 +213,9 @@ ReplaySummary run_replay(const ReplayOptions& o) {
     sum.stages.push_back(stats_of(std::string(stages[k]), std::move(stage_ns[k])));
   }
   sum.stages.push_back(stats_of("total", std::move(total_ns)));
+  if (truth) {
+    sum.truth = truth->figures();
+  }
   // A cut-off dump explains a timestamp count that does not match, so it is the one reported.
   if (limit_error && !(count_mismatch && dump.error())) {
     sum.error = limit_error;
@@ -229,6 +255,29 @@ std::string format_summary(const ReplaySummary& s, const std::string& out_path) 
     std::snprintf(line, sizeof line, "  %-10s %9.1f %9.1f %9.1f\n", st.name.c_str(), st.mean_us,
                   st.p99_us, st.max_us);
     t += line;
+  }
+  if (!s.truth_path.empty()) {
+    if (s.truth_error) {
+      t += "  truth: " + s.truth_error->text() + " (compared the rows before it)\n";
+    }
+    if (s.truth) {
+      const auto& f = *s.truth;
+      std::snprintf(line, sizeof line,
+                    "  vs truth (%s): %llu frames compared, %llu without truth\n",
+                    s.truth_path.c_str(), static_cast<unsigned long long>(f.compared),
+                    static_cast<unsigned long long>(f.without_truth));
+      t += line;
+      std::snprintf(line, sizeof line,
+                    "    position RMSE x %.2f  y %.2f  z %.2f mm   (max %.2f %.2f %.2f)\n",
+                    f.rmse_xyz_m[0] * 1e3, f.rmse_xyz_m[1] * 1e3, f.rmse_xyz_m[2] * 1e3,
+                    f.max_xyz_m[0] * 1e3, f.max_xyz_m[1] * 1e3, f.max_xyz_m[2] * 1e3);
+      t += line;
+      std::snprintf(line, sizeof line,
+                    "    angle RMSE roll %.3f  pitch %.3f  yaw %.3f deg   (max %.3f %.3f %.3f)\n",
+                    f.rmse_rpy_deg[0], f.rmse_rpy_deg[1], f.rmse_rpy_deg[2], f.max_rpy_deg[0],
+                    f.max_rpy_deg[1], f.max_rpy_deg[2]);
+      t += line;
+    }
   }
   t += "  wrote " + out_path + "\n";
   return t;

@@ -13,6 +13,7 @@
 
 #include "core/image.h"
 #include "replay/input_error.h"
+#include "replay/truth.h"
 
 namespace deckhand::replay {
 
@@ -26,6 +27,8 @@ struct ReplayOptions {
   std::optional<double> fps;                // --fps (period when there is no .ts.csv)
   std::optional<std::string> config_path;   // --config
   bool timing_columns = false;              // --timings (breaks byte-identity)
+  // Ground truth to compare with: --truth, else DUMP.truth.csv when it exists; "" = none.
+  std::optional<std::string> truth_path;
 };
 
 struct StageStats {
@@ -46,8 +49,11 @@ struct ReplaySummary {
   double fps_used = 0;
   std::size_t imu_samples = 0;
   double imu_rate_hz = 0;
-  std::vector<StageStats> stages;   // plus a final "total"
-  std::optional<InputError> error;  // set: exit non-zero with error->text()
+  std::vector<StageStats> stages;  // plus a final "total"
+  std::string truth_path;          // "" when no truth was compared
+  std::optional<TruthComparison::Figures> truth;
+  std::optional<InputError> truth_error;  // a bad truth file: reported, the poses still stand
+  std::optional<InputError> error;        // set: exit non-zero with error->text()
 };
 
 // Throws ConfigError for bad camera/target/config files and std::runtime_error when the output

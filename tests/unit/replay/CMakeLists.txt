@@ -1,5 +1,5 @@
 deckhand_add_test(NAME test_replay
-  SOURCES test_sidecars.cpp
+  SOURCES test_sidecars.cpp test_truth.cpp
   LIBS deckhand_replay deckhand_alloc_counter)
 # Renders a short dump, replays it, and leaves it behind for the command-line test.
 deckhand_add_test(NAME test_replay_render
