@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # The whole test suite, exactly what CI runs (.ci/run calls this):
 #   install Debian packages → format and lint checks → every preset built and tested
-#   (release incl. system tests in qemu, ASan+UBSan, TSan, debug, and the aarch64 / armhf /
-#   i686-atom flavours under qemu-user) → fuzzers for a bounded time → firmware build.
+#   (release incl. system tests in qemu, ASan+UBSan, TSan, and the aarch64 / armhf / i686-atom
+#   flavours under qemu-user) → fuzzers for a bounded time → firmware build.
+# The debug preset is not in the default set: the asan preset is a debug build as well, and CI
+# has 90 minutes on 2 cores. DECKHAND_PRESETS="... debug" adds it.
 # Options (environment):
 #   DECKHAND_PRESETS="release asan"   only these presets (default: all)
 #   DECKHAND_JOBS=N                   parallel build jobs (default: nproc)
@@ -11,7 +13,7 @@ set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
 jobs=${DECKHAND_JOBS:-$(nproc)}
-presets=${DECKHAND_PRESETS:-"release asan tsan debug aarch64 armhf i686-atom"}
+presets=${DECKHAND_PRESETS:-"release asan tsan aarch64 armhf i686-atom"}
 export CCACHE_DIR=${CCACHE_DIR:-$root/build/.ccache}
 export CTEST_OUTPUT_ON_FAILURE=1
 
@@ -45,7 +47,7 @@ test_preset() {
     release) ctest --preset release -j "$jobs" ;;                       # everything, incl. system + slow
     asan|tsan) ctest --preset "$p" -j "$jobs" -LE 'slow|system' ;;       # sanitizers: skip the long ones
     debug) ctest --preset debug -j "$jobs" -LE 'slow|system' ;;
-    *) ctest --preset "$p" -j "$jobs" -LE 'system|host-only' ;;          # cross flavours under qemu-user
+    *) ctest --preset "$p" -j "$jobs" -LE 'slow|system|host-only' ;;     # cross flavours under qemu-user
   esac
 }
 

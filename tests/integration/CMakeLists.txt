@@ -7,4 +7,4 @@ add_test(NAME sample_replay
                  "-DEMULATOR=${CMAKE_CROSSCOMPILING_EMULATOR}"
                  -DDIR=${PROJECT_BINARY_DIR}/sample_test -DSRC=${PROJECT_SOURCE_DIR}
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/sample_replay.cmake)
-set_tests_properties(sample_replay PROPERTIES LABELS "integration;slow" TIMEOUT 900)
+set_tests_properties(sample_replay PROPERTIES LABELS integration TIMEOUT 900)
