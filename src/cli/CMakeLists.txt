@@ -15,7 +15,10 @@ if(NOT DECKHAND_FLAVOUR)
 endif()
 configure_file(build_info.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/cli/build_info.h @ONLY)
 
-file(GLOB DECKHAND_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
+# Hardware-free commands here; those that open devices in src/wiring/ (the only folder of src/
+# that may include drivers/).
+file(GLOB DECKHAND_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp
+     ${PROJECT_SOURCE_DIR}/src/wiring/cmd_*.cpp)
 add_executable(deckhand main.cpp command_registry.cpp ${DECKHAND_COMMAND_SOURCES})
 target_include_directories(deckhand PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(deckhand PRIVATE deckhand_alloc_counter deckhand_cli_deps)
@@ -39,4 +42,9 @@ if(DECKHAND_TESTS)
   add_test(NAME deckhand_check_config
            COMMAND deckhand run --check-config --config ${PROJECT_SOURCE_DIR}/config/deckhand.toml)
   set_tests_properties(deckhand_self_check deckhand_help deckhand_check_config PROPERTIES LABELS unit)
+  # The architecture rule: src/ is the hardware-free core; only src/wiring/ includes drivers/.
+  add_test(NAME src_includes_no_drivers
+           COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR}
+                   -P ${PROJECT_SOURCE_DIR}/tests/unit/check_layering.cmake)
+  set_tests_properties(src_includes_no_drivers PROPERTIES LABELS unit)
 endif()
