@@ -8,3 +8,6 @@ add_test(NAME sample_replay
                  -DDIR=${PROJECT_BINARY_DIR}/sample_test -DSRC=${PROJECT_SOURCE_DIR}
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/sample_replay.cmake)
 set_tests_properties(sample_replay PROPERTIES LABELS integration TIMEOUT 900)
+
+# Area suites: tests/integration/<area>/.
+deckhand_add_subdirectories()

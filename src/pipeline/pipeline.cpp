@@ -1,0 +1,499 @@
+#include "pipeline/pipeline.h"
+
+#include <time.h>
+
+#include <array>
+#include <cstdio>
+#include <optional>
+
+#include "core/alloc_counter.h"
+#include "core/clock.h"
+#include "core/periodic_loop.h"
+
+namespace deckhand::pipeline {
+namespace {
+
+using flight::FlightMode;
+
+// Generous allowances: the supervisor must catch a hung thread, not a slow frame under a
+// sanitizer or qemu (vision is the heaviest stage).
+constexpr std::int64_t kAllowanceNs = 1'000 * kNsPerMs;
+constexpr std::int64_t kVisionAllowanceNs = 3'000 * kNsPerMs;
+constexpr int kPollTimeoutMs = 50;
+
+void sleep_for_ns(std::int64_t ns) noexcept {
+  timespec ts{static_cast<time_t>(ns / kNsPerS), static_cast<long>(ns % kNsPerS)};
+  while (clock_nanosleep(CLOCK_MONOTONIC, 0, &ts, &ts) == EINTR) {
+  }
+}
+
+double us(std::int64_t ns) {
+  return static_cast<double>(ns) * 1e-3;
+}
+
+void hist_line(std::string& out, const char* name, const LatencyHistogram& h) {
+  char line[200];
+  std::snprintf(line, sizeof line, "  %-20s n=%-7llu p50=%9.1f us p99=%9.1f us max=%9.1f us\n",
+                name, static_cast<unsigned long long>(h.count()), us(h.quantile_ns(0.5)),
+                us(h.quantile_ns(0.99)), us(h.max_ns()));
+  out += line;
+}
+
+void thread_line(std::string& out, const char* name, const ThreadFigures& f) {
+  char line[160];
+  std::snprintf(line, sizeof line, "  %-12s cycles=%-8llu rt_allocations=%llu realtime=%s\n", name,
+                static_cast<unsigned long long>(f.cycles),
+                static_cast<unsigned long long>(f.allocations), f.got_realtime ? "yes" : "no");
+  out += line;
+}
+
+}  // namespace
+
+std::string format_report(const PipelineReport& r) {
+  std::string out;
+  char line[256];
+  std::snprintf(line, sizeof line,
+                "frames: captured=%llu dropped=%llu processed=%llu poses_ok=%llu "
+                "poses_dropped=%llu\n",
+                static_cast<unsigned long long>(r.frames_captured),
+                static_cast<unsigned long long>(r.frames_dropped),
+                static_cast<unsigned long long>(r.frames_processed),
+                static_cast<unsigned long long>(r.poses_ok),
+                static_cast<unsigned long long>(r.poses_dropped));
+  out += line;
+  std::snprintf(line, sizeof line,
+                "imu: samples=%llu dropped=%llu accepted=%llu rejected=%llu gaps=%llu\n",
+                static_cast<unsigned long long>(r.imu_samples),
+                static_cast<unsigned long long>(r.imu_dropped),
+                static_cast<unsigned long long>(r.inputs.imu_accepted),
+                static_cast<unsigned long long>(r.inputs.imu_rejected),
+                static_cast<unsigned long long>(r.inputs.imu_gaps));
+  out += line;
+  std::snprintf(line, sizeof line,
+                "ekf: vision_accepted=%u vision_rejected=%u vision_lost=%llu vision_invalid=%llu "
+                "initialisations=%u\n",
+                r.fusion.vision_accepted, r.fusion.vision_rejected,
+                static_cast<unsigned long long>(r.inputs.vision_lost),
+                static_cast<unsigned long long>(r.inputs.vision_invalid), r.fusion.initialisations);
+  out += line;
+  std::snprintf(line, sizeof line, "control: steps=%llu flying=%llu mode=%s transitions=%llu\n",
+                static_cast<unsigned long long>(r.control_steps),
+                static_cast<unsigned long long>(r.commands_valid), flight::to_string(r.final_mode),
+                static_cast<unsigned long long>(r.transitions));
+  out += line;
+  std::snprintf(line, sizeof line, "ppm: frames=%llu with_command=%llu failsafe=%llu\n",
+                static_cast<unsigned long long>(r.ppm_frames),
+                static_cast<unsigned long long>(r.ppm_command_frames),
+                static_cast<unsigned long long>(r.ppm_failsafe_frames));
+  out += line;
+  out += "latency:\n";
+  hist_line(out, "capture->pose", r.capture_to_pose);
+  hist_line(out, "pose->control", r.pose_to_control);
+  hist_line(out, "capture->control", r.capture_to_control);
+  hist_line(out, "control->ppm", r.control_to_ppm);
+  hist_line(out, "capture->ppm", r.capture_to_ppm);
+  std::snprintf(line, sizeof line,
+                "loops: estimator cycles=%llu overruns=%llu; ppm cycles=%llu overruns=%llu\n",
+                static_cast<unsigned long long>(r.estimator_loop.cycles),
+                static_cast<unsigned long long>(r.estimator_loop.overruns),
+                static_cast<unsigned long long>(r.ppm_loop.cycles),
+                static_cast<unsigned long long>(r.ppm_loop.overruns));
+  out += line;
+  out += "threads:\n";
+  thread_line(out, "dh-capture", r.capture);
+  thread_line(out, "dh-vision", r.vision);
+  thread_line(out, "dh-imu", r.imu);
+  thread_line(out, "dh-estimator", r.estimator);
+  thread_line(out, "dh-ppm", r.ppm);
+  std::snprintf(line, sizeof line, "log: written=%llu dropped=%llu\n",
+                static_cast<unsigned long long>(r.log_written),
+                static_cast<unsigned long long>(r.log_dropped));
+  out += line;
+  return out;
+}
+
+Pipeline::Pipeline(const DaemonConfig& config, const PipelineOptions& options,
+                   std::unique_ptr<PoseEstimator> estimator, std::unique_ptr<FrameSource> frames,
+                   std::unique_ptr<ImuSource> imu, std::unique_ptr<CommandSink> ppm,
+                   LogDrain& drain, std::unique_ptr<TelemetrySink> telemetry)
+    : config_(config),
+      options_(options),
+      pose_estimator_(std::move(estimator)),
+      frames_(std::move(frames)),
+      imu_(std::move(imu)),
+      ppm_(std::move(ppm)),
+      drain_(drain),
+      telemetry_(std::move(telemetry)),
+      log_capture_(&drain.make_channel("dh-capture")),
+      log_vision_(&drain.make_channel("dh-vision")),
+      log_estimator_(&drain.make_channel("dh-estimator")),
+      log_ppm_(&drain.make_channel("dh-ppm")),
+      state_(config.ekf, log_estimator_),
+      modes_(config.flight, config.realtime.bench_mode, log_estimator_),
+      controller_(config.control),
+      last_sticks_(StickCommand::neutral(config.control.hover_collective)) {
+  hb_capture_ = heartbeats_.add("dh-capture", kAllowanceNs);
+  hb_vision_ = heartbeats_.add("dh-vision", kVisionAllowanceNs);
+  hb_imu_ = heartbeats_.add("dh-imu", kAllowanceNs);
+  hb_estimator_ = heartbeats_.add("dh-estimator", kAllowanceNs);
+  hb_ppm_ = heartbeats_.add("dh-ppm", kAllowanceNs);
+  hb_log_ = heartbeats_.add("dh-log", kAllowanceNs);
+}
+
+Pipeline::~Pipeline() {
+  stop();
+}
+
+void Pipeline::start() {
+  if (started_) {
+    return;
+  }
+  started_ = true;
+  // Consumers before producers, so nothing queues up before its reader runs.
+  log_thread_ = RtThread(config_.thread(ThreadRole::kLog), [this] { log_main(); });
+  ppm_thread_ = RtThread(config_.thread(ThreadRole::kPpm), [this] { ppm_main(); });
+  estimator_thread_ =
+      RtThread(config_.thread(ThreadRole::kEstimator), [this] { estimator_main(); });
+  imu_thread_ = RtThread(config_.thread(ThreadRole::kImu), [this] { imu_main(); });
+  vision_thread_ = RtThread(config_.thread(ThreadRole::kVision), [this] { vision_main(); });
+  capture_thread_ = RtThread(config_.thread(ThreadRole::kCapture), [this] { capture_main(); });
+  for (RtThread* t : {&log_thread_, &ppm_thread_, &estimator_thread_, &imu_thread_, &vision_thread_,
+                      &capture_thread_}) {
+    t->wait_started();
+  }
+  report_.capture.got_realtime = capture_thread_.got_realtime();
+  report_.vision.got_realtime = vision_thread_.got_realtime();
+  report_.imu.got_realtime = imu_thread_.got_realtime();
+  report_.estimator.got_realtime = estimator_thread_.got_realtime();
+  report_.ppm.got_realtime = ppm_thread_.got_realtime();
+}
+
+bool Pipeline::request_failsafe(std::int64_t timeout_ns) {
+  const std::uint64_t before = failsafe_frames_.load(std::memory_order_acquire);
+  failsafe_.store(true, std::memory_order_release);
+  if (!started_ || stopped_) {
+    return false;
+  }
+  const std::int64_t deadline = monotonic_ns() + timeout_ns;
+  while (failsafe_frames_.load(std::memory_order_acquire) == before) {
+    if (monotonic_ns() > deadline) {
+      return false;
+    }
+    sleep_for_ns(kNsPerMs);
+  }
+  return true;
+}
+
+void Pipeline::stop() {
+  if (!started_ || stopped_) {
+    return;
+  }
+  if (!failsafe_.load(std::memory_order_acquire)) {
+    request_failsafe();
+  }
+  stop_frontend_.store(true, std::memory_order_release);
+  capture_thread_.join();
+  vision_thread_.join();
+  imu_thread_.join();
+  stop_estimator_.store(true, std::memory_order_release);
+  estimator_thread_.join();
+  stop_ppm_.store(true, std::memory_order_release);
+  ppm_thread_.join();
+  stop_log_.store(true, std::memory_order_release);
+  log_thread_.join();
+  stopped_ = true;
+}
+
+void Pipeline::capture_main() noexcept {
+  std::optional<AllocationScope> scope;
+  ThreadFigures& fig = report_.capture;
+  bool ended = false;
+  while (!stop_frontend_.load(std::memory_order_acquire)) {
+    if (ended) {
+      sleep_for_ns(20 * kNsPerMs);
+    } else {
+      FrameRef frame;
+      const SourcePoll r = frames_->next(frame, kPollTimeoutMs);
+      if (r == SourcePoll::kEnd) {
+        ended = true;
+        log_capture_->log(LogLevel::kNotice, "frame source {} finished after {} frames",
+                          frames_->name(), report_.frames_captured);
+        frames_ended_.store(true, std::memory_order_release);
+      } else if (r == SourcePoll::kFrame) {
+        ++report_.frames_captured;
+        if (!frame_ring_.try_push(std::move(frame))) {
+          ++report_.frames_dropped;  // vision is behind: the newest frame goes back at once
+        }
+      }
+    }
+    heartbeats_.beat(hb_capture_, monotonic_ns());
+    ++fig.cycles;
+    if (!scope) {
+      scope.emplace();  // the first cycle is start-up (first buffers, first log record)
+    }
+  }
+  fig.allocations = scope ? scope->allocations() : 0;
+}
+
+void Pipeline::vision_main() noexcept {
+  std::optional<AllocationScope> scope;
+  ThreadFigures& fig = report_.vision;
+  while (!stop_frontend_.load(std::memory_order_acquire)) {
+    FrameRef* front = frame_ring_.front();
+    if (front == nullptr) {
+      sleep_for_ns(kNsPerMs);  // the vision thread's wait point
+    } else {
+      FrameRef frame = std::move(*front);
+      frame_ring_.pop();
+      const FrameInfo& info = frame.info();
+      const std::int64_t t_capture = info.t_capture_ns;
+      PoseMessage& msg = vision_scratch();
+      msg.measurement = pose_estimator_->process(frame.view(), info.sequence, t_capture);
+      frame.reset();  // the buffer may go back to the camera now
+      msg.t_pose_ns = monotonic_ns();
+      report_.capture_to_pose.add(msg.t_pose_ns - t_capture);
+      ++report_.frames_processed;
+      if (msg.measurement.ok()) {
+        ++report_.poses_ok;
+      }
+      if (!pose_ring_.try_push(msg)) {
+        ++report_.poses_dropped;
+      }
+      ++fig.cycles;
+      if (!scope) {
+        scope.emplace();  // the estimator sizes its buffers on the first frame
+      }
+    }
+    heartbeats_.beat(hb_vision_, monotonic_ns());
+  }
+  fig.allocations = scope ? scope->allocations() : 0;
+}
+
+PoseMessage& Pipeline::vision_scratch() noexcept {
+  return vision_scratch_;
+}
+
+void Pipeline::imu_main() noexcept {
+  std::optional<AllocationScope> scope;
+  ThreadFigures& fig = report_.imu;
+  std::array<est::ImuSample, ImuSource::kMaxBatch> batch{};
+  while (!stop_frontend_.load(std::memory_order_acquire)) {
+    const std::size_t n = imu_->poll(batch, kPollTimeoutMs);
+    for (std::size_t i = 0; i < n; ++i) {
+      ++report_.imu_samples;
+      if (!imu_ring_.try_push(batch[i])) {
+        ++report_.imu_dropped;
+      }
+    }
+    heartbeats_.beat(hb_imu_, monotonic_ns());
+    ++fig.cycles;
+    if (!scope) {
+      scope.emplace();
+    }
+  }
+  fig.allocations = scope ? scope->allocations() : 0;
+}
+
+bool Pipeline::flying(FlightMode mode) const noexcept {
+  return mode == FlightMode::kHover || mode == FlightMode::kDescend || mode == FlightMode::kLand ||
+         mode == FlightMode::kTargetLost || mode == FlightMode::kFailsafe;
+}
+
+control::Setpoint Pipeline::setpoint_for(FlightMode mode, std::int64_t now_ns) noexcept {
+  const double dt =
+      last_setpoint_ns_ > 0 ? static_cast<double>(now_ns - last_setpoint_ns_) * 1e-9 : 0.0;
+  last_setpoint_ns_ = now_ns;
+  const FlightConfig& f = config_.flight;
+  control::Setpoint sp;
+  sp.yaw_rad = 0.0;
+  switch (mode) {
+    case FlightMode::kHover:
+      descent_z_m_ = -f.hover_height_m;
+      sp.p_T = Vec3(0.0, 0.0, descent_z_m_);
+      break;
+    case FlightMode::kDescend:
+      descent_z_m_ = std::min(descent_z_m_ + f.descent_speed_m_s * dt, -f.land_height_m);
+      sp.p_T = Vec3(0.0, 0.0, descent_z_m_);
+      sp.vz_m_s = descent_z_m_ < -f.land_height_m ? f.descent_speed_m_s : 0.0;
+      break;
+    case FlightMode::kLand:
+      descent_z_m_ = std::min(descent_z_m_ + f.land_speed_m_s * dt, 0.0);
+      sp.p_T = Vec3(0.0, 0.0, descent_z_m_);
+      sp.vz_m_s = f.land_speed_m_s;
+      break;
+    case FlightMode::kTargetLost:  // coast: the set-point stays where it was
+      sp.p_T = Vec3(0.0, 0.0, descent_z_m_);
+      break;
+    case FlightMode::kFailsafe:
+      sp.hold_position = false;
+      if (f.failsafe == FailsafeAction::kClimb) {
+        descent_z_m_ =
+            std::max(descent_z_m_ - f.climb_speed_m_s * dt, -(f.hover_height_m + f.climb_height_m));
+      }
+      sp.p_T = Vec3(0.0, 0.0, descent_z_m_);
+      break;
+    default: break;
+  }
+  return sp;
+}
+
+void Pipeline::estimator_cycle(std::int64_t now_ns) noexcept {
+  while (const est::ImuSample* s = imu_ring_.front()) {
+    state_.add_imu(*s);
+    imu_ring_.pop();
+  }
+  while (PoseMessage* p = pose_ring_.front()) {
+    const VisionMeasurement& m = p->measurement;
+    if (m.ok()) {
+      newest_capture_ns_ = m.t_capture_ns;
+      newest_pose_ns_ = p->t_pose_ns;
+      new_pose_ = true;
+    }
+    state_.add_vision(m);  // fused at its capture time (delayed fusion), or held until the IMU
+    pose_ring_.pop();      // catches up
+  }
+  const est::NavState& nav = state_.nav();
+
+  flight::FlightInputs in;
+  in.t_ns = now_ns;
+  in.arm_request = options_.auto_engage;
+  in.engage_request = options_.auto_engage;
+  in.land_request = options_.auto_land;
+  in.realtime_ok = realtime_ok_;
+  modes_.step(in, nav);
+  const FlightMode mode = modes_.mode();
+
+  TimedCommand& cmd = commands_.writable();
+  cmd.valid = false;
+  cmd.command = Sticks{};
+  if (flying(mode)) {
+    if (!was_flying_) {
+      controller_.reset(nav, last_sticks_);  // bumpless from the hover collective
+      last_setpoint_ns_ = 0;
+      descent_z_m_ = -config_.flight.hover_height_m;
+    }
+    last_sticks_ = controller_.step(nav, setpoint_for(mode, now_ns));
+    cmd.valid = true;
+    cmd.command =
+        Sticks{last_sticks_.collective, last_sticks_.roll, last_sticks_.pitch, last_sticks_.yaw};
+    ++report_.commands_valid;
+  }
+  was_flying_ = flying(mode);
+  cmd.t_capture_ns = newest_capture_ns_;
+  cmd.t_ns = monotonic_ns();
+  const std::int64_t t_published = cmd.t_ns;
+  commands_.publish_written();
+  ++report_.control_steps;
+  if (new_pose_) {
+    report_.pose_to_control.add(t_published - newest_pose_ns_);
+    report_.capture_to_control.add(t_published - newest_capture_ns_);
+    new_pose_ = false;
+  }
+
+  TelemetrySnapshot& snap = telemetry_box_.writable();
+  snap.nav = nav;
+  snap.mode = mode;
+  snap.sequence = ++telemetry_seq_;
+  telemetry_box_.publish_written();
+
+  if (now_ns - last_report_ns_ >= options_.report_period_ns) {
+    last_report_ns_ = now_ns;
+    log_estimator_->log(
+        LogLevel::kInfo, "latency pose->control p99 {} us, capture->control p99 {} us (n={})",
+        us(report_.pose_to_control.quantile_ns(0.99)),
+        us(report_.capture_to_control.quantile_ns(0.99)), report_.capture_to_control.count());
+  }
+}
+
+void Pipeline::estimator_main() noexcept {
+  std::optional<AllocationScope> scope;
+  ThreadFigures& fig = report_.estimator;
+  // Start-up, before the guarded cycles: realtime_report() copies a string.
+  const RealtimeReport rt = realtime_report();
+  realtime_ok_ = rt.memory_locked && rt.all_threads_realtime;
+  last_report_ns_ = monotonic_ns();
+  const double rate = config_.ekf.imu_rate_hz > 0 ? config_.ekf.imu_rate_hz : 200.0;
+  PeriodicLoop loop(static_cast<std::int64_t>(1e9 / rate));
+  while (!stop_estimator_.load(std::memory_order_acquire)) {
+    loop.wait();
+    estimator_cycle(monotonic_ns());
+    heartbeats_.beat(hb_estimator_, monotonic_ns());
+    ++fig.cycles;
+    if (!scope) {
+      scope.emplace();
+    }
+  }
+  fig.allocations = scope ? scope->allocations() : 0;
+  report_.inputs = state_.input_counters();
+  report_.fusion = state_.nav().counters;
+  report_.final_mode = modes_.mode();
+  report_.transitions = modes_.transitions();
+  report_.estimator_loop = loop.stats();
+}
+
+void Pipeline::ppm_main() noexcept {
+  std::optional<AllocationScope> scope;
+  ThreadFigures& fig = report_.ppm;
+  PeriodicLoop loop(ppm_->frame_period_ns());
+  std::int64_t last_command_ns = 0;
+  std::int64_t last_capture_ns = 0;
+  std::int64_t last_report_ns = monotonic_ns();
+  TimedCommand failsafe_command;  // valid = false
+  while (!stop_ppm_.load(std::memory_order_acquire)) {
+    const std::int64_t frame_start = loop.wait();
+    const std::int64_t now = monotonic_ns();
+    commands_.refresh();
+    const TimedCommand& cmd = commands_.latest();
+    const bool failsafe = failsafe_.load(std::memory_order_acquire);
+    ppm_->emit(failsafe ? failsafe_command : cmd, frame_start, now);
+    ++report_.ppm_frames;
+    if (failsafe) {
+      ++report_.ppm_failsafe_frames;
+      failsafe_frames_.fetch_add(1, std::memory_order_acq_rel);
+    } else if (cmd.valid) {
+      ++report_.ppm_command_frames;
+      if (cmd.t_ns != last_command_ns) {
+        last_command_ns = cmd.t_ns;
+        report_.control_to_ppm.add(now - cmd.t_ns);
+        if (cmd.t_capture_ns > 0 && cmd.t_capture_ns != last_capture_ns) {
+          last_capture_ns = cmd.t_capture_ns;
+          report_.capture_to_ppm.add(now - cmd.t_capture_ns);
+        }
+      }
+    }
+    if (now - last_report_ns >= options_.report_period_ns) {
+      last_report_ns = now;
+      log_ppm_->log(LogLevel::kInfo, "latency control->ppm p99 {} us, capture->ppm p99 {} us",
+                    us(report_.control_to_ppm.quantile_ns(0.99)),
+                    us(report_.capture_to_ppm.quantile_ns(0.99)));
+    }
+    heartbeats_.beat(hb_ppm_, monotonic_ns());
+    ++fig.cycles;
+    if (!scope) {
+      scope.emplace();
+    }
+  }
+  fig.allocations = scope ? scope->allocations() : 0;
+  report_.ppm_loop = loop.stats();
+}
+
+void Pipeline::log_main() {
+  const double rate = config_.telemetry.rate_hz > 0 ? config_.telemetry.rate_hz : 10.0;
+  const auto telemetry_period = static_cast<std::int64_t>(1e9 / rate);
+  std::int64_t last_sent = 0;
+  while (!stop_log_.load(std::memory_order_acquire)) {
+    drain_.drain();
+    const std::int64_t now = monotonic_ns();
+    if (telemetry_ && now - last_sent >= telemetry_period && telemetry_box_.refresh()) {
+      last_sent = now;
+      telemetry_->send(telemetry_box_.latest(), now);
+    }
+    heartbeats_.beat(hb_log_, now);
+    sleep_for_ns(20 * kNsPerMs);
+  }
+  drain_.drain();
+  report_.log_written = drain_.written();
+  report_.log_dropped = drain_.dropped_full() + drain_.dropped_rate_limited();
+}
+
+}  // namespace deckhand::pipeline

@@ -1,0 +1,193 @@
+#pragma once
+// The daemon core: the stage threads of `deckhand run`, connected by the foundation's lock-free
+// queues (docs/daemon.md has the picture).
+//
+//   dh-capture   FrameSource → SpscRing<FrameRef,4>
+//   dh-vision    PoseEstimator → SpscRing<PoseMessage,8>
+//   dh-imu       ImuSource → SpscRing<ImuSample,64>
+//   dh-estimator PeriodicLoop at ekf.imu_rate_hz: IMU → StateEstimator (vision fused at its
+//                capture time), flight modes, LandingController → Mailbox<TimedCommand>
+//   dh-ppm       PeriodicLoop at the sink's frame period: Mailbox<TimedCommand> → CommandSink
+//   dh-log       LogDrain, periodic latency lines, Mailbox<TelemetrySnapshot> → TelemetrySink
+//
+// Every thread beats its HeartbeatBoard slot each cycle; the caller's supervisor reads
+// heartbeats(). After each RT thread's first cycle (start-up) an AllocationScope counts its heap
+// allocations until it stops; report() has the figures (the integration test asserts zeros).
+//
+// Thread model: construct, start(), request_failsafe(), stop() and report() from one control
+// thread (main). The stage threads own everything else.
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "config/daemon_config.h"
+#include "control/landing_controller.h"
+#include "core/latency_histogram.h"
+#include "core/log.h"
+#include "core/mailbox.h"
+#include "core/periodic_loop.h"
+#include "core/rt_thread.h"
+#include "core/spsc_ring.h"
+#include "estimation/state_estimator.h"
+#include "flight/flight_modes.h"
+#include "pipeline/heartbeat.h"
+#include "pipeline/stages.h"
+
+namespace deckhand::pipeline {
+
+// What the telemetry sink gets (latest value wins).
+struct TelemetrySnapshot {
+  est::NavState nav;
+  flight::FlightMode mode = flight::FlightMode::kDisarmed;
+  std::uint64_t sequence = 0;
+};
+
+// The telemetry/log thread's optional MAVLink sender. Thread-bound to dh-log; it may allocate
+// (that thread is not real-time).
+class TelemetrySink {
+ public:
+  virtual ~TelemetrySink() = default;
+  virtual void send(const TelemetrySnapshot& snapshot, std::int64_t now_ns) = 0;
+};
+
+struct PipelineOptions {
+  // The pilot's switches are not wired yet: arm and engage at start (bench / dry run only;
+  // the flight machine still refuses to arm without real-time scheduling unless bench_mode).
+  bool auto_engage = false;
+  bool auto_land = false;                               // also request the landing once hovering
+  std::int64_t report_period_ns = 5 * 1'000'000'000LL;  // periodic latency lines in the log
+};
+
+// Per RT thread: heap allocations after its first cycle (must be 0), and cycles run.
+struct ThreadFigures {
+  std::uint64_t cycles = 0;
+  std::uint64_t allocations = 0;
+  bool got_realtime = false;
+};
+
+struct PipelineReport {
+  std::uint64_t frames_captured = 0;
+  std::uint64_t frames_dropped = 0;  // frame ring full (vision behind)
+  std::uint64_t frames_processed = 0;
+  std::uint64_t poses_ok = 0;
+  std::uint64_t poses_dropped = 0;  // vision ring full
+  std::uint64_t imu_samples = 0;
+  std::uint64_t imu_dropped = 0;  // IMU ring full
+  est::InputCounters inputs;
+  est::FusionCounters fusion;
+  std::uint64_t control_steps = 0;
+  std::uint64_t commands_valid = 0;  // steps on which deckhand flew
+  flight::FlightMode final_mode = flight::FlightMode::kDisarmed;
+  std::uint64_t transitions = 0;
+  std::uint64_t ppm_frames = 0;
+  std::uint64_t ppm_command_frames = 0;   // frames carrying a valid, fresh command
+  std::uint64_t ppm_failsafe_frames = 0;  // frames sent after request_failsafe()
+  LatencyHistogram capture_to_pose;       // vision done − capture
+  LatencyHistogram pose_to_control;       // command published − pose available (after vision)
+  LatencyHistogram capture_to_control;    // command published − capture
+  LatencyHistogram control_to_ppm;        // PPM frame handed to the sink − command published
+  LatencyHistogram capture_to_ppm;        // PPM frame − capture
+  LoopStats estimator_loop;
+  LoopStats ppm_loop;
+  ThreadFigures capture, vision, imu, estimator, ppm;
+  std::uint64_t log_written = 0;
+  std::uint64_t log_dropped = 0;
+};
+
+// Text lines for the shutdown report (and the tests' failure messages).
+std::string format_report(const PipelineReport& r);
+
+class Pipeline {
+ public:
+  // `drain` must outlive the pipeline; `telemetry` may be null (disabled).
+  Pipeline(const DaemonConfig& config, const PipelineOptions& options,
+           std::unique_ptr<PoseEstimator> estimator, std::unique_ptr<FrameSource> frames,
+           std::unique_ptr<ImuSource> imu, std::unique_ptr<CommandSink> ppm, LogDrain& drain,
+           std::unique_ptr<TelemetrySink> telemetry = nullptr);
+  ~Pipeline();
+  Pipeline(const Pipeline&) = delete;
+  Pipeline& operator=(const Pipeline&) = delete;
+
+  void start();
+  // PPM to failsafe first: from the next PPM frame on, commands are ignored and the sink sends
+  // its failsafe. Returns once at least one failsafe frame went out (or after `timeout_ns`).
+  bool request_failsafe(std::int64_t timeout_ns = 500 * 1'000'000LL);
+  // Stops and joins every thread (capture and vision first, PPM last). Idempotent.
+  void stop();
+  bool running() const noexcept { return started_ && !stopped_; }
+  // The frame source reported its end (dry run finished).
+  bool source_finished() const noexcept { return frames_ended_.load(std::memory_order_acquire); }
+  HeartbeatBoard& heartbeats() noexcept { return heartbeats_; }
+  // Valid after stop().
+  const PipelineReport& report() const noexcept { return report_; }
+
+ private:
+  void capture_main() noexcept;
+  void vision_main() noexcept;
+  void imu_main() noexcept;
+  void estimator_main() noexcept;
+  void ppm_main() noexcept;
+  void log_main();
+  void estimator_cycle(std::int64_t now_ns) noexcept;
+  control::Setpoint setpoint_for(flight::FlightMode mode, std::int64_t now_ns) noexcept;
+  bool flying(flight::FlightMode mode) const noexcept;
+  PoseMessage& vision_scratch() noexcept;
+
+  DaemonConfig config_;
+  PipelineOptions options_;
+  std::unique_ptr<PoseEstimator> pose_estimator_;
+  std::unique_ptr<FrameSource> frames_;
+  std::unique_ptr<ImuSource> imu_;
+  std::unique_ptr<CommandSink> ppm_;
+  LogDrain& drain_;
+  std::unique_ptr<TelemetrySink> telemetry_;
+
+  // Queues (inside this heap object: constructed at start-up).
+  SpscRing<FrameRef, 4> frame_ring_;
+  SpscRing<PoseMessage, 8> pose_ring_;
+  SpscRing<est::ImuSample, 64> imu_ring_;
+  Mailbox<TimedCommand> commands_;
+  Mailbox<TelemetrySnapshot> telemetry_box_;
+
+  LogChannel* log_capture_;
+  LogChannel* log_vision_;
+  LogChannel* log_estimator_;
+  LogChannel* log_ppm_;
+
+  // Estimator-thread state.
+  est::StateEstimator state_;
+  flight::FlightModeMachine modes_;
+  control::LandingController controller_;
+  bool was_flying_ = false;
+  std::int64_t newest_capture_ns_ = 0;
+  std::int64_t newest_pose_ns_ = 0;
+  bool new_pose_ = false;
+  StickCommand last_sticks_;
+  std::uint64_t telemetry_seq_ = 0;
+  double descent_z_m_ = 0.0;  // set-point height while descending (z down, negative above)
+  std::int64_t last_setpoint_ns_ = 0;
+  std::int64_t last_report_ns_ = 0;
+  bool realtime_ok_ = false;
+  PoseMessage vision_scratch_;  // vision-thread scratch: the measurement is too big to copy twice
+
+  HeartbeatBoard heartbeats_;
+  HeartbeatBoard::Slot hb_capture_ = 0, hb_vision_ = 0, hb_imu_ = 0, hb_estimator_ = 0, hb_ppm_ = 0,
+                       hb_log_ = 0;
+
+  std::atomic<bool> stop_frontend_{false};  // capture, vision, imu
+  std::atomic<bool> stop_estimator_{false};
+  std::atomic<bool> stop_ppm_{false};
+  std::atomic<bool> stop_log_{false};
+  std::atomic<bool> failsafe_{false};
+  std::atomic<std::uint64_t> failsafe_frames_{0};
+  std::atomic<bool> frames_ended_{false};
+
+  PipelineReport report_;  // each field written by its one thread; read after join
+  RtThread capture_thread_, vision_thread_, imu_thread_, estimator_thread_, ppm_thread_,
+      log_thread_;
+  bool started_ = false;
+  bool stopped_ = false;
+};
+
+}  // namespace deckhand::pipeline

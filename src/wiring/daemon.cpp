@@ -1,0 +1,209 @@
+#include "wiring/daemon.h"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <memory>
+#include <stdexcept>
+
+#include "core/clock.h"
+#include "core/log.h"
+#include "core/rt_thread.h"
+#include "drivers/systemd/sd_notify.h"
+#include "geometry/camera_file.h"
+#include "pipeline/dry_run.h"
+#include "pipeline/pipeline.h"
+#include "replay/estimator_factory.h"
+#include "targets/target_file.h"
+#include "wiring/sink_factory.h"
+
+namespace deckhand::wiring {
+namespace {
+
+bool file_exists(const std::string& path) {
+  return ::access(path.c_str(), F_OK) == 0;
+}
+
+// Points stderr (the log drain's stream) at `path`; dup2 is atomic, so the drain thread never
+// sees a closed descriptor.
+void open_log_file(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+  if (fd < 0) {
+    log_now(LogLevel::kWarning,
+            "deckhand run: cannot open log file " + path + ": " + std::strerror(errno));
+    return;
+  }
+  ::dup2(fd, STDERR_FILENO);
+  ::close(fd);
+}
+
+struct Built {
+  std::unique_ptr<pipeline::FrameSource> frames;
+  std::unique_ptr<pipeline::ImuSource> imu;
+  std::string description;
+};
+
+Built build_dry_run(const RunOptions& o, const CameraFile& camera, double imu_rate_hz) {
+  Built b;
+  pipeline::DumpInfo info;
+  info.path = *o.dry_run_dump;
+  info.width = camera.model.width();
+  info.height = camera.model.height();
+  info.format = camera.model.pixel_format();
+  auto frames = std::make_unique<pipeline::DumpFrameSource>(info);
+  if (frames->warning()) {
+    log_now(LogLevel::kWarning, "deckhand run: " + frames->warning()->text() + " (playing the " +
+                                    std::to_string(frames->frame_count()) + " good frames)");
+  }
+  const std::string imu_csv = info.path + ".imu.csv";
+  std::unique_ptr<pipeline::ReplayImuSource> imu;
+  if (!o.simulate_imu && file_exists(imu_csv)) {
+    imu = std::make_unique<pipeline::ReplayImuSource>(frames->clock(), imu_csv);
+    if (imu->warning()) {
+      log_now(LogLevel::kWarning,
+              "deckhand run: " + imu->warning()->text() + " (the samples before it are used)");
+    }
+  } else {
+    imu = std::make_unique<pipeline::ReplayImuSource>(frames->clock(), imu_rate_hz);
+  }
+  b.description = "dry run of " + info.path + " (" + std::to_string(frames->frame_count()) +
+                  " frames, IMU " + imu->name() + ")";
+  b.frames = std::move(frames);
+  b.imu = std::move(imu);
+  return b;
+}
+
+Built build_hardware(const DaemonConfig& c, const CameraFile& camera) {
+  if (c.imu.protocol == imu::ImuProtocol::kNone) {
+    throw std::runtime_error(c.source +
+                             ": [imu] protocol = \"none\": the daemon needs an IMU (or use "
+                             "--dry-run DUMP)");
+  }
+  Built b;
+  b.frames = make_camera_source(c, camera);
+  b.imu = make_imu_source(c.imu);
+  b.description = "camera " + c.camera.device + ", IMU " + c.imu.device;
+  return b;
+}
+
+}  // namespace
+
+int run_daemon(const RunOptions& o) {
+  // Signals first, so every thread started below inherits the mask and only sigtimedwait here
+  // sees them.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGTERM);
+  sigaddset(&signals, SIGINT);
+  sigaddset(&signals, SIGHUP);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  if (o.log_file) {
+    open_log_file(*o.log_file);
+  }
+
+  TomlDocument doc = TomlDocument::load(o.config_path);
+  TableReader root = doc.root();
+  const replay::EstimatorSettings est_settings = replay::read_estimator_settings(root);
+  DaemonConfig config = read_daemon_config(root);
+  const bool dry = o.dry_run_dump.has_value();
+  if (!o.target_path) {
+    throw std::runtime_error("deckhand run: --target FILE is required (the landing target)");
+  }
+  const CameraFile camera =
+      load_camera_file(o.camera_path ? *o.camera_path : config.camera.model_path);
+  const TargetFile target = load_target_file(*o.target_path);
+  pipeline::PipelineOptions popt;
+  popt.auto_engage = o.auto_engage || dry;
+  if (dry) {
+    // Nothing flies in a dry run: allow arming without SCHED_FIFO, write PPM to a file.
+    config.realtime.bench_mode = true;
+    config.ppm.emitter = PpmEmitterKind::kFile;
+    config.ppm.device = o.ppm_out ? *o.ppm_out : *o.dry_run_dump + ".ppm.csv";
+  }
+  if (config.realtime.lock_memory) {
+    lock_process_memory();  // one warning when not permitted; the flight modes know
+  }
+  Built b = dry ? build_dry_run(o, camera, config.ekf.imu_rate_hz) : build_hardware(config, camera);
+  std::string error;
+  std::unique_ptr<pipeline::CommandSink> sink = make_ppm_sink(config.ppm, &error);
+  if (!sink) {
+    throw std::runtime_error(error);
+  }
+
+  LogDrainOptions lopt;
+  lopt.journald_prefix = running_under_journald();
+  lopt.burst = config.log.rate_burst;
+  lopt.per_second = config.log.rate_per_s;
+  lopt.max_level = config.log.level;
+  LogDrain drain(lopt, stderr);
+
+  pipeline::Pipeline pipe(config, popt, replay::make_estimator(camera, target, est_settings),
+                          std::move(b.frames), std::move(b.imu), std::move(sink), drain);
+  SdNotifier notifier;
+  pipe.start();
+  const RealtimeReport rt = realtime_report();
+  log_now(LogLevel::kNotice, "deckhand run: " + b.description + ", PPM " + config.ppm.device +
+                                 (rt.all_threads_realtime ? "" : " (no real-time scheduling)"));
+  notifier.ready();
+  notifier.status("running: " + b.description);
+
+  // Supervisor: ping the watchdog only while every thread beats.
+  const std::int64_t start_ns = monotonic_ns();
+  const std::int64_t ping_ns =
+      notifier.watchdog_usec() > 0 ? notifier.watchdog_usec() * 1000 / 2 : kNsPerS;
+  std::int64_t last_ping = 0;
+  std::int64_t finished_at = 0;
+  int stale_reported = -1;
+  const char* why = "duration reached";
+  for (;;) {
+    const timespec wait{0, 50 * 1'000'000L};
+    const int sig = sigtimedwait(&signals, nullptr, &wait);
+    if (sig == SIGTERM || sig == SIGINT) {
+      why = sig == SIGTERM ? "SIGTERM" : "SIGINT";
+      break;
+    }
+    if (sig == SIGHUP) {
+      if (o.log_file) {
+        open_log_file(*o.log_file);
+      }
+      log_now(LogLevel::kNotice, "deckhand run: SIGHUP, log reopened");
+      continue;
+    }
+    const std::int64_t now = monotonic_ns();
+    const int stale = pipe.heartbeats().first_stale(now);
+    if (stale < 0 && now - last_ping >= ping_ns) {
+      notifier.watchdog();
+      last_ping = now;
+    }
+    if (stale >= 0 && stale != stale_reported) {
+      log_now(LogLevel::kWarning, "deckhand run: thread " +
+                                      pipe.heartbeats().name(static_cast<std::size_t>(stale)) +
+                                      " is not beating: watchdog withheld");
+    }
+    stale_reported = stale;
+    if (o.duration_s > 0 && static_cast<double>(now - start_ns) * 1e-9 >= o.duration_s) {
+      break;
+    }
+    if (o.duration_s <= 0 && pipe.source_finished()) {
+      if (finished_at == 0) {
+        finished_at = now;
+      } else if (now - finished_at > 500 * kNsPerMs) {
+        why = "dump finished";
+        break;
+      }
+    }
+  }
+  notifier.stopping();
+  const bool failsafe = pipe.request_failsafe();
+  pipe.stop();
+  std::printf("deckhand run: stopped (%s); PPM failsafe %s\n%s", why,
+              failsafe ? "sent" : "NOT confirmed", pipeline::format_report(pipe.report()).c_str());
+  std::fflush(stdout);
+  return 0;
+}
+
+}  // namespace deckhand::wiring
