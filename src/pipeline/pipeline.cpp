@@ -357,7 +357,8 @@ void Pipeline::estimator_cycle(std::int64_t now_ns) noexcept {
   flight::FlightInputs in;
   in.t_ns = now_ns;
   in.arm_request = options_.auto_engage;
-  in.engage_request = options_.auto_engage;
+  // Engaging acts on the switch's rising edge once armed, so it goes up one step after arming.
+  in.engage_request = options_.auto_engage && modes_.mode() != FlightMode::kDisarmed;
   in.land_request = options_.auto_land;
   in.realtime_ok = realtime_ok_;
   modes_.step(in, nav);

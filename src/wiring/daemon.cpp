@@ -121,6 +121,7 @@ int run_daemon(const RunOptions& o) {
   if (dry) {
     // Nothing flies in a dry run: allow arming without SCHED_FIFO, write PPM to a file.
     config.realtime.bench_mode = true;
+    config.realtime.lock_memory = false;  // and no mlockall (sanitizer shadow memory is huge)
     config.ppm.emitter = PpmEmitterKind::kFile;
     config.ppm.device = o.ppm_out ? *o.ppm_out : *o.dry_run_dump + ".ppm.csv";
   }

@@ -29,7 +29,7 @@ namespace {
 
 const std::string kDir = std::string(DECKHAND_BINARY_DIR) + "/daemon_cli_fixture";
 
-struct Run {
+struct DaemonRun {
   std::vector<std::string> messages;  // datagrams in arrival order
   int status = -1;
   std::string out;
@@ -44,10 +44,10 @@ std::string slurp(const std::string& path) {
 
 // Starts deckhand with `args`, collects notifications until it exits; with `term_after_ready`
 // sends SIGTERM once READY=1 arrived.
-Run run_daemon(const std::vector<std::string>& args, bool term_after_ready) {
+DaemonRun run_daemon(const std::vector<std::string>& args, bool term_after_ready) {
   const char* exe = std::getenv("DECKHAND_EXE");
   EXPECT_NE(exe, nullptr) << "DECKHAND_EXE not set (run through ctest)";
-  Run run;
+  DaemonRun run;
   if (exe == nullptr) {
     return run;
   }
@@ -166,7 +166,7 @@ TEST(DaemonCli, DurationRunNotifiesReadyAndWatchdog) {
   const std::string dump = test::hover_dump(kDir, 60);
   std::vector<std::string> args = base_args(dump, kDir + "/duration.ppm.csv");
   args.insert(args.end(), {"--duration", "2"});
-  const Run r = run_daemon(args, false);
+  const DaemonRun r = run_daemon(args, false);
   ASSERT_TRUE(WIFEXITED(r.status)) << r.status;
   EXPECT_EQ(WEXITSTATUS(r.status), 0) << r.out;
   const std::size_t ready = index_of(r.messages, "READY=1");
@@ -183,7 +183,7 @@ TEST(DaemonCli, DurationRunNotifiesReadyAndWatchdog) {
 
 TEST(DaemonCli, SigtermPutsPpmToFailsafeThenExitsZero) {
   const std::string dump = test::hover_dump(kDir, 60);
-  const Run r = run_daemon(base_args(dump, kDir + "/term.ppm.csv"), true);
+  const DaemonRun r = run_daemon(base_args(dump, kDir + "/term.ppm.csv"), true);
   ASSERT_TRUE(WIFEXITED(r.status)) << r.status;
   EXPECT_EQ(WEXITSTATUS(r.status), 0) << r.out;
   EXPECT_LT(index_of(r.messages, "READY=1"), r.messages.size()) << joined(r.messages);
