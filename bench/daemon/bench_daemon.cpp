@@ -1,8 +1,10 @@
 // The stages after vision, per frame, as dh-estimator and dh-ppm run them: the IMU samples of
 // one frame interval propagated, one vision pose fused 60 ms late (delayed fusion re-runs the
 // buffered IMU), the flight-mode step, the controller step and the PPM channel mapping.
-// Counters: p50/p99/max per frame from a LatencyHistogram (issue 8's goal: < 1 ms at p99).
+// Counters: wall-clock p50/p99/max and thread-CPU p50/p99 per frame from LatencyHistograms (issue
+// 8's goal: < 1 ms at p99).
 #include <benchmark/benchmark.h>
+#include <time.h>
 
 #include <cstdint>
 
@@ -20,6 +22,14 @@ namespace {
 constexpr std::int64_t kImuPeriodNs = 5 * kNsPerMs;  // 200 Hz
 constexpr std::int64_t kFramePeriodNs = 33'333'333;  // 30 fps
 constexpr std::int64_t kVisionDelayNs = 60 * kNsPerMs;
+
+// CPU time of this thread: what the stages cost, without the preemption a loaded shared machine
+// adds to the wall clock.
+std::int64_t thread_cpu_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * kNsPerS + ts.tv_nsec;
+}
 
 VisionMeasurement pose_at(std::int64_t t_ns, std::uint64_t frame) {
   VisionMeasurement m;
@@ -55,7 +65,8 @@ struct Stages {
     state.add_vision(pose_at(t_ns - kVisionDelayNs, frame++));
     flight::FlightInputs in;
     in.t_ns = t_ns;
-    in.arm_request = in.engage_request = true;
+    in.arm_request = true;
+    in.engage_request = modes.mode() != flight::FlightMode::kDisarmed;  // rising edge once armed
     modes.step(in, state.nav());
     const StickCommand s = controller.step(state.nav(), control::Setpoint{});
     return bench::map_to_ppm(s.collective, s.roll, s.pitch, s.yaw);
@@ -67,12 +78,16 @@ void BM_StagesAfterVisionPerFrame(benchmark::State& st) {
   for (int i = 0; i < 90; ++i) {  // 3 s: initialised, locked, hovering
     s.frame_step();
   }
-  LatencyHistogram h;
+  LatencyHistogram h, cpu;
   for (auto _ : st) {
     const std::int64_t t0 = monotonic_ns();
+    const std::int64_t c0 = thread_cpu_ns();
     benchmark::DoNotOptimize(s.frame_step());
+    cpu.add(thread_cpu_ns() - c0);
     h.add(monotonic_ns() - t0);
   }
+  st.counters["cpu_p50_us"] = static_cast<double>(cpu.quantile_ns(0.5)) * 1e-3;
+  st.counters["cpu_p99_us"] = static_cast<double>(cpu.quantile_ns(0.99)) * 1e-3;
   st.counters["p50_us"] = static_cast<double>(h.quantile_ns(0.5)) * 1e-3;
   st.counters["p99_us"] = static_cast<double>(h.quantile_ns(0.99)) * 1e-3;
   st.counters["max_us"] = static_cast<double>(h.max_ns()) * 1e-3;
