@@ -20,6 +20,7 @@
 #include "replay/estimator_factory.h"
 #include "targets/target_file.h"
 #include "wiring/sink_factory.h"
+#include "wiring/telemetry_udp.h"
 
 namespace deckhand::wiring {
 namespace {
@@ -142,8 +143,10 @@ int run_daemon(const RunOptions& o) {
   lopt.max_level = config.log.level;
   LogDrain drain(lopt, stderr);
 
-  pipeline::Pipeline pipe(config, popt, replay::make_estimator(camera, target, est_settings),
-                          std::move(b.frames), std::move(b.imu), std::move(sink), drain);
+  pipeline::Pipeline pipe(
+      config, popt, replay::make_estimator(camera, target, est_settings), std::move(b.frames),
+      std::move(b.imu), std::move(sink), drain,
+      config.telemetry.enabled ? std::make_unique<UdpTelemetrySink>(config.telemetry) : nullptr);
   SdNotifier notifier;
   pipe.start();
   const RealtimeReport rt = realtime_report();

@@ -4,8 +4,12 @@
 // PPM file, no RT thread allocates after start-up, and the failsafe request puts the PPM output
 // to its failsafe frame before shutdown.
 #include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
 #include <memory>
+#include <set>
 #include <string>
 #include <thread>
 
@@ -15,8 +19,10 @@
 #include "pipeline/dry_run.h"
 #include "pipeline/pipeline.h"
 #include "replay/estimator_factory.h"
+#include "telemetry/mavlink.h"
 #include "tests/integration/daemon/daemon_fixture.h"
 #include "wiring/sink_factory.h"
+#include "wiring/telemetry_udp.h"
 
 namespace deckhand {
 namespace {
@@ -36,6 +42,20 @@ TEST(DaemonPipeline, DumpToPpmFileWithoutAllocationAndFailsafeOnStop) {
   for (PpmChannelLimits& ch : config.ppm.channels) {
     ch.failsafe_us = kFailsafeUs;
   }
+  // The ground station: a UDP socket on an ephemeral loopback port.
+  const int gcs = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+  ASSERT_GE(gcs, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ASSERT_EQ(::bind(gcs, reinterpret_cast<sockaddr*>(&addr), sizeof addr), 0);
+  socklen_t addr_len = sizeof addr;
+  ASSERT_EQ(::getsockname(gcs, reinterpret_cast<sockaddr*>(&addr), &addr_len), 0);
+  const int rcvbuf = 4 << 20;
+  ::setsockopt(gcs, SOL_SOCKET, SO_RCVBUF, &rcvbuf, sizeof rcvbuf);
+  config.telemetry.enabled = true;
+  config.telemetry.udp_host = "127.0.0.1";
+  config.telemetry.udp_port = ntohs(addr.sin_port);
   const CameraFile camera = load_camera_file(test::kDaemonCamera);
   const TargetFile target = load_target_file(test::kDaemonTarget);
 
@@ -55,7 +75,8 @@ TEST(DaemonPipeline, DumpToPpmFileWithoutAllocationAndFailsafeOnStop) {
   popt.auto_engage = true;
   popt.report_period_ns = kNsPerS;
   pipeline::Pipeline pipe(config, popt, replay::make_estimator(camera, target, {}),
-                          std::move(frames), std::move(imu), std::move(sink), drain);
+                          std::move(frames), std::move(imu), std::move(sink), drain,
+                          std::make_unique<wiring::UdpTelemetrySink>(config.telemetry));
   pipe.start();
   const std::int64_t deadline = monotonic_ns() + 60 * kNsPerS;
   while (!pipe.source_finished() && monotonic_ns() < deadline) {
@@ -112,6 +133,37 @@ TEST(DaemonPipeline, DumpToPpmFileWithoutAllocationAndFailsafeOnStop) {
     EXPECT_NEAR(last[static_cast<std::size_t>(ch)], kFailsafeUs, 0.5) << "channel " << ch;
   }
   std::fclose(log);
+
+  // MAVLink v2 datagrams reached the ground station, each a whole frame with a good checksum.
+  std::set<std::uint32_t> ids;
+  std::uint8_t buf[512];
+  ssize_t n;
+  std::size_t datagrams = 0;
+  while ((n = ::recv(gcs, buf, sizeof buf, MSG_DONTWAIT)) > 0) {
+    ++datagrams;
+    ASSERT_GE(n, 12);
+    ASSERT_EQ(buf[0], telemetry::kMagicV2);
+    const std::size_t len = buf[1];
+    ASSERT_EQ(static_cast<std::size_t>(n), 10 + len + 2);
+    const std::uint32_t id = buf[7] | (buf[8] << 8) | (buf[9] << 16);
+    ids.insert(id);
+    std::uint8_t extra = 0;
+    for (const auto& msg :
+         {telemetry::kHeartbeat, telemetry::kAttitude, telemetry::kLocalPositionNed,
+          telemetry::kLandingTarget, telemetry::kStatusText}) {
+      if (msg.id == id) {
+        extra = msg.crc_extra;
+      }
+    }
+    std::uint16_t crc = telemetry::crc_mcrf4xx({buf + 1, 9 + len});
+    crc = telemetry::crc_mcrf4xx({&extra, 1}, crc);
+    EXPECT_EQ(crc, buf[10 + len] | (buf[11 + len] << 8)) << "message " << id;
+  }
+  ::close(gcs);
+  EXPECT_GT(datagrams, 10u);
+  for (std::uint32_t id : {0u, 30u, 32u, 149u, 253u}) {
+    EXPECT_TRUE(ids.count(id)) << "no MAVLink message " << id;
+  }
 }
 
 }  // namespace
