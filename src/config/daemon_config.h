@@ -4,8 +4,8 @@
 #include <string>
 #include <vector>
 
-#include "config/ppm_config.h"
 #include "config/camera_config.h"
+#include "config/ppm_config.h"
 #include "config/toml_reader.h"
 #include "control/control_config.h"
 #include "core/log.h"
