@@ -1,0 +1,9 @@
+# The "H" landing-marker detector and pose (issue 5, Lin et al.). Hardware-free; nothing here
+# allocates per frame (tests/unit/hmarker checks it with AllocationScope).
+deckhand_library(deckhand_vision_hmarker
+  image_buffers.cpp
+  histogram_threshold.cpp
+  edlines.cpp
+)
+target_link_libraries(deckhand_vision_hmarker PUBLIC deckhand_vision deckhand_geometry
+                      deckhand_targets deckhand_core)

@@ -1,0 +1,8 @@
+# Test-only scene synthesiser (also used by bench/hmarker and the calibration tool).
+add_library(hmarker_synth STATIC support/synth_scene.cpp)
+target_include_directories(hmarker_synth PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_link_libraries(hmarker_synth PUBLIC deckhand_geometry deckhand_targets)
+
+deckhand_add_test(NAME test_hmarker
+  SOURCES test_threshold.cpp test_edlines.cpp
+  LIBS deckhand_vision_hmarker hmarker_synth deckhand_alloc_counter)
