@@ -4,6 +4,7 @@ deckhand_library(deckhand_vision_hmarker
   image_buffers.cpp
   histogram_threshold.cpp
   edlines.cpp
+  planar_pnp.cpp
 )
 target_link_libraries(deckhand_vision_hmarker PUBLIC deckhand_vision deckhand_geometry
                       deckhand_targets deckhand_core)

@@ -4,5 +4,10 @@ target_include_directories(hmarker_synth PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/supp
 target_link_libraries(hmarker_synth PUBLIC deckhand_geometry deckhand_targets)
 
 deckhand_add_test(NAME test_hmarker
-  SOURCES test_threshold.cpp test_edlines.cpp
+  SOURCES test_threshold.cpp test_edlines.cpp test_planar_pnp.cpp
+  LIBS deckhand_vision_hmarker hmarker_synth deckhand_alloc_counter)
+
+# Independent references (host only): OpenCV's solvePnP.
+deckhand_add_test(NAME test_hmarker_opencv OPENCV
+  SOURCES test_pnp_opencv.cpp
   LIBS deckhand_vision_hmarker hmarker_synth deckhand_alloc_counter)
