@@ -5,6 +5,12 @@ deckhand_library(deckhand_vision_hmarker
   histogram_threshold.cpp
   edlines.cpp
   planar_pnp.cpp
+  h_model.cpp
+  h_identify.cpp
+  edge_refine.cpp
+  cascade.cpp
+  corner_baseline.cpp
+  hmarker_detector.cpp
 )
 target_link_libraries(deckhand_vision_hmarker PUBLIC deckhand_vision deckhand_geometry
                       deckhand_targets deckhand_core)

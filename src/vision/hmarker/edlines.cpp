@@ -222,33 +222,37 @@ void EdLinesDetector::find_anchors(PixelRect roi) {
 
 // Follows the gradient ridge from (x, y) (already marked) starting in direction (dx, dy); appends
 // to walk_buf_. Returns the number of pixels added.
-int EdLinesDetector::walk(int x, int y, int dx, int dy, PixelRect /*roi*/) {
+int EdLinesDetector::walk(int x, int y, int mx, int my, PixelRect /*roi*/) {
+  // (mx, my): the last step actually taken (diagonals included). A horizontal-edge pixel moves
+  // along x and a vertical-edge pixel along y; when the edge turns from one kind to the other
+  // the walk keeps the sign of the last step on the new axis, so it never turns back on itself
+  // along diagonal edges. Only a step that had no component on the new axis needs a choice, by
+  // the stronger side.
   int added = 0;
   for (;;) {
     const std::uint8_t d = dir_.at(x, y);
     int cx[3], cy[3];
     if (d == kHorizontalEdge) {
+      int dx = mx;
       if (dx == 0) {
-        // Arrived moving vertically: continue toward the stronger side.
         const int left =
             std::max({mag_.at(x - 1, y - 1), mag_.at(x - 1, y), mag_.at(x - 1, y + 1)});
         const int right =
             std::max({mag_.at(x + 1, y - 1), mag_.at(x + 1, y), mag_.at(x + 1, y + 1)});
         dx = right > left ? 1 : -1;
-        dy = 0;
       }
       cx[0] = cx[1] = cx[2] = x + dx;
       cy[0] = y;
       cy[1] = y - 1;
       cy[2] = y + 1;
     } else {
+      int dy = my;
       if (dy == 0) {
         const int upper =
             std::max({mag_.at(x - 1, y - 1), mag_.at(x, y - 1), mag_.at(x + 1, y - 1)});
         const int lower =
             std::max({mag_.at(x - 1, y + 1), mag_.at(x, y + 1), mag_.at(x + 1, y + 1)});
         dy = lower > upper ? 1 : -1;
-        dx = 0;
       }
       cy[0] = cy[1] = cy[2] = y + dy;
       cx[0] = x;
@@ -267,7 +271,8 @@ int EdLinesDetector::walk(int x, int y, int dx, int dy, PixelRect /*roi*/) {
     if (best_g == 0 || edge_.at(cx[best], cy[best])) {
       return added;
     }
-    // Diagonal moves keep the walking direction's sign on the cross axis.
+    mx = cx[best] - x;
+    my = cy[best] - y;
     x = cx[best];
     y = cy[best];
     edge_.at(x, y) = 1;

@@ -87,7 +87,7 @@ class EdLinesDetector {
   };
   void smooth_and_gradient(const ImageView& grey, PixelRect roi);
   void find_anchors(PixelRect roi);
-  int walk(int x, int y, int dx, int dy, PixelRect roi);
+  int walk(int x, int y, int mx, int my, PixelRect roi);
   void fit_chain(const Pixel* px, int n, int chain, const ImageView& grey,
                  BoundedVector<LineSegment>& out);
   bool validate(LineSegment& s, const ImageView& grey) const;

@@ -1,5 +1,5 @@
 # Test-only scene synthesiser (also used by bench/hmarker and the calibration tool).
-add_library(hmarker_synth STATIC support/synth_scene.cpp)
+add_library(hmarker_synth STATIC support/synth_scene.cpp support/scenarios.cpp)
 target_include_directories(hmarker_synth PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_link_libraries(hmarker_synth PUBLIC deckhand_geometry deckhand_targets)
 
@@ -11,3 +11,8 @@ deckhand_add_test(NAME test_hmarker
 deckhand_add_test(NAME test_hmarker_opencv OPENCV
   SOURCES test_pnp_opencv.cpp
   LIBS deckhand_vision_hmarker hmarker_synth deckhand_alloc_counter)
+
+# Developer tool (not a test): renders scenario frames and prints what each stage found.
+add_executable(hmarker_devtool hmarker_devtool.cpp)
+target_link_libraries(hmarker_devtool PRIVATE deckhand_vision_hmarker hmarker_synth)
+target_compile_definitions(hmarker_devtool PRIVATE DECKHAND_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

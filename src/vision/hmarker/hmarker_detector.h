@@ -1,0 +1,140 @@
+#pragma once
+// The H-marker detector: one GREY frame in, the marker's pose in the camera frame out.
+//
+//   threshold (two-peak) → EDLines → ideal segments → feature points → DBSCAN + cascade
+//   (layers 1–3, per altitude) → identification (layer 4, vertex map, reconstruction) → planar
+//   PnP on the 12 refined vertices (both IPPE branches) → joint edge refinement (H + ring) →
+//   verification.
+//
+// With a prior (the previous frame's pose) the search starts in the predicted ROI and goes
+// straight to the model fit (tracking); the full-frame search runs only when that fails.
+//
+// Thread model: thread-bound (owns every work buffer, sized at construction); detect()
+// allocates nothing.
+#include <array>
+#include <cstdint>
+#include <optional>
+
+#include "geometry/camera_model.h"
+#include "vision/hmarker/bounded_vector.h"
+#include "vision/hmarker/cascade.h"
+#include "vision/hmarker/corner_baseline.h"
+#include "vision/hmarker/edge_refine.h"
+#include "vision/hmarker/edlines.h"
+#include "vision/hmarker/h_identify.h"
+#include "vision/hmarker/h_model.h"
+#include "vision/hmarker/histogram_threshold.h"
+#include "vision/hmarker/planar_pnp.h"
+
+namespace deckhand::hmarker {
+
+struct VerifyParams {
+  double min_inlier_share = 0.55;  // H edge samples within 1 px, of those in view
+  double min_total_share = 0.45;   // the same over H and ring samples together
+  int min_edges = 6;               // H edges with ≥ 3 inliers
+  double max_sigma_px = 0.4;
+  double min_contrast_dn = 12;  // paint minus deck, sampled inside and around the H
+};
+
+struct DetectorParams {
+  TwoPeakParams threshold;
+  EdLinesParams edlines;
+  CascadeParams cascade;
+  IdentifyParams identify;
+  EdgeRefineParams refine;
+  VerifyParams verify;
+  bool tracking = true;
+  double roi_margin = 0.35;  // tracking ROI: predicted marker box grown by this share
+  double min_altitude_m = 0.4, max_altitude_m = 6.0;
+  int max_candidates = 6;  // cascade ROIs examined per frame
+  // When no cascade ROI yields a verified H, identify among all segments of the frame (the
+  // cascade is a fast pre-filter, not a gate; verification keeps false detections out).
+  bool full_frame_fallback = true;
+};
+
+enum class DetectPath : std::uint8_t { kNone, kTracking, kCascade, kFullFrame };
+
+// Why the last examined candidate was rejected (diagnostics; CSV column `reject`).
+enum class Reject : std::uint8_t {
+  kNone,
+  kNoCandidate,  // nothing reached identification / no H pattern among the segments
+  kPnp,          // the vertices gave no pose
+  kAltitude,     // pose outside the altitude limits
+  kRefine,       // edge refinement failed (too few edge points)
+  kInliers,      // too small a share of the outline found on the image edges
+  kEdges,        // too few of the 12 edges supported
+  kSigma,        // edge residuals too large
+  kContrast,     // paint not brighter (darker) than the deck
+};
+const char* to_string(Reject r) noexcept;
+
+struct Detection {
+  bool found = false;
+  DetectPath path = DetectPath::kNone;
+  PlanarPose pose;         // C ← T after edge refinement
+  PlanarPose vertex_pose;  // from the 12 vertices only (PnP)
+  PlanarPose alternative;  // the other IPPE branch, refined
+  PnpChoice choice = PnpChoice::kReprojection;
+  std::array<Vec2, 12> vertices_px{};  // distorted pixels (vertex map order)
+  std::array<Vec2, 12> vertices_n{};   // undistorted normalised
+  HCandidate candidate;
+  RefineResult refine;
+  ThresholdResult threshold;
+  double contrast_dn = 0;
+  Reject reject = Reject::kNone;
+  // Affine test of Lin et al. eq. 9 on the vertices: scalings W, H and shears A, B after
+  // aligning the major axis, normalised by the overall scale.
+  double affine_w = 1, affine_h = 1, affine_a = 0, affine_b = 0;
+  std::uint32_t segments = 0, clusters = 0, roi_candidates = 0, identified = 0;
+  std::array<std::uint32_t, 4> cascade_passed{};
+  std::array<std::int64_t, 6> stage_ns{};  // threshold, segments, cascade, identify, pnp, refine
+};
+
+struct DetectPrior {
+  PlanarPose pose;  // C ← T of the previous frame
+  bool valid = false;
+  std::optional<Vec3> expected_z_T_in_C;  // gravity aid for the IPPE choice
+};
+
+class HMarkerDetector {
+ public:
+  HMarkerDetector(const CameraModel& camera, const HModel& model, const DetectorParams& params);
+
+  const Detection& detect(const ImageView& grey, const DetectPrior& prior);
+
+  const DetectorParams& params() const noexcept { return params_; }
+  const HModel& model() const noexcept { return model_; }
+  const CameraModel& camera() const noexcept { return camera_; }
+  // Exposed for the calibration command and tests.
+  const BoundedVector<IdealSegment>& ideal_segments() const noexcept { return ideal_; }
+  const BoundedVector<FeaturePoint>& feature_points() const noexcept { return features_; }
+  Cascade& cascade() noexcept { return cascade_; }
+  EdLinesDetector& edlines() noexcept { return edlines_; }
+
+ private:
+  void find_segments(const ImageView& grey, PixelRect roi);
+  bool try_candidate(const ImageView& grey, const HCandidate& cand, const DetectPrior& prior,
+                     Detection& out);
+  bool finish(const ImageView& grey, const PnpResult& pnp, const DetectPrior& prior,
+              Detection& out);
+  double contrast(const ImageView& grey, const PlanarPose& pose) const;
+  PixelRect predicted_roi(const PlanarPose& pose) const;
+  void affine_test(Detection& d) const;
+
+  CameraModel camera_;
+  HModel model_;
+  DetectorParams params_;
+  EdLinesDetector edlines_;
+  Cascade cascade_;
+  HIdentifier identifier_;
+  EdgeRefiner refiner_;
+  BoundedVector<LineSegment> segments_;
+  BoundedVector<IdealSegment> ideal_;
+  BoundedVector<IdealSegment> roi_segments_;
+  BoundedVector<FeaturePoint> features_;
+  BoundedVector<ClusterCandidate> clusters_;
+  BoundedVector<HCandidate> candidates_;
+  Detection result_;
+};
+
+}  // namespace deckhand::hmarker
