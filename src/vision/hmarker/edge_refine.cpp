@@ -80,7 +80,7 @@ bool EdgeRefiner::sample_one(const EdLinesDetector& planes, const PlanarPose& po
 }
 
 void EdgeRefiner::sample(const EdLinesDetector& planes, const PlanarPose& pose, int R,
-                         RefineResult& res) {
+                         bool with_ring, RefineResult& res) {
   samples_.clear();
   attempt_counts_.fill(0);
   const double s_c = camera_.intrinsics().fx / std::max(pose.t_CT.z(), 1e-3);
@@ -88,7 +88,7 @@ void EdgeRefiner::sample(const EdLinesDetector& planes, const PlanarPose& pose, 
   for (const HEdge& e : model_.edge) {
     perimeter_m += e.length_m;
   }
-  const bool ring = params_.use_ring && model_.has_ring();
+  const bool ring = with_ring && params_.use_ring && model_.has_ring();
   if (ring) {
     perimeter_m += 2 * kPi * (model_.ring_outer_m + model_.ring_inner_m);
   }
@@ -211,9 +211,9 @@ double EdgeRefiner::iterate(PlanarPose& pose, bool tukey, Mat6* info, double* si
 RefineResult EdgeRefiner::refine(const EdLinesDetector& planes, const PlanarPose& initial) {
   RefineResult res;
   res.pose = initial;
-  for (int round = 0; round < params_.rounds; ++round) {
-    const int R = round == 0 ? params_.search_px : 2;
-    sample(planes, res.pose, R, res);
+  const int searches[3] = {params_.search_px, params_.ring_search_px, 2};
+  for (int round = 0; round < 3; ++round) {
+    sample(planes, res.pose, searches[round], round > 0, res);
     if (samples_.size() < 12) {
       return res;
     }

@@ -23,8 +23,10 @@ namespace deckhand::hmarker {
 struct EdgeRefineParams {
   double sample_spacing_px = 2.0;  // along each edge (raised automatically above max_samples)
   double corner_margin_px = 3.0;   // blur rounds corners: stay this far from the vertices
-  int search_px = 4;               // first round; later rounds search ±2
-  int rounds = 2;
+  // Rounds: the H alone within ±search_px; then with the ring within ±ring_search_px (the H's
+  // pose is now good enough to find it); then everything within ±2.
+  int search_px = 4;
+  int ring_search_px = 6;
   int iterations = 6;        // Gauss–Newton steps per round
   double min_gradient = 12;  // |directional derivative| in Sobel DN units
   double huber_px = 1.0;
@@ -73,7 +75,7 @@ class EdgeRefiner {
   const BoundedVector<EdgeSample>& samples() const noexcept { return samples_; }
 
  private:
-  void sample(const EdLinesDetector& planes, const PlanarPose& pose, int search_px,
+  void sample(const EdLinesDetector& planes, const PlanarPose& pose, int search_px, bool ring,
               RefineResult& res);
   bool sample_one(const EdLinesDetector& planes, const PlanarPose& pose, const Vec2& X_T,
                   const Vec2& inward_T, int search_px, int feature);

@@ -371,7 +371,7 @@ void HIdentifier::add_candidate(const HCandidate& c, BoundedVector<HCandidate>& 
   const Vec2 centre = map(c.H, Vec2::Zero());
   for (auto& o : out) {
     if ((map(o.H, Vec2::Zero()) - centre).norm() < 3.0) {
-      if (c.support > o.support) {
+      if (c.assigned_px > o.assigned_px) {
         o = c;
       }
       return;
@@ -381,11 +381,11 @@ void HIdentifier::add_candidate(const HCandidate& c, BoundedVector<HCandidate>& 
     // Full: replace the weakest if this one is better.
     std::size_t worst = 0;
     for (std::size_t i = 1; i < out.size(); ++i) {
-      if (out[i].support < out[worst].support) {
+      if (out[i].assigned_px < out[worst].assigned_px) {
         worst = i;
       }
     }
-    if (c.support > out[worst].support) {
+    if (c.assigned_px > out[worst].assigned_px) {
       out[worst] = c;
     }
   }
@@ -467,11 +467,11 @@ void HIdentifier::try_pattern(std::span<const IdealSegment> segs, const Vec2& o,
   struct Guess {
     double a, b;
   };
-  std::array<Guess, 24> guesses{};
+  std::array<Guess, 48> guesses{};
   int ng = 0;
   const double b_lo = beta * params_.min_aspect, b_hi = beta * params_.max_aspect;
   auto add = [&](double a, double b) {
-    if (ng < 24 && b >= b_lo && b <= b_hi) {
+    if (ng < 48 && b >= b_lo && b <= b_hi) {
       guesses[static_cast<std::size_t>(ng++)] = {a, b};
     }
   };
@@ -497,7 +497,8 @@ void HIdentifier::try_pattern(std::span<const IdealSegment> segs, const Vec2& o,
       }
     }
   }
-  if (ng == 0) {
+  {
+    // Single edges with the aspect-1 scale: what is left when occlusion hides their partners.
     for (int i = 0; i < ncm; ++i) {
       add(cross_minus[static_cast<std::size_t>(i)] + beta * C, beta);
     }
@@ -527,7 +528,7 @@ void HIdentifier::try_pattern(std::span<const IdealSegment> segs, const Vec2& o,
         d.y() * b, d.y() * kappa * beta + n.y() * beta,
         o.y() + d.y() * (a + kappa * alpha) + n.y() * alpha,  //
         0, 0, 1;
-    if (fit(segs, H0, c) && (!found || c.support > best.support)) {
+    if (fit(segs, H0, c) && (!found || c.assigned_px > best.assigned_px)) {
       best = c;
       found = true;
     }
@@ -775,7 +776,7 @@ std::size_t HIdentifier::identify(std::span<const IdealSegment> segs,
     try_direction(segs, (w > 0 ? m / w : pk + 0.5) * kPiD / 180.0, out);
   }
   std::sort(out.begin(), out.end(),
-            [](const HCandidate& a, const HCandidate& b) { return a.support > b.support; });
+            [](const HCandidate& a, const HCandidate& b) { return a.assigned_px > b.assigned_px; });
   return out.size();
 }
 

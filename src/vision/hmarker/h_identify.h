@@ -58,7 +58,9 @@ struct IdentifyParams {
   double pattern_tolerance = 0.06;     // line spacing vs model, share of the H width
   double min_scale_px_per_m = 100;     // plausible image scale of the target plane
   double max_scale_px_per_m = 2000;
-  double min_aspect = 0.6, max_aspect = 1.6;  // along-axis scale / across-axis scale
+  // Along-axis scale / across-axis scale: cos of the relative tilt (deck ±15° plus the body's
+  // own tilt), and perspective. Oblique photographs need a wider range.
+  double min_aspect = 0.8, max_aspect = 1.25;
   double min_support = 0.35;                  // outline share covered by assigned segments
   double min_segment_px = 6;
   int max_hypotheses = 4;

@@ -300,6 +300,8 @@ bool HMarkerDetector::try_candidate(const ImageView& grey, const HCandidate& can
     out.reject = d.reject;
     out.refine = d.refine;
     out.contrast_dn = d.contrast_dn;
+    out.candidate = cand;
+    out.vertex_pose = pnp.pose;
     return false;
   }
   d.candidate = cand;
@@ -389,6 +391,8 @@ const Detection& HMarkerDetector::detect(const ImageView& grey, const DetectPrio
       r.stage_ns = d.stage_ns;
       r.reject = d.reject;
       r.refine = d.refine;
+      r.candidate = d.candidate;
+      r.vertex_pose = d.vertex_pose;
     }
     t = monotonic_ns();
   };

@@ -1,33 +1,48 @@
 #pragma once
-// Deterministic test scenarios for the H marker on cam-pelican (shared by the accuracy tests,
-// the benchmark, the calibration tool and the accuracy-table generator): smooth sequences over
-// the operating envelope (1.0–2.6 m, deck tilt up to ±15°, any yaw) in four conditions.
+// Deterministic H-1 scenarios on cam-pelican for the hmarker tests, the benchmark, the
+// calibration and the accuracy table, rendered by the project renderer (src/render): smooth
+// sequences over the operating envelope (1.0–2.6 m, deck tilt up to ±15°, any yaw) in four
+// conditions — clean; 10–30 % of the H occluded plus clutter; hard (worn paint ~150 on a ~60
+// deck, glare, rain, read noise 4–6 DN, PSF σ 1.1 px, strong illumination gradient); and
+// marker-free decks with clutter (a third of them with the ring alone).
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
-#include "synth_scene.h"
+#include "geometry/camera_file.h"
+#include "render/renderer.h"
+#include "targets/target_file.h"
 
 namespace deckhand::hmarker::test {
 
 enum class Condition { kClean, kOccluded, kHard, kMarkerFree };
 const char* condition_name(Condition c);
+bool parse_condition(const std::string& s, Condition& c);
 
 struct Frame {
-  Pose target_from_body;  // truth (body in the tilted deck frame)
-  SynthOptions options;
+  render::RenderRequest request;  // request.target_from_body is the truth
+  int sensor = 0;                 // index into Scenes::renderer (read-noise variant)
 };
 
-// `n` frames of a smooth flight: altitude sweeping 1.0–2.6 m, the deck rolling and pitching up to
-// ±15°, yaw turning through a full circle, lateral offsets keeping the H in view.
+// `n` frames of a smooth flight at `fps`: altitude sweeping 1.0–2.6 m, the deck rolling and
+// pitching up to ±15°, yaw turning through a full circle, lateral offsets keeping the H in view.
 std::vector<Frame> make_sequence(Condition c, int n, std::uint64_t seed,
                                  const HMarkerTarget& target, const CameraModel& camera);
 
-// Occluders covering `fraction` of the H's area (approximately, in the target plane), at
-// `height_m` above the deck.
+// Occluder polygons in T covering about `fraction` of the H's paint.
 std::vector<std::vector<Vec2>> make_occluders(double fraction, std::uint64_t seed,
                                               const HMarkerTarget& target);
-std::vector<Clutter> make_clutter(int count, std::uint64_t seed, double keep_out_radius_m,
-                                  double deck_dn, double paint_dn);
+
+// The reference camera and target, and renderers for the sensor variants the scenarios use
+// (0: the camera file's sensor; 1..3: read noise 4, 5, 6 DN with PSF σ 1.1 px).
+struct Scenes {
+  CameraFile camera;
+  TargetFile target_file;
+  HMarkerTarget target;
+  std::vector<std::unique_ptr<render::Renderer>> renderer;
+  explicit Scenes(const std::string& source_dir);
+  std::vector<std::uint8_t> render(const Frame& f, render::RenderStats* stats = nullptr);
+};
 
 }  // namespace deckhand::hmarker::test
