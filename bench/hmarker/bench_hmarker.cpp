@@ -1,61 +1,106 @@
-// Benchmarks of the H-marker detector stages on cam-pelican frames (752×480 GREY).
+// Speed of the H-marker detector on cam-pelican frames (752×480 GREY, one core): the EDLines
+// stage alone (issue goal ≤ 3 ms), the two-peak threshold, and the whole detector + pose per
+// frame (goal < 5 ms) when tracking, when acquiring from scratch, and the corners baseline.
 #include <benchmark/benchmark.h>
 
-#include "geometry/camera_file.h"
-#include "synth_scene.h"
-#include "targets/target_file.h"
+#include "scenarios.h"
 #include "vision/hmarker/edlines.h"
 #include "vision/hmarker/histogram_threshold.h"
+#include "vision/hmarker/hmarker_estimator.h"
 
 namespace deckhand::hmarker {
 namespace {
 
-struct Scene {
-  CameraFile cam = load_camera_file(DECKHAND_SOURCE_DIR "/config/cameras/cam-pelican.toml");
-  HMarkerTarget target = std::get<HMarkerTarget>(
-      load_target_file(DECKHAND_SOURCE_DIR "/config/targets/h1.toml").target);
-  std::vector<std::uint8_t> pixels;
-  ImageView view;
-  explicit Scene(double altitude_m) {
-    test::SynthRenderer r(cam.model, target);
-    Pose body;
-    body.R = rotation_from_euler({deg_to_rad(4), deg_to_rad(-6), deg_to_rad(30)});
-    body.p = Vec3(0.05, -0.04, -altitude_m);
-    test::SynthOptions o;
-    o.psf_sigma_px = 1.1;
-    o.read_noise_dn = 4;
-    o.full_well_e = 10000;
-    pixels = r.render(test::camera_from_body_pose(body), o);
-    view = make_view(pixels, PixelFormat::kGrey, cam.model.width(), cam.model.height());
+struct Frames {
+  test::Scenes scenes{DECKHAND_SOURCE_DIR};
+  std::vector<std::vector<std::uint8_t>> images;  // a short sequence per condition
+  std::vector<test::Condition> cond;
+  Frames() {
+    for (test::Condition c :
+         {test::Condition::kClean, test::Condition::kOccluded, test::Condition::kHard}) {
+      const auto seq = test::make_sequence(c, 24, 77, scenes.target, scenes.camera.model);
+      for (const auto& f : seq) {
+        images.push_back(scenes.render(f));
+        cond.push_back(c);
+      }
+    }
+  }
+  ImageView view(std::size_t i) const { return make_view(images[i], PixelFormat::kGrey, 752, 480); }
+  // Indices of one condition's frames.
+  std::vector<std::size_t> of(test::Condition c) const {
+    std::vector<std::size_t> r;
+    for (std::size_t i = 0; i < cond.size(); ++i) {
+      if (cond[i] == c) {
+        r.push_back(i);
+      }
+    }
+    return r;
   }
 };
 
-const Scene& scene(double h) {
-  static Scene s18(1.8), s10(1.0), s26(2.6);
-  return h < 1.5 ? s10 : (h < 2.2 ? s18 : s26);
+const Frames& frames() {
+  static Frames f;
+  return f;
 }
 
 void BM_EdLines(benchmark::State& state) {
-  const Scene& s = scene(state.range(0) / 10.0);
-  EdLinesDetector det(s.view.width, s.view.height);
+  const Frames& f = frames();
+  EdLinesDetector det(752, 480);
   BoundedVector<LineSegment> segs(4096);
+  std::size_t i = 0, total = 0;
   for (auto _ : state) {
-    det.detect(s.view, PixelRect::full(s.view.width, s.view.height), segs);
-    benchmark::DoNotOptimize(segs.size());
+    det.detect(f.view(i % f.images.size()), PixelRect::full(752, 480), segs);
+    total += segs.size();
+    ++i;
   }
-  state.counters["segments"] = static_cast<double>(segs.size());
+  state.counters["segments"] = double(total) / double(i);
 }
-BENCHMARK(BM_EdLines)->Arg(10)->Arg(18)->Arg(26)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_EdLines)->Unit(benchmark::kMillisecond);
 
 void BM_TwoPeakThreshold(benchmark::State& state) {
-  const Scene& s = scene(1.8);
+  const Frames& f = frames();
+  std::size_t i = 0;
   for (auto _ : state) {
-    auto r = two_peak_threshold(s.view, PixelRect::full(s.view.width, s.view.height),
+    auto r = two_peak_threshold(f.view(i++ % f.images.size()), PixelRect::full(752, 480),
                                 MarkerPolarity::kLightOnDark, {});
     benchmark::DoNotOptimize(r);
   }
 }
 BENCHMARK(BM_TwoPeakThreshold)->Unit(benchmark::kMicrosecond);
+
+// Whole estimator per frame over a condition's sequence; arg 0: clean, 1: occluded, 2: hard.
+void run_estimator(benchmark::State& state, const HMarkerSettings& s) {
+  const Frames& f = frames();
+  const auto idx = f.of(static_cast<test::Condition>(state.range(0)));
+  HMarkerEstimator est(f.scenes.camera, f.scenes.target, s);
+  std::size_t i = 0, found = 0;
+  for (auto _ : state) {
+    const auto m =
+        est.process(f.view(idx[i % idx.size()]), i, static_cast<std::int64_t>(i) * 50'000'000);
+    found += m.ok();
+    ++i;
+  }
+  state.counters["found"] = double(found) / double(i);
+}
+
+void BM_EstimatorTracking(benchmark::State& state) {
+  run_estimator(state, {});
+}
+BENCHMARK(BM_EstimatorTracking)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+
+void BM_EstimatorAcquire(benchmark::State& state) {
+  HMarkerSettings s;
+  s.detector.tracking = false;
+  run_estimator(state, s);
+}
+BENCHMARK(BM_EstimatorAcquire)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+
+void BM_CornersBaseline(benchmark::State& state) {
+  HMarkerSettings s;
+  s.mode = HMarkerMode::kCorners;
+  run_estimator(state, s);
+}
+BENCHMARK(BM_CornersBaseline)->Arg(0)->Arg(2)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace deckhand::hmarker

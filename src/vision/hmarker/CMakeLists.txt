@@ -11,6 +11,8 @@ deckhand_library(deckhand_vision_hmarker
   cascade.cpp
   corner_baseline.cpp
   hmarker_detector.cpp
+  hmarker_settings.cpp
+  hmarker_estimator.cpp
 )
 target_link_libraries(deckhand_vision_hmarker PUBLIC deckhand_vision deckhand_geometry
                       deckhand_targets deckhand_core)

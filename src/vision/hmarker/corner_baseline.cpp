@@ -75,6 +75,15 @@ bool CornerBaseline::polygon(std::array<Vec2, 12>& corners) {
   if (n < 24) {
     return false;
   }
+  // Work in ideal (undistorted) pixels: the H's edges are straight there.
+  const Intrinsics& k = camera_.intrinsics();
+  for (Vec2& p : contour_) {
+    const auto u = camera_.undistort_pixel(p);
+    if (!u) {
+      return false;
+    }
+    p = {k.fx * u->x() + k.cx, k.fy * u->y() + k.cy};
+  }
   double perim = 0;
   for (int i = 0; i < n; ++i) {
     perim +=
@@ -126,6 +135,26 @@ bool CornerBaseline::polygon(std::array<Vec2, 12>& corners) {
   run(0, far);
   run(far, n);
   std::sort(keep_.begin(), keep_.end());
+  // The two split points are kept whatever they are; drop any kept vertex (those two included)
+  // that lies within eps of the chord of its neighbours.
+  for (bool changed = true; changed && keep_.size() > 3;) {
+    changed = false;
+    const std::size_t km = keep_.size();
+    for (std::size_t i = 0; i < km; ++i) {
+      const Vec2& A = contour_[static_cast<std::size_t>(keep_[(i + km - 1) % km])];
+      const Vec2& P = contour_[static_cast<std::size_t>(keep_[i])];
+      const Vec2& B = contour_[static_cast<std::size_t>(keep_[(i + 1) % km])];
+      const double len = (B - A).norm();
+      if (len > 0 && std::abs(cross(B - A, P - A)) / len < eps) {
+        for (std::size_t j = i; j + 1 < km; ++j) {
+          keep_[j] = keep_[j + 1];
+        }
+        keep_.pop_back();
+        changed = true;
+        break;
+      }
+    }
+  }
   const int m = static_cast<int>(keep_.size());
   if (m != 12) {
     return false;
@@ -138,7 +167,14 @@ bool CornerBaseline::polygon(std::array<Vec2, 12>& corners) {
     poly[static_cast<std::size_t>(i)] =
         contour_[static_cast<std::size_t>(idx[static_cast<std::size_t>(i)])];
   }
-  // Sharpen: each corner is the intersection of lines fitted to the contour runs on either side.
+  // Orientation of the model's walk (positive area).
+  double area2 = 0;
+  for (int i = 0; i < 12; ++i) {
+    area2 += cross(poly[static_cast<std::size_t>(i)], poly[static_cast<std::size_t>((i + 1) % 12)]);
+  }
+  // Sharpen: each corner is the intersection of lines fitted to the contour runs on either side,
+  // moved out by half a pixel: the contour runs through the centres of the boundary pixels, half
+  // a pixel inside the threshold crossing.
   std::array<Vec3, 12> lines{};
   for (int i = 0; i < 12; ++i) {
     const int a = idx[static_cast<std::size_t>(i)];
@@ -148,8 +184,8 @@ bool CornerBaseline::polygon(std::array<Vec2, 12>& corners) {
     }
     const int trim = std::max(1, (b - a) / 6);
     double w = 0, sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0;
-    for (int k = a + trim; k <= b - trim; ++k) {
-      const Vec2 P = contour_[static_cast<std::size_t>(k % n)];
+    for (int q = a + trim; q <= b - trim; ++q) {
+      const Vec2 P = contour_[static_cast<std::size_t>(q % n)];
       w += 1;
       sx += P.x();
       sy += P.y();
@@ -173,8 +209,11 @@ bool CornerBaseline::polygon(std::array<Vec2, 12>& corners) {
         dir = v.normalized();
       }
     }
-    const Vec2 nr{-dir.y(), dir.x()};
-    lines[static_cast<std::size_t>(i)] = Vec3(nr.x(), nr.y(), -nr.dot(c));
+    if (dir.dot(B - A) < 0) {
+      dir = -dir;
+    }
+    const Vec2 out = area2 > 0 ? Vec2(dir.y(), -dir.x()) : Vec2(-dir.y(), dir.x());
+    lines[static_cast<std::size_t>(i)] = Vec3(out.x(), out.y(), -out.dot(c) - 0.5);
   }
   for (int i = 0; i < 12; ++i) {
     const Vec3 p =
@@ -286,17 +325,12 @@ const CornerBaselineResult& CornerBaseline::detect(const ImageView& grey, const 
         continue;
       }
       std::array<Vec2, 12> px{}, xn{};
-      bool ok = true;
-      for (int i = 0; i < 12 && ok; ++i) {
-        px[static_cast<std::size_t>(i)] = corners[static_cast<std::size_t>((i + off) % 12)];
-        const auto u = camera_.undistort_pixel(px[static_cast<std::size_t>(i)]);
-        ok = u.has_value();
-        if (ok) {
-          xn[static_cast<std::size_t>(i)] = *u;
-        }
-      }
-      if (!ok) {
-        continue;
+      const Intrinsics& k = camera_.intrinsics();
+      for (int i = 0; i < 12; ++i) {
+        const Vec2& c = corners[static_cast<std::size_t>((i + off) % 12)];
+        xn[static_cast<std::size_t>(i)] = {(c.x() - k.cx) / k.fx, (c.y() - k.cy) / k.fy};
+        px[static_cast<std::size_t>(i)] = camera_.normalized_to_pixel(
+            camera_.distort_normalized(xn[static_cast<std::size_t>(i)]));
       }
       const PnpResult pnp = solve_planar_pnp(model_.vertex, xn, priors);
       const double fpx = camera_.intrinsics().fx;

@@ -61,7 +61,7 @@ struct IdentifyParams {
   // Along-axis scale / across-axis scale: cos of the relative tilt (deck ±15° plus the body's
   // own tilt), and perspective. Oblique photographs need a wider range.
   double min_aspect = 0.8, max_aspect = 1.25;
-  double min_support = 0.35;                  // outline share covered by assigned segments
+  double min_support = 0.35;  // outline share covered by assigned segments
   double min_segment_px = 6;
   int max_hypotheses = 4;
 };

@@ -101,6 +101,7 @@ class HMarkerDetector {
   HMarkerDetector(const CameraModel& camera, const HModel& model, const DetectorParams& params);
 
   const Detection& detect(const ImageView& grey, const DetectPrior& prior);
+  const Detection& last() const noexcept { return result_; }
 
   const DetectorParams& params() const noexcept { return params_; }
   const HModel& model() const noexcept { return model_; }

@@ -1,7 +1,7 @@
 # Scenario sequences on the project renderer (also used by bench/hmarker and the tools).
-add_library(hmarker_scenarios STATIC support/scenarios.cpp)
+add_library(hmarker_scenarios STATIC support/scenarios.cpp support/evaluate.cpp)
 target_include_directories(hmarker_scenarios PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
-target_link_libraries(hmarker_scenarios PUBLIC deckhand_render deckhand_geometry deckhand_targets)
+target_link_libraries(hmarker_scenarios PUBLIC deckhand_render deckhand_vision deckhand_geometry deckhand_targets)
 
 deckhand_add_test(NAME test_hmarker
   SOURCES test_threshold.cpp test_edlines.cpp test_planar_pnp.cpp
@@ -16,3 +16,8 @@ deckhand_add_test(NAME test_hmarker_opencv OPENCV
 add_executable(hmarker_devtool hmarker_devtool.cpp)
 target_link_libraries(hmarker_devtool PRIVATE deckhand_vision_hmarker hmarker_scenarios)
 target_compile_definitions(hmarker_devtool PRIVATE DECKHAND_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+if(EXISTS /tmp/hm_base.cpp)  # local scratch
+  add_executable(hm_base /tmp/hm_base.cpp)
+  target_link_libraries(hm_base PRIVATE deckhand_vision_hmarker hmarker_scenarios)
+  target_compile_definitions(hm_base PRIVATE DECKHAND_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()

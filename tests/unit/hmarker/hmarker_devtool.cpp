@@ -5,9 +5,9 @@
 #include <cstdlib>
 #include <string>
 
+#include "core/clock.h"
 #include "geometry/camera_file.h"
 #include "scenarios.h"
-#include "core/clock.h"
 #include "test_util.h"
 #include "vision/hmarker/hmarker_detector.h"
 
@@ -45,10 +45,12 @@ int main(int argc, char** argv) {
     const Detection& d = det.detect(v, {});
     const Pose truth_C =
         camera_pose_in_target(fr.request.target_from_body, CameraMount::spec_default()).inverse();
-    std::printf("frame %d h=%.2f occ=%.2f: segs %u clusters %u passed %u/%u/%u rois %u ident %u found %d path %d",
-                i, -fr.request.target_from_body.p.z(), st.h_occluded_fraction, d.segments,
-                d.clusters, d.cascade_passed[1], d.cascade_passed[2], d.cascade_passed[3],
-                d.roi_candidates, d.identified, d.found, int(d.path));
+    std::printf(
+        "frame %d h=%.2f occ=%.2f: segs %u clusters %u passed %u/%u/%u rois %u ident %u found %d "
+        "path %d",
+        i, -fr.request.target_from_body.p.z(), st.h_occluded_fraction, d.segments, d.clusters,
+        d.cascade_passed[1], d.cascade_passed[2], d.cascade_passed[3], d.roi_candidates,
+        d.identified, d.found, int(d.path));
     if (!d.found) {
       std::printf(" reject=%s inl=%d/%d edges=%d sigma=%.2f contrast=%.0f", to_string(d.reject),
                   d.refine.inliers_h, d.refine.attempted_h, d.refine.edges_supported(),
@@ -57,7 +59,8 @@ int main(int argc, char** argv) {
       ++found;
       const Mat3 Rz = Eigen::AngleAxisd(kPi, Vec3::UnitZ()).toRotationMatrix();
       double ang = rad_to_deg(Eigen::AngleAxisd(d.pose.R_CT.transpose() * truth_C.R).angle());
-      ang = std::min(ang, rad_to_deg(Eigen::AngleAxisd((d.pose.R_CT * Rz).transpose() * truth_C.R).angle()));
+      ang = std::min(
+          ang, rad_to_deg(Eigen::AngleAxisd((d.pose.R_CT * Rz).transpose() * truth_C.R).angle()));
       std::printf(" dt=%.2fmm dR=%.3fdeg sigma=%.3f inl=%d/%d ring %d/%d contrast %.0f",
                   (d.pose.t_CT - truth_C.p).norm() * 1000, ang, d.refine.sigma_px,
                   d.refine.inliers_h, d.refine.attempted_h, d.refine.inliers_ring,
@@ -80,7 +83,8 @@ int main(int argc, char** argv) {
       const HModel m = HModel::from_target(scenes.target);
       for (const auto& pose : {d.vertex_pose, d.refine.pose}) {
         for (const auto& mv : m.vertex) {
-          const auto px = scenes.camera.model.project(pose.R_CT * Vec3(mv.x(), mv.y(), 0) + pose.t_CT);
+          const auto px =
+              scenes.camera.model.project(pose.R_CT * Vec3(mv.x(), mv.y(), 0) + pose.t_CT);
           std::fprintf(f, "p %f %f\n", px ? px->x() : 0, px ? px->y() : 0);
         }
       }

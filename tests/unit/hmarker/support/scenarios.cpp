@@ -7,7 +7,8 @@ namespace deckhand::hmarker::test {
 
 namespace {
 bool inside_h(const HMarkerTarget& t, double x, double y) {
-  const double L = t.length_m / 2, W = t.width_m / 2, I = W - t.stroke_m, C = t.crossbar_height_m / 2;
+  const double L = t.length_m / 2, W = t.width_m / 2, I = W - t.stroke_m,
+               C = t.crossbar_height_m / 2;
   const double ay = std::abs(y);
   return (std::abs(x) <= L && ay >= I && ay <= W) || (std::abs(x) <= C && ay <= I);
 }
@@ -24,8 +25,8 @@ const char* condition_name(Condition c) {
 }
 
 bool parse_condition(const std::string& s, Condition& c) {
-  for (Condition k : {Condition::kClean, Condition::kOccluded, Condition::kHard,
-                      Condition::kMarkerFree}) {
+  for (Condition k :
+       {Condition::kClean, Condition::kOccluded, Condition::kHard, Condition::kMarkerFree}) {
     if (s == condition_name(k)) {
       c = k;
       return true;
@@ -99,8 +100,8 @@ std::vector<std::vector<Vec2>> make_occluders(double fraction, std::uint64_t see
   return out;
 }
 
-std::vector<Frame> make_sequence(Condition cond, int n, std::uint64_t seed,
-                                 const HMarkerTarget& t, const CameraModel& camera) {
+std::vector<Frame> make_sequence(Condition cond, int n, std::uint64_t seed, const HMarkerTarget& t,
+                                 const CameraModel& camera) {
   std::mt19937_64 rng(seed * 7919 + static_cast<std::uint64_t>(cond));
   std::uniform_real_distribution<double> u(0.0, 1.0);
   std::vector<Frame> out;
@@ -126,7 +127,8 @@ std::vector<Frame> make_sequence(Condition cond, int n, std::uint64_t seed,
     const double ox = std::sin(2 * kPi * 1.7 * s + ph[4]), oy = std::sin(2 * kPi * 1.3 * s + ph[5]);
     for (double lat = 0.05 * h; lat >= 0; lat -= 0.005 * h) {
       r.target_from_body.p = r.target_from_body.R * Vec3(lat * ox, lat * oy, -h);
-      const Pose C_T = camera_pose_in_target(r.target_from_body, CameraMount::spec_default()).inverse();
+      const Pose C_T =
+          camera_pose_in_target(r.target_from_body, CameraMount::spec_default()).inverse();
       bool in_view = true;
       const double L = t.length_m / 2 + 0.01, W = t.width_m / 2 + 0.01;
       for (const Vec2& c : {Vec2(-L, -W), Vec2(L, -W), Vec2(L, W), Vec2(-L, W)}) {

@@ -1,0 +1,300 @@
+#include "vision/hmarker/hmarker_estimator.h"
+
+#include <cmath>
+#include <limits>
+
+namespace deckhand::hmarker {
+
+namespace {
+
+constexpr std::string_view kExtraNames[kExCount] = {
+    "path",         "yaw_source",  "threshold_dn", "bimodal",      "segments",       "clusters",
+    "cascade_rois", "inliers_h",   "attempted_h",  "inliers_ring", "attempted_ring", "edges",
+    "sigma_px",     "contrast_dn", "affine_w",     "affine_h",     "affine_a",       "affine_b",
+    "lines_seen",   "range_m",     "reject",       "pnp_choice"};
+constexpr std::string_view kStageNames[6] = {"threshold", "segments", "cascade",
+                                             "identify",  "pnp",      "refine"};
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr std::int64_t kHintMaxAgeNs = 500'000'000;
+
+Mat3 rotz(double a) {
+  Mat3 R;
+  R << std::cos(a), -std::sin(a), 0, std::sin(a), std::cos(a), 0, 0, 0, 1;
+  return R;
+}
+
+// Output vector of a pose: p_TB and the ZYX angles of R_TB.
+Vec6 output_of(const Pose& T_B) {
+  const EulerZyx e = euler_from_rotation(T_B.R);
+  Vec6 v;
+  v << T_B.p, e.roll_rad, e.pitch_rad, e.yaw_rad;
+  return v;
+}
+
+}  // namespace
+
+HMarkerEstimator::HMarkerEstimator(const CameraFile& camera, const HMarkerTarget& target,
+                                   const HMarkerSettings& settings, const CameraMount& mount)
+    : camera_(camera.model),
+      model_(HModel::from_target(target)),
+      settings_(settings),
+      mount_(mount),
+      luma_(camera.model.width(), camera.model.height()) {
+  if (settings_.mode == HMarkerMode::kCorners) {
+    baseline_ = std::make_unique<CornerBaseline>(camera_, model_, settings_.corners);
+  }
+  // The line detector exists in both modes (its result feeds the diagnostics in lines mode).
+  detector_ = std::make_unique<HMarkerDetector>(camera_, model_, settings_.detector);
+}
+
+std::unique_ptr<PoseEstimator> make_h_marker_estimator(const CameraFile& camera,
+                                                       const HMarkerTarget& target,
+                                                       const HMarkerSettings& settings,
+                                                       const CameraMount& mount) {
+  return std::make_unique<HMarkerEstimator>(camera, target, settings, mount);
+}
+
+std::span<const std::string_view> HMarkerEstimator::extra_column_names() const {
+  return {kExtraNames, kExCount};
+}
+
+std::span<const std::string_view> HMarkerEstimator::stage_names() const {
+  return {kStageNames, 6};
+}
+
+void HMarkerEstimator::reset() {
+  have_prev_ = false;
+  imu_at_prev_valid_ = false;
+  yaw_anchored_ = false;
+}
+
+void HMarkerEstimator::set_attitude_hint(const EulerZyx& imu_attitude, std::int64_t t_ns) {
+  hint_ = imu_attitude;
+  hint_t_ns_ = t_ns;
+  have_hint_ = true;
+}
+
+Pose HMarkerEstimator::body_from_camera_pose(const PlanarPose& pose_CT) const {
+  return body_pose_in_target(pose_CT.target_from_camera(), mount_);
+}
+
+void HMarkerEstimator::fill_covariance(VisionMeasurement& m, const PlanarPose& pose_CT,
+                                       const Mat6& info, double sigma) {
+  // Σ of the pose parameters (ω, δt in C) from the refinement's normal equations, pushed
+  // through the output map numerically. The residual scale has a floor: a perfect fit to few
+  // points must not claim more than the image can support.
+  Eigen::LDLT<Mat6> ldlt(info);
+  if (ldlt.info() != Eigen::Success || !(info.diagonal().minCoeff() > 0)) {
+    return;
+  }
+  const Mat6 cov_params = sigma * sigma * ldlt.solve(Mat6::Identity());
+  const Vec6 f0 = output_of(body_from_camera_pose(pose_CT));
+  Mat6 J;
+  for (int k = 0; k < 6; ++k) {
+    Vec6 d = Vec6::Zero();
+    d(k) = 1e-6;
+    Vec6 df = output_of(body_from_camera_pose(perturbed(pose_CT, d))) - f0;
+    for (int a = 3; a < 6; ++a) {
+      df(a) = wrap_pi(df(a));
+    }
+    J.col(k) = df / 1e-6;
+  }
+  m.covariance = J * cov_params * J.transpose();
+}
+
+bool HMarkerEstimator::measure(const ImageView& grey, VisionMeasurement& m, PlanarPose& pose_CT) {
+  DetectPrior prior;
+  const bool recent = have_prev_ && m.t_capture_ns - prev_t_ns_ <=
+                                        static_cast<std::int64_t>(settings_.yaw_continuity_s * 1e9);
+  if (recent) {
+    prior.valid = true;
+    prior.pose = prev_pose_CT_;
+  }
+  if (have_hint_ && std::abs(m.t_capture_ns - hint_t_ns_) <= kHintMaxAgeNs) {
+    // Gravity aid for the IPPE choice: a roughly level deck's z axis is the world's down.
+    const Mat3 R_WB = rotation_from_euler({hint_.roll_rad, hint_.pitch_rad, 0.0});
+    const Vec3 down_B = R_WB.transpose() * Vec3::UnitZ();
+    prior.expected_z_T_in_C = mount_.body_from_camera.R.transpose() * down_B;
+  }
+  auto& x = m.extra;
+  if (settings_.mode == HMarkerMode::kCorners) {
+    PnpPriors pri;
+    if (prior.valid) {
+      pri.previous_R_CT = &prior.pose.R_CT;
+    }
+    if (prior.expected_z_T_in_C) {
+      pri.expected_z_T_in_C = &*prior.expected_z_T_in_C;
+    }
+    const CornerBaselineResult& r = baseline_->detect(grey, pri);
+    x[kExPath] = 10;
+    x[kExThreshold] = r.threshold.threshold_dn;
+    x[kExBimodal] = r.threshold.bimodal() ? 1 : 0;
+    if (!r.threshold.bimodal()) {
+      m.flags |= kFlagNotBimodal;
+    }
+    if (!r.found) {
+      return false;
+    }
+    pose_CT = r.pnp.pose;
+    x[kExRange] = pose_CT.t_CT.z();
+    x[kExChoice] = static_cast<double>(r.pnp.choice);
+    fill_covariance(m, pose_CT, r.pnp.information,
+                    std::max(r.pnp.pose.rms, 0.05 / camera_.intrinsics().fx));
+    m.flags |= kFlagAttitudeFromVision;
+    return true;
+  }
+  const Detection& d = detector_->detect(grey, prior);
+  for (std::size_t i = 0; i < d.stage_ns.size() && i < m.stage_ns.size(); ++i) {
+    m.stage_ns[i] = d.stage_ns[i];
+  }
+  x[kExPath] = static_cast<double>(d.path);
+  x[kExThreshold] = d.threshold.threshold_dn;
+  x[kExBimodal] = d.threshold.bimodal() ? 1 : 0;
+  x[kExSegments] = d.segments;
+  x[kExClusters] = d.clusters;
+  x[kExCascadeRois] = d.roi_candidates;
+  x[kExReject] = static_cast<double>(d.reject);
+  if (!d.threshold.bimodal()) {
+    m.flags |= kFlagNotBimodal;
+  }
+  if (!d.found) {
+    return false;
+  }
+  pose_CT = d.pose;
+  const RefineResult& rr = d.refine;
+  x[kExInliersH] = rr.inliers_h;
+  x[kExAttemptedH] = rr.attempted_h;
+  x[kExInliersRing] = rr.inliers_ring;
+  x[kExAttemptedRing] = rr.attempted_ring;
+  x[kExEdges] = rr.edges_supported();
+  x[kExSigma] = rr.sigma_px;
+  x[kExContrast] = d.contrast_dn;
+  x[kExAffineW] = d.affine_w;
+  x[kExAffineH] = d.affine_h;
+  x[kExAffineA] = d.affine_a;
+  x[kExAffineB] = d.affine_b;
+  x[kExLinesSeen] = d.candidate.lines_seen;
+  x[kExRange] = pose_CT.t_CT.z();
+  x[kExChoice] = static_cast<double>(d.choice);
+  if (d.path == DetectPath::kTracking) {
+    m.flags |= kFlagTracking;
+    ++stats_.tracking;
+  } else if (d.path == DetectPath::kCascade) {
+    ++stats_.cascade;
+  } else {
+    ++stats_.full_frame;
+  }
+  if (d.candidate.reconstructed) {
+    m.flags |= kFlagReconstructed;
+  }
+  if (rr.attempted_h > 0 && rr.inliers_h < 0.9 * rr.attempted_h) {
+    m.flags |= kFlagPartialTarget;
+  }
+  fill_covariance(m, pose_CT, rr.information, std::max(rr.sigma_px, 0.05));
+  // Lin et al. eq. 9: an undeformed pattern means a plane parallel to the image: 4-DoF.
+  const bool level = settings_.attitude_gate == AttitudeGate::kAffine &&
+                     std::abs(d.affine_w / d.affine_h - 1.0) < settings_.affine_scale_threshold &&
+                     std::abs(d.affine_a) < settings_.affine_shear_threshold &&
+                     std::abs(d.affine_b) < settings_.affine_shear_threshold;
+  if (level) {
+    // Nearest pose whose optical axis is the target normal; the target centre stays where the
+    // camera saw it (t_CT).
+    const Pose T_C = pose_CT.target_from_camera();
+    const Vec3 a = T_C.R.col(2);
+    const Vec3 axis = a.cross(Vec3::UnitZ());
+    const double s = axis.norm(), c = a.dot(Vec3::UnitZ());
+    Mat3 Rmin = Mat3::Identity();
+    if (s > 1e-12) {
+      Rmin = Eigen::AngleAxisd(std::atan2(s, c), axis / s).toRotationMatrix();
+    }
+    const Mat3 R_TC = Rmin * T_C.R;
+    pose_CT.R_CT = R_TC.transpose();
+  } else {
+    m.flags |= kFlagAttitudeFromVision;
+  }
+  return true;
+}
+
+void HMarkerEstimator::resolve_yaw(VisionMeasurement& m, std::int64_t t_ns) {
+  Pose& T_B = m.target_from_body;
+  const double yaw = euler_from_rotation(T_B.R).yaw_rad;
+  const bool hint_fresh = have_hint_ && std::abs(t_ns - hint_t_ns_) <= kHintMaxAgeNs;
+  const bool recent = have_prev_ && t_ns - prev_t_ns_ <=
+                                        static_cast<std::int64_t>(settings_.yaw_continuity_s * 1e9);
+  std::optional<double> predicted;
+  YawSource src = YawSource::kUnresolved;
+  if (hint_fresh && settings_.deck_yaw_rad) {
+    predicted = hint_.yaw_rad - *settings_.deck_yaw_rad;
+    src = YawSource::kImu;
+    yaw_anchored_ = true;
+  } else if (recent) {
+    predicted = prev_yaw_rad_;
+    src = YawSource::kContinuity;
+  } else if (hint_fresh && imu_at_prev_valid_) {
+    // The IMU's heading change bridges the gap since the last fix.
+    predicted = prev_yaw_rad_ + wrap_pi(hint_.yaw_rad - imu_yaw_at_prev_);
+    src = YawSource::kImu;
+  } else {
+    yaw_anchored_ = false;
+  }
+  bool flip;
+  if (predicted) {
+    flip = std::abs(wrap_pi(yaw - *predicted)) > kPi / 2;
+  } else {
+    flip = std::abs(wrap_pi(yaw)) > kPi / 2;
+  }
+  if (flip) {
+    const Mat3 Rz = rotz(kPi);
+    T_B.R = Rz * T_B.R;
+    T_B.p = Rz * T_B.p;
+    // Rotating T about z flips the x/y (and roll/pitch-yaw coupled) variances consistently: the
+    // covariance of (x, y) is invariant under a half turn, angles keep theirs.
+  }
+  m.flags |= src == YawSource::kContinuity ? kFlagYawFromContinuity
+             : src == YawSource::kImu      ? kFlagYawFromImu
+                                           : 0u;
+  if (!yaw_anchored_) {
+    m.flags |= kFlagYawAmbiguous;
+  }
+  m.extra[kExYawSource] = static_cast<double>(src);
+  prev_yaw_rad_ = euler_from_rotation(T_B.R).yaw_rad;
+  if (hint_fresh) {
+    imu_yaw_at_prev_ = hint_.yaw_rad;
+    imu_at_prev_valid_ = true;
+  }
+}
+
+VisionMeasurement HMarkerEstimator::process(const ImageView& image, std::uint64_t frame,
+                                            std::int64_t t_capture_ns) {
+  VisionMeasurement m;
+  m.frame = frame;
+  m.t_capture_ns = t_capture_ns;
+  m.extra.fill(kNaN);
+  ++stats_.frames;
+  const bool bad =
+      !image.valid() || image.width != camera_.width() || image.height != camera_.height() ||
+      image.stride_bytes < bytes_per_pixel(image.format) * static_cast<std::size_t>(image.width);
+  if (bad) {
+    ++stats_.bad_frames;
+    if (log_) {
+      log_->log(LogLevel::kWarning, "h-marker: frame {} rejected ({}x{}, camera is {}x{})", frame,
+                image.width, image.height, camera_.width());
+    }
+    return m;
+  }
+  const ImageView grey = luma_view(image, luma_);
+  PlanarPose pose_CT;
+  if (!measure(grey, m, pose_CT)) {
+    return m;
+  }
+  ++stats_.found;
+  m.status = VisionStatus::kOk;
+  m.target_from_body = body_from_camera_pose(pose_CT);
+  resolve_yaw(m, t_capture_ns);
+  have_prev_ = true;
+  prev_pose_CT_ = pose_CT;
+  prev_t_ns_ = t_capture_ns;
+  return m;
+}
+
+}  // namespace deckhand::hmarker
