@@ -16,8 +16,3 @@ deckhand_add_test(NAME test_hmarker_opencv OPENCV
 add_executable(hmarker_devtool hmarker_devtool.cpp)
 target_link_libraries(hmarker_devtool PRIVATE deckhand_vision_hmarker hmarker_scenarios)
 target_compile_definitions(hmarker_devtool PRIVATE DECKHAND_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-if(EXISTS /tmp/hm_base.cpp)  # local scratch
-  add_executable(hm_base /tmp/hm_base.cpp)
-  target_link_libraries(hm_base PRIVATE deckhand_vision_hmarker hmarker_scenarios)
-  target_compile_definitions(hm_base PRIVATE DECKHAND_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-endif()
