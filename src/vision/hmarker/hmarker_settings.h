@@ -6,8 +6,8 @@
 //   mode = "lines"                 # lines | corners (the corners-only baseline)
 //   tracking = true                # search the previous frame's region first
 //   attitude_gate = "always"       # always | affine (Lin et al. eq. 9: near-level → 4-DoF)
-//   affine_scale_threshold = 0.02  # Δ1 on |W/H − 1|
-//   affine_shear_threshold = 0.02  # Δ2 on |A| and |B|
+//   affine_scale_threshold = 0.005 # Δ1 on |W/H − 1| (≈ 1 − cos of the tilt: 5.7°)
+//   affine_shear_threshold = 0.005 # Δ2 on |A| and |B|
 //   min_altitude_m = 0.4           # distances outside are rejected
 //   max_altitude_m = 6.0
 //   min_aspect = 0.8               # along/across scale of the H (tilt); oblique views: wider
@@ -36,8 +36,8 @@ enum class AttitudeGate : std::uint8_t { kAlways, kAffine };
 struct HMarkerSettings {
   HMarkerMode mode = HMarkerMode::kLines;
   AttitudeGate attitude_gate = AttitudeGate::kAlways;
-  double affine_scale_threshold = 0.02;
-  double affine_shear_threshold = 0.02;
+  double affine_scale_threshold = 0.005;  // 1 − cos(θ): about 5.7° of relative tilt
+  double affine_shear_threshold = 0.005;
   double yaw_continuity_s = 1.0;
   std::optional<double> deck_yaw_rad;
   DetectorParams detector;

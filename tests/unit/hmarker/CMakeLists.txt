@@ -4,7 +4,7 @@ target_include_directories(hmarker_scenarios PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/
 target_link_libraries(hmarker_scenarios PUBLIC deckhand_render deckhand_vision deckhand_geometry deckhand_targets)
 
 deckhand_add_test(NAME test_hmarker
-  SOURCES test_threshold.cpp test_edlines.cpp test_planar_pnp.cpp
+  SOURCES test_threshold.cpp test_edlines.cpp test_planar_pnp.cpp test_estimator.cpp
   LIBS deckhand_vision_hmarker hmarker_scenarios deckhand_alloc_counter)
 
 # Independent references (host only): OpenCV's solvePnP.
@@ -16,3 +16,8 @@ deckhand_add_test(NAME test_hmarker_opencv OPENCV
 add_executable(hmarker_devtool hmarker_devtool.cpp)
 target_link_libraries(hmarker_devtool PRIVATE deckhand_vision_hmarker hmarker_scenarios)
 target_compile_definitions(hmarker_devtool PRIVATE DECKHAND_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# Accuracy against the issue's goals on renderer sequences (a few hundred frames): slow.
+deckhand_add_test(NAME test_hmarker_accuracy LABELS unit slow TIMEOUT 900
+  SOURCES test_accuracy.cpp
+  LIBS deckhand_vision_hmarker hmarker_scenarios)
