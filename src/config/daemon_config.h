@@ -4,12 +4,16 @@
 #include <string>
 #include <vector>
 
+#include "config/ppm_config.h"
+#include "config/camera_config.h"
 #include "config/toml_reader.h"
 #include "control/control_config.h"
 #include "core/log.h"
 #include "core/rt_thread.h"
+#include "dronecan/can_config.h"
 #include "estimation/ekf_config.h"
 #include "flight/flight_config.h"
+#include "imu/imu_config.h"
 #include "telemetry/telemetry_config.h"
 
 namespace deckhand {
@@ -43,11 +47,16 @@ struct DaemonConfig {
   RealtimeConfig realtime;
   LogConfig log;
   std::vector<ThreadSpec> threads;  // indexed by ThreadRole
+  CameraConfig camera;
   // Estimator, control loops, flight modes, telemetry: structs and readers in their areas.
   EkfConfig ekf;
   ControlConfig control;
   FlightConfig flight;
   TelemetryConfig telemetry;
+  // [ppm]: the trainer-port link (config/ppm_config.h)
+  PpmConfig ppm = default_ppm_config();
+  imu::ImuConfig imu;       // [imu]  (src/imu/imu_config.h)
+  dronecan::CanConfig can;  // [can]  (src/dronecan/can_config.h)
   const ThreadSpec& thread(ThreadRole role) const {
     return threads[static_cast<std::size_t>(role)];
   }
