@@ -31,6 +31,7 @@ CornerBaseline::CornerBaseline(const CameraModel& camera, const HModel& model,
       parent_(static_cast<std::size_t>(camera.width()) * camera.height() / 2 + 1),
       area_(static_cast<std::size_t>(camera.width()) * camera.height() / 2 + 1),
       first_(static_cast<std::size_t>(camera.width()) * camera.height() / 2 + 1),
+      box_(static_cast<std::size_t>(camera.width()) * camera.height() / 2 + 1),
       contour_(static_cast<std::size_t>(2 * (camera.width() + camera.height())) * 4),
       keep_(20000) {}
 
@@ -225,24 +226,23 @@ bool CornerBaseline::polygon(std::array<Vec2, 12>& corners) {
   return true;
 }
 
-const CornerBaselineResult& CornerBaseline::detect(const ImageView& grey, const PnpPriors& priors) {
-  result_ = CornerBaselineResult{};
+void CornerBaseline::label(const ImageView& grey, const ThresholdResult& t) {
   const int W = std::min(grey.width, labels_.width()), H = std::min(grey.height, labels_.height());
-  result_.threshold =
-      two_peak_threshold(grey, PixelRect::full(W, H), model_.polarity, params_.threshold);
   // Two-pass 4-connected labelling with union–find.
   parent_.clear();
   area_.clear();
   first_.clear();
+  box_.clear();
   parent_.push_back(0);
   area_.push_back(0);
   first_.push_back(0);
+  box_.push_back(PixelRect{});
   for (int y = 0; y < H; ++y) {
     const std::uint8_t* row = grey.row(y);
     std::int32_t* lab = labels_.row(y);
     const std::int32_t* up = y > 0 ? labels_.row(y - 1) : nullptr;
     for (int x = 0; x < W; ++x) {
-      if (!is_marker_class(row[x], result_.threshold, model_.polarity)) {
+      if (!is_marker_class(row[x], t, model_.polarity)) {
         lab[x] = 0;
         continue;
       }
@@ -256,6 +256,7 @@ const CornerBaselineResult& CornerBaseline::detect(const ImageView& grey, const 
         }
         area_.push_back(0);
         first_.push_back(y * W + x);
+        box_.push_back(PixelRect{x, y, x + 1, y + 1});
         lab[x] = id;
       } else if (l != 0 && u != 0 && l != u) {
         const std::int32_t rl = find_root(parent_, l), ru = find_root(parent_, u);
@@ -272,10 +273,51 @@ const CornerBaselineResult& CornerBaseline::detect(const ImageView& grey, const 
     for (int x = 0; x < W; ++x) {
       if (lab[x] != 0) {
         lab[x] = find_root(parent_, lab[x]);
-        ++area_[static_cast<std::size_t>(lab[x])];
+        const auto r = static_cast<std::size_t>(lab[x]);
+        ++area_[r];
+        PixelRect& bb = box_[r];
+        bb.x0 = std::min(bb.x0, x);
+        bb.y0 = std::min(bb.y0, y);
+        bb.x1 = std::max(bb.x1, x + 1);
+        bb.y1 = std::max(bb.y1, y + 1);
       }
     }
   }
+}
+
+std::size_t CornerBaseline::blobs(const ImageView& grey, const ThresholdResult& t,
+                                  BoundedVector<Blob>& out) {
+  label(grey, t);
+  out.clear();
+  for (std::size_t id = 1; id < parent_.size(); ++id) {
+    if (parent_[id] != static_cast<std::int32_t>(id)) {
+      continue;
+    }
+    const Blob b{static_cast<std::int32_t>(id), area_[id], box_[id]};
+    if (!out.push_back(b)) {
+      std::size_t small = 0;  // full: keep the largest
+      for (std::size_t i = 1; i < out.size(); ++i) {
+        if (out[i].area < out[small].area) {
+          small = i;
+        }
+      }
+      if (b.area > out[small].area) {
+        out[small] = b;
+      }
+    }
+  }
+  std::sort(out.begin(), out.end(), [](const Blob& x, const Blob& y) {
+    return x.area > y.area || (x.area == y.area && x.label < y.label);
+  });
+  return out.size();
+}
+
+const CornerBaselineResult& CornerBaseline::detect(const ImageView& grey, const PnpPriors& priors) {
+  result_ = CornerBaselineResult{};
+  const int W = std::min(grey.width, labels_.width()), H = std::min(grey.height, labels_.height());
+  result_.threshold =
+      two_peak_threshold(grey, PixelRect::full(W, H), model_.polarity, params_.threshold);
+  label(grey, result_.threshold);
   double best_rms = 1e9;
   for (std::size_t id = 1; id < parent_.size(); ++id) {
     if (parent_[id] != static_cast<std::int32_t>(id)) {

@@ -36,13 +36,24 @@ struct CornerBaselineResult {
   int components = 0, twelve_gons = 0;
 };
 
+struct Blob {
+  std::int32_t label = 0;
+  std::int32_t area = 0;
+  PixelRect box;  // bounding box
+};
+
 class CornerBaseline {
  public:
   CornerBaseline(const CameraModel& camera, const HModel& model,
                  const CornerBaselineParams& params = {});
   const CornerBaselineResult& detect(const ImageView& grey, const PnpPriors& priors = {});
 
+  // Connected components (4-connected) of the marker class under `t`, largest first, at most
+  // `out.capacity()`; the detector's small-marker pass uses them too.
+  std::size_t blobs(const ImageView& grey, const ThresholdResult& t, BoundedVector<Blob>& out);
+
  private:
+  void label(const ImageView& grey, const ThresholdResult& t);
   bool trace(int label, int sx, int sy);
   bool polygon(std::array<Vec2, 12>& corners);
 
@@ -53,6 +64,7 @@ class CornerBaseline {
   BoundedVector<std::int32_t> parent_;
   BoundedVector<std::int32_t> area_;
   BoundedVector<std::int32_t> first_;  // raster-first pixel index of each root label
+  BoundedVector<PixelRect> box_;
   BoundedVector<Vec2> contour_;
   BoundedVector<std::int32_t> keep_;
   CornerBaselineResult result_;

@@ -9,6 +9,7 @@
 // or outlying samples and lose their weight.
 //
 // Thread model: thread-bound (owns the sample buffer); refine() allocates nothing.
+#include <algorithm>
 #include <array>
 #include <cstdint>
 
@@ -55,10 +56,14 @@ struct RefineResult {
   std::array<std::int16_t, kFeatureCount> inliers_by_feature{};
   std::array<std::int16_t, kFeatureCount> attempted_by_feature{};
   bool ok = false;
-  int edges_supported(int min_inliers = 3) const noexcept {
+  // Edges with inliers on at least half of their samples in view (and at least 3 when they had
+  // 6 or more): short edges of a small H count with the few samples they have.
+  int edges_supported() const noexcept {
     int n = 0;
     for (int i = 0; i < 12; ++i) {
-      n += inliers_by_feature[static_cast<std::size_t>(i)] >= min_inliers;
+      const int att = attempted_by_feature[static_cast<std::size_t>(i)];
+      const int need = std::max(1, std::min(3, (att + 1) / 2));
+      n += att > 0 && inliers_by_feature[static_cast<std::size_t>(i)] >= need;
     }
     return n;
   }

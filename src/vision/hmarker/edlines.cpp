@@ -73,13 +73,22 @@ EdLinesDetector::EdLinesDetector(int width, int height, const EdLinesParams& par
       bucket_(4096 + 1, 0),
       chain_(params.max_chain_pixels),
       walk_buf_(static_cast<std::size_t>(width) * height / 2 + 16) {
-  // Binomial tail table: min_aligned_[n] = the least k with (W·H)² · P[Bin(n, p) ≥ k] ≤ ε.
   const int n_max =
       static_cast<int>(std::sqrt(double(width) * width + double(height) * height)) + 4;
+  full_ = build_tables(double(width) * height, n_max, params);
+  const double f = params.fine_test_size_px;
+  fine_ = build_tables(f * f, n_max, params);
+  min_length_ = full_.min_length;
+}
+
+EdLinesDetector::Tables EdLinesDetector::build_tables(double test_pixels, int n_max,
+                                                      const EdLinesParams& params) {
+  // k[n] = the least k with (test_pixels)² · P[Bin(n, p) ≥ k] ≤ ε.
+  Tables t;
   const double p = params.aligned_fraction;
-  const double tests = double(width) * height * double(width) * height;
+  const double tests = test_pixels * test_pixels;
   const double threshold = std::pow(10.0, params.log10_epsilon) / tests;
-  min_aligned_.assign(static_cast<std::size_t>(n_max) + 1, 0);
+  t.k.assign(static_cast<std::size_t>(n_max) + 1, 0);
   std::vector<double> pmf(static_cast<std::size_t>(n_max) + 1);
   for (int n = 0; n <= n_max; ++n) {
     double q = 1.0;
@@ -100,30 +109,32 @@ EdLinesDetector::EdLinesDetector(int width, int height, const EdLinesParams& par
       }
       k_min = k;
     }
-    min_aligned_[static_cast<std::size_t>(n)] = k_min;
+    t.k[static_cast<std::size_t>(n)] = k_min;
   }
-  min_length_ = params.min_length_px;
-  if (min_length_ <= 0) {
+  t.min_length = params.min_length_px;
+  if (t.min_length <= 0) {
     for (int n = 2; n <= n_max; ++n) {
-      if (min_aligned_[static_cast<std::size_t>(n)] <= n) {
-        min_length_ = n;
+      if (t.k[static_cast<std::size_t>(n)] <= n) {
+        t.min_length = n;
         break;
       }
     }
   }
-  min_length_ = std::max(min_length_, 4);
+  t.min_length = std::max(t.min_length, 4);
+  return t;
 }
 
-int EdLinesDetector::min_aligned(int n) const noexcept {
+int EdLinesDetector::min_aligned(int n, bool fine) const noexcept {
+  const Tables& t = fine ? fine_ : full_;
   if (n < 0) {
     return 1;
   }
-  if (static_cast<std::size_t>(n) >= min_aligned_.size()) {
+  if (static_cast<std::size_t>(n) >= t.k.size()) {
     // Longer than the diagonal: extrapolate at the last table rate (never reached in-image).
-    const int last = static_cast<int>(min_aligned_.size()) - 1;
-    return min_aligned_.back() + static_cast<int>(params_.aligned_fraction * (n - last)) + 1;
+    const int last = static_cast<int>(t.k.size()) - 1;
+    return t.k.back() + static_cast<int>(params_.aligned_fraction * (n - last)) + 1;
   }
-  return min_aligned_[static_cast<std::size_t>(n)];
+  return t.k[static_cast<std::size_t>(n)];
 }
 
 void EdLinesDetector::smooth_and_gradient(const ImageView& grey, PixelRect roi) {
@@ -377,12 +388,14 @@ bool EdLinesDetector::validate(LineSegment& s, const ImageView& grey) const {
     s.normal = -s.normal;
   }
   s.aligned = std::max(pos, neg);
-  return s.aligned >= min_aligned(n);
+  return s.aligned >= min_aligned(n, active_ == &fine_);
 }
 
 std::size_t EdLinesDetector::detect(const ImageView& grey, PixelRect roi,
-                                    BoundedVector<LineSegment>& out) {
+                                    BoundedVector<LineSegment>& out, bool fine) {
   out.clear();
+  active_ = fine ? &fine_ : &full_;
+  min_length_ = active_->min_length;
   stats_ = {};
   roi = roi.clipped(std::min(grey.width, width_), std::min(grey.height, height_));
   roi_ = roi;

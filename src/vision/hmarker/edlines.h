@@ -36,6 +36,10 @@ struct EdLinesParams {
   double aligned_fraction = 0.125;  // p: alignment tolerance p·π
   double log10_epsilon = 0.0;       // keep segments with NFA ≤ 10^log10_epsilon
   bool validate = true;
+  // A-contrario test count of the fine pass (detect(..., fine = true)): segments searched in a
+  // small region around a candidate compete with fewer alternatives, so shorter ones become
+  // meaningful. (fine_test_size_px)² pixels → ((fine_test_size_px)²)² tests.
+  int fine_test_size_px = 96;
   std::size_t max_segments = 4096;
   std::size_t max_chain_pixels = 200000;
 };
@@ -65,14 +69,18 @@ class EdLinesDetector {
   // width × height: the camera's image size (also fixes the number of tests in the NFA).
   EdLinesDetector(int width, int height, const EdLinesParams& params = {});
 
-  // Segments in `roi` of `grey` (GREY, at most width × height). `out` is cleared first.
-  std::size_t detect(const ImageView& grey, PixelRect roi, BoundedVector<LineSegment>& out);
+  // Segments in `roi` of `grey` (GREY, at most width × height). `out` is cleared first. With
+  // `fine`, validation counts the tests of a fine_test_size_px square instead of the image.
+  std::size_t detect(const ImageView& grey, PixelRect roi, BoundedVector<LineSegment>& out,
+                     bool fine = false);
 
   const EdLinesParams& params() const noexcept { return params_; }
   const EdLinesStats& stats() const noexcept { return stats_; }
-  int min_length_px() const noexcept { return min_length_; }
+  int min_length_px(bool fine = false) const noexcept {
+    return fine ? fine_.min_length : full_.min_length;
+  }
   // Smallest aligned count for n samples to be meaningful (n+1 when none is).
-  int min_aligned(int n) const noexcept;
+  int min_aligned(int n, bool fine = false) const noexcept;
 
   // Working planes of the last detect(), valid inside its roi shrunk by 2 pixels: the smoothed
   // image ×16 and its Sobel gradients (×128 per DN/pixel).
@@ -92,11 +100,18 @@ class EdLinesDetector {
                  BoundedVector<LineSegment>& out);
   bool validate(LineSegment& s, const ImageView& grey) const;
 
+  struct Tables {
+    std::vector<std::int32_t> k;  // least aligned count by n, built at construction
+    int min_length = 0;
+  };
+  static Tables build_tables(double test_pixels, int n_max, const EdLinesParams& p);
+
   int width_, height_;
   EdLinesParams params_;
-  int min_length_ = 0;
-  std::vector<std::int32_t> min_aligned_;  // by n, built at construction
-  Plane<std::uint16_t> hsum_;              // horizontal pass of the smoothing
+  Tables full_, fine_;
+  const Tables* active_ = &full_;
+  int min_length_ = 0;         // of the active table
+  Plane<std::uint16_t> hsum_;  // horizontal pass of the smoothing
   Plane<std::uint16_t> smooth_;
   Plane<std::int16_t> gx_, gy_;
   Plane<std::uint16_t> mag_;  // |gx|+|gy| in DN, 0 below the gradient threshold

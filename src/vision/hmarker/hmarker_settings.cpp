@@ -117,6 +117,12 @@ HMarkerSettings read_hmarker_settings(TableReader& t) {
   d.full_frame_fallback = t.boolean_or("full_frame_fallback", d.full_frame_fallback);
   d.edlines.gradient_threshold =
       static_cast<int>(t.integer_or("gradient_threshold", d.edlines.gradient_threshold, 4, 1000));
+  VerifyParams& v = d.verify;
+  v.min_inlier_share = t.number_or("min_inlier_share", v.min_inlier_share, 0.0, 1.0);
+  v.min_total_share = t.number_or("min_total_share", v.min_total_share, 0.0, 1.0);
+  v.min_edges = static_cast<int>(t.integer_or("min_edges", v.min_edges, 0, 12));
+  v.max_sigma_px = t.number_or("max_sigma_px", v.max_sigma_px, 0.01, 10.0);
+  v.min_contrast_dn = t.number_or("min_contrast_dn", v.min_contrast_dn, 0.0, 255.0);
   s.yaw_continuity_s = t.number_or("yaw_continuity_s", s.yaw_continuity_s, 0.0, 3600.0);
   if (t.has("deck_yaw_deg")) {
     s.deck_yaw_rad = deg_to_rad(t.number("deck_yaw_deg", -360.0, 360.0));

@@ -15,6 +15,11 @@
 //   use_ring = true                # ring edge points in the joint refinement
 //   full_frame_fallback = true     # identify among all segments when no cascade ROI verifies
 //   gradient_threshold = 36        # EDLines edge threshold (Sobel |gx|+|gy|, DN)
+//   min_inlier_share = 0.55        # verification: H edge samples found within 1 px
+//   min_total_share = 0.45         # ... H and ring samples together
+//   min_edges = 6                  # ... H edges supported
+//   max_sigma_px = 0.4             # ... RMS of the inlier residuals
+//   min_contrast_dn = 12           # ... paint minus deck
 //   yaw_continuity_s = 1.0         # continuity resolves the half turn within this gap
 //   deck_yaw_deg = 12.5            # (optional) deck heading in the IMU's yaw frame: absolute yaw
 //   cascade_file = "cam-pelican_h1.cascade.toml"  # (optional) constants from

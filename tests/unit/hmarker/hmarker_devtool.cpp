@@ -10,11 +10,84 @@
 #include "scenarios.h"
 #include "test_util.h"
 #include "vision/hmarker/hmarker_detector.h"
+#include "vision/hmarker/hmarker_settings.h"
 
 using namespace deckhand;
 using namespace deckhand::hmarker;
 
+namespace {
+
+// hmarker_devtool --pgm FILE CAMERA TARGET [SETTINGS|-] [OUT]
+int run_pgm(int argc, char** argv) {
+  FILE* f = std::fopen(argv[2], "rb");
+  if (!f) {
+    return 2;
+  }
+  int w = 0, h = 0, mx = 0;
+  if (std::fscanf(f, "P5 %d %d %d", &w, &h, &mx) != 3) {
+    return 2;
+  }
+  std::fgetc(f);
+  std::vector<std::uint8_t> px(static_cast<std::size_t>(w) * h);
+  if (std::fread(px.data(), 1, px.size(), f) != px.size()) {
+    return 2;
+  }
+  std::fclose(f);
+  const CameraFile cam = load_camera_file(argv[3]);
+  const HMarkerTarget target = std::get<HMarkerTarget>(load_target_file(argv[4]).target);
+  HMarkerSettings s;
+  if (argc > 5 && std::string(argv[5]) != "-") {
+    TomlDocument doc = TomlDocument::load(argv[5]);
+    TableReader root = doc.root();
+    TableReader t = root.table("hmarker");
+    s = read_hmarker_settings(t);
+  }
+  HMarkerDetector det(cam.model, HModel::from_target(target), s.detector);
+  const Detection& d = det.detect(make_view(px, PixelFormat::kGrey, w, h), {});
+  std::printf(
+      "%s: segs %u clusters %u passed %u/%u/%u rois %u ident %u found %d path %d reject %s "
+      "inl %d/%d ring %d/%d edges %d sigma %.3f contrast %.0f thr %d bimodal %d\n",
+      argv[2], d.segments, d.clusters, d.cascade_passed[1], d.cascade_passed[2],
+      d.cascade_passed[3], d.roi_candidates, d.identified, d.found, int(d.path),
+      to_string(d.reject), d.refine.inliers_h, d.refine.attempted_h, d.refine.inliers_ring,
+      d.refine.attempted_ring, d.refine.edges_supported(), d.refine.sigma_px, d.contrast_dn,
+      d.threshold.threshold_dn, d.threshold.bimodal());
+  if (d.found) {
+    const Vec3 xa = d.pose.R_CT.col(0);
+    std::printf("  range %.3f m, x_T in C (%.3f %.3f %.3f)\n", d.pose.t_CT.z(), xa.x(), xa.y(),
+                xa.z());
+  }
+  if (argc > 6) {
+    const std::string out = argv[6];
+    test::write_pgm(out, px.data(), w, h);
+    FILE* g = std::fopen((out + ".segs.txt").c_str(), "w");
+    for (const auto& q : det.ideal_segments()) {
+      std::fprintf(g, "%f %f %f %f %f %f\n", q.a.x(), q.a.y(), q.b.x(), q.b.y(), q.normal.x(),
+                   q.normal.y());
+    }
+    std::fclose(g);
+    g = std::fopen((out + ".cand.txt").c_str(), "w");
+    for (const auto& cv : d.candidate.vertices) {
+      std::fprintf(g, "c %f %f\n", cv.x(), cv.y());
+    }
+    const HModel m = HModel::from_target(target);
+    for (const auto& pose : {d.vertex_pose, d.found ? d.pose : d.refine.pose}) {
+      for (const auto& mv : m.vertex) {
+        const auto q = cam.model.project(pose.R_CT * Vec3(mv.x(), mv.y(), 0) + pose.t_CT);
+        std::fprintf(g, "p %f %f\n", q ? q->x() : 0, q ? q->y() : 0);
+      }
+    }
+    std::fclose(g);
+  }
+  return d.found ? 0 : 1;
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
+  if (argc > 4 && std::string(argv[1]) == "--pgm") {
+    return run_pgm(argc, argv);
+  }
   const std::string cond_s = argc > 1 ? argv[1] : "clean";
   const int frame = argc > 2 ? std::atoi(argv[2]) : 0;
   const int n = argc > 3 ? std::atoi(argv[3]) : 100;
