@@ -9,10 +9,11 @@
 //   layer 3  at least in_roi_share of the cluster's segments lie (partly) inside the ROI;
 //   layer 4  connectivity/perpendicularity chains — done by the identifier on the ROI's
 //            segments (h_identify.h), which also numbers the vertices.
-// The curves are a/(h + b) + c, the form of eqs. 3–5; their constants are re-derived for a
-// camera and target by `deckhand hmarker calibrate` (docs/hmarker.md) and read from the
-// estimator's config. Without an altitude estimate the cascade runs for each altitude
-// hypothesis of the operating envelope.
+// The curves are a/(h + b) + c, the form of eqs. 3–5. The defaults are Lin et al.'s fits; other
+// constants come from the estimator's config ([hmarker.cascade] or cascade_file). The
+// calibration command that would re-derive them on renders is not built yet (docs/hmarker.md).
+// Without an altitude estimate the cascade runs for each altitude hypothesis of the operating
+// envelope.
 //
 // Thread model: thread-bound (owns the DBSCAN buffers); run() allocates nothing.
 #include <array>
@@ -35,7 +36,7 @@ struct CascadeCurve {
 struct CascadeParams {
   int min_pts = 7;
   // Lin et al.'s fits for their camera (the same sensor and lens as cam-pelican) as defaults;
-  // calibrated values replace them.
+  // configured values replace them.
   CascadeCurve eps_px{71.8, -0.4291, 22.0};       // eq. 3
   CascadeCurve points{290.0, 3.117, 0.0};         // eq. 4
   double points_delta = 20;                       // δ1

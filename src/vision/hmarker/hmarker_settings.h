@@ -22,8 +22,8 @@
 //   min_contrast_dn = 12           # ... paint minus deck
 //   yaw_continuity_s = 1.0         # continuity resolves the half turn within this gap
 //   deck_yaw_deg = 12.5            # (optional) deck heading in the IMU's yaw frame: absolute yaw
-//   cascade_file = "cam-pelican_h1.cascade.toml"  # (optional) constants from
-//                                  # `deckhand hmarker calibrate`, relative to this file
+//   cascade_file = "cam-pelican_h1.cascade.toml"  # (optional) [cascade] constants,
+//                                  # relative to this file (no calibration command yet)
 //   [hmarker.cascade]              # (optional) the same constants inline
 //
 // Value type; reentrant.
@@ -51,10 +51,10 @@ struct HMarkerSettings {
 
 // Reads the [hmarker] table (unknown keys are errors, naming the file, line and key).
 HMarkerSettings read_hmarker_settings(TableReader& table);
-// The [cascade] constants, as written by the calibration command (also [hmarker.cascade]).
+// The [cascade] constants (also [hmarker.cascade]).
 CascadeParams read_cascade_params(TableReader& table);
 // The text of a cascade file that read_cascade_params reads back identically.
-// Loads the [cascade] table of a file written by the calibration command.
+// Loads the [cascade] table of a cascade file.
 CascadeParams load_cascade_file(const std::string& path);
 std::string cascade_params_text(const CascadeParams& p, const std::string& comment);
 const char* to_string(HMarkerMode m) noexcept;
