@@ -7,5 +7,5 @@ deckhand_library(deckhand_replay
   estimator_factory.cpp
   replay_runner.cpp
 )
-target_link_libraries(deckhand_replay PUBLIC deckhand_vision_moire deckhand_vision deckhand_config
+target_link_libraries(deckhand_replay PUBLIC deckhand_vision_moire deckhand_vision_hmarker deckhand_vision deckhand_config
                       deckhand_geometry deckhand_targets deckhand_core)

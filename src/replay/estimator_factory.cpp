@@ -2,6 +2,7 @@
 
 #include <stdexcept>
 
+#include "vision/hmarker/hmarker_estimator.h"
 #include "vision/moire/moire_estimator.h"
 
 namespace deckhand::replay {
@@ -10,6 +11,9 @@ EstimatorSettings read_estimator_settings(TableReader& root) {
   EstimatorSettings s;
   if (auto t = root.optional_table("moire")) {
     s.moire = moire::read_moire_settings(*t);
+  }
+  if (auto t = root.optional_table("hmarker")) {
+    s.hmarker = hmarker::read_hmarker_settings(*t);
   }
   return s;
 }
@@ -21,7 +25,9 @@ std::unique_ptr<PoseEstimator> make_estimator(const CameraFile& camera, const Ta
     return std::make_unique<moire::MoireEstimator>(
         camera.model, camera.sensor, std::get<MoireTarget>(target.target), mount, settings.moire);
   }
-  // h-marker: the H-marker estimator (issue of seed 001) adds its branch here.
+  if (const auto* h = std::get_if<HMarkerTarget>(&target.target)) {
+    return std::make_unique<hmarker::HMarkerEstimator>(camera, *h, settings.hmarker, mount);
+  }
   throw std::invalid_argument(target.source +
                               ": no estimator for this kind of target in this build");
 }

@@ -1,8 +1,8 @@
 #pragma once
 // Builds the PoseEstimator a target file calls for. One branch per target kind: moiré targets
-// get the MoireEstimator; the H-marker estimator adds its branch here (estimator_factory.cpp).
+// get the MoireEstimator, H markers the HMarkerEstimator.
 //
-// Settings come from the daemon config's estimator sections ([moire], ...); absent sections
+// Settings come from the daemon config's estimator sections ([moire], [hmarker]); absent sections
 // mean defaults. Free functions; reentrant.
 #include <memory>
 #include <string>
@@ -11,6 +11,7 @@
 #include "geometry/camera_file.h"
 #include "geometry/pose.h"
 #include "targets/target_file.h"
+#include "vision/hmarker/hmarker_settings.h"
 #include "vision/moire/moire_settings.h"
 #include "vision/pose_estimator.h"
 
@@ -18,6 +19,7 @@ namespace deckhand::replay {
 
 struct EstimatorSettings {
   moire::MoireSettings moire;
+  hmarker::HMarkerSettings hmarker;
 };
 
 // Reads the estimator sections of a daemon config and leaves the rest to its reader: call

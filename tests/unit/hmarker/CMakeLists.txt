@@ -21,3 +21,8 @@ target_compile_definitions(hmarker_devtool PRIVATE DECKHAND_SOURCE_DIR="${PROJEC
 deckhand_add_test(NAME test_hmarker_accuracy LABELS unit slow TIMEOUT 900
   SOURCES test_accuracy.cpp
   LIBS deckhand_vision_hmarker hmarker_scenarios)
+
+# deckhand replay with the H estimator, through the estimator factory (src/replay).
+deckhand_add_test(NAME test_hmarker_replay
+  SOURCES test_replay_hmarker.cpp
+  LIBS deckhand_replay hmarker_scenarios)
