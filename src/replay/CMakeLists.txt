@@ -8,5 +8,5 @@ deckhand_library(deckhand_replay
   replay_runner.cpp
   truth.cpp
 )
-target_link_libraries(deckhand_replay PUBLIC deckhand_vision_moire deckhand_vision deckhand_config
+target_link_libraries(deckhand_replay PUBLIC deckhand_vision_moire deckhand_vision_hmarker deckhand_vision deckhand_config
                       deckhand_geometry deckhand_targets deckhand_core)
