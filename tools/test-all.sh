@@ -37,8 +37,20 @@ format_check() {
     xargs clang-format --dry-run -Werror
 }
 
+# CI builds the cross and sanitizer flavours without full debug info: same code (-O2, same
+# flags otherwise), a third less compile and link time. DECKHAND_FULL_DEBUGINFO=1 keeps -g.
 build_preset() {
-  cmake --preset "$1" >/dev/null && cmake --build --preset "$1" -j "$jobs"
+  local extra=()
+  if [ -z "${DECKHAND_FULL_DEBUGINFO:-}" ]; then
+    case "$1" in
+      release|debug) ;;
+      asan|tsan) extra=("-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -g1 -DNDEBUG"
+                        "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O2 -g1 -DNDEBUG") ;;
+      *) extra=("-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -DNDEBUG"
+                "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O2 -DNDEBUG") ;;
+    esac
+  fi
+  cmake --preset "$1" "${extra[@]}" >/dev/null && cmake --build --preset "$1" -j "$jobs"
 }
 
 test_preset() {
