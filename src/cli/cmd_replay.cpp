@@ -1,13 +1,17 @@
 // deckhand replay DUMP --camera CAMERA.toml --target TARGET.toml --out POSES.csv
 //                [--size WxH] [--pixel-format GREY|YUYV|RGB24] [--fps F] [--config DAEMON.toml]
-//                [--timings]
+//                [--timings] [--truth TRUTH.csv] [--allow-partial] [--loop N] [--plot DIR]
 // SPEC §5–§7. Exit 0 on success; 2 with a one-line reason on bad input (a fault in the dump or
 // a sidecar still writes every frame before it); 1 when the output cannot be written.
+#include <unistd.h>
+
+#include <chrono>
 #include <cstdio>
 #include <memory>
 #include <string>
 
 #include "cli/command_registry.h"
+#include "replay/plot.h"
 #include "replay/replay_runner.h"
 
 namespace deckhand::cli {
@@ -20,6 +24,50 @@ struct ReplayCli {
   double fps = 0;
   std::string config;
   std::string truth;
+  std::string plot_dir;
+};
+
+// The terminal progress line: redrawn at most 5 times a second on stderr, erased at the end.
+// Thread-bound to the replay thread.
+class ProgressBar {
+ public:
+  void update(std::uint64_t done, std::uint64_t total) {
+    const auto now = Clock::now();
+    if (done == 1) {
+      start_ = now;
+    }
+    if (done != total && now - last_ < std::chrono::milliseconds(200)) {
+      return;
+    }
+    last_ = now;
+    const double elapsed_s = std::chrono::duration<double>(now - start_).count();
+    const double fps = elapsed_s > 0 ? static_cast<double>(done) / elapsed_s : 0.0;
+    const double eta_s = fps > 0 ? static_cast<double>(total - done) / fps : 0.0;
+    constexpr int kWidth = 30;
+    const int filled = total ? static_cast<int>(kWidth * done / total) : 0;
+    char bar[kWidth + 1];
+    for (int i = 0; i < kWidth; ++i) {
+      bar[i] = i < filled ? '#' : '.';
+    }
+    bar[kWidth] = 0;
+    const auto eta = static_cast<long long>(eta_s + 0.5);
+    std::fprintf(stderr, "\r[%s] %llu/%llu frames  %.1f frames/s  ETA %lld:%02lld\033[K", bar,
+                 static_cast<unsigned long long>(done), static_cast<unsigned long long>(total), fps,
+                 eta / 60, eta % 60);
+    std::fflush(stderr);
+    drawn_ = true;
+  }
+  ~ProgressBar() {
+    if (drawn_) {
+      std::fputs("\r\033[K", stderr);
+    }
+  }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  Clock::time_point start_ = Clock::now();
+  Clock::time_point last_{};
+  bool drawn_ = false;
 };
 
 int run_replay_command(ReplayCli& c) {
@@ -52,19 +100,44 @@ int run_replay_command(ReplayCli& c) {
   if (!c.truth.empty()) {
     c.o.truth_path = c.truth;
   }
+  if (!c.plot_dir.empty()) {
+    std::string why;
+    if (!replay::find_plot_script(&why)) {  // before the run, not after a long one
+      std::fprintf(stderr, "deckhand replay: --plot: %s\n", why.c_str());
+      return kExitBadInput;
+    }
+  }
   replay::ReplaySummary s;
-  try {
-    s = replay::run_replay(c.o);
-  } catch (const std::invalid_argument& e) {  // no estimator for this target / camera
-    std::fprintf(stderr, "deckhand replay: %s\n", e.what());
-    return kExitBadInput;
+  {
+    auto bar = std::make_shared<ProgressBar>();
+    if (::isatty(STDERR_FILENO) != 0) {
+      c.o.progress = [bar](std::uint64_t done, std::uint64_t total) { bar->update(done, total); };
+    }
+    try {
+      s = replay::run_replay(c.o);
+    } catch (const std::invalid_argument& e) {  // no estimator for this target / camera
+      c.o.progress = nullptr;
+      bar.reset();
+      std::fprintf(stderr, "deckhand replay: %s\n", e.what());
+      return kExitBadInput;
+    }
+    c.o.progress = nullptr;  // erases the bar before the summary
   }
   std::fputs(replay::format_summary(s, c.o.out_path).c_str(), stdout);
+  int rc = kExitOk;
   if (s.error) {
     std::fprintf(stderr, "deckhand replay: %s\n", s.error->text().c_str());
-    return kExitBadInput;
+    rc = kExitBadInput;
   }
-  return kExitOk;
+  if (!c.plot_dir.empty() && s.frames_processed > 0) {
+    std::fflush(stdout);
+    if (const auto err = replay::plot_poses(c.o.out_path, s.truth_path, c.plot_dir)) {
+      std::fprintf(stderr, "deckhand replay: --plot: %s\n", err->c_str());
+      return rc == kExitOk ? kExitFailure : rc;
+    }
+    std::printf("  plots in %s (position.png, attitude.png)\n", c.plot_dir.c_str());
+  }
+  return rc;
 }
 
 const CommandRegistration registration{
@@ -92,6 +165,14 @@ const CommandRegistration registration{
       sub->add_option("--truth", c->truth,
                       "Ground truth CSV to compare with (default: DUMP.truth.csv if present)")
           ->check(CLI::ExistingFile);
+      sub->add_flag("--allow-partial", c->o.allow_partial,
+                    "Replay the whole frames of a dump cut off mid-frame (the tail is ignored)");
+      sub->add_option("--loop", c->o.loops,
+                      "Replay the dump N times, frame numbers and times continued (soak)")
+          ->check(CLI::PositiveNumber);
+      sub->add_option("--plot", c->plot_dir,
+                      "Write position/attitude PNG plots to DIR (python3-matplotlib; against "
+                      "truth when there is one)");
       sub->add_flag("--timings", c->o.timing_columns,
                     "Append per-stage time columns (t_<stage>_us); these differ run to run");
       return [c] { return run_replay_command(*c); };

@@ -7,6 +7,10 @@ deckhand_library(deckhand_replay
   estimator_factory.cpp
   replay_runner.cpp
   truth.cpp
+  plot.cpp
 )
 target_link_libraries(deckhand_replay PUBLIC deckhand_vision_moire deckhand_vision deckhand_config
                       deckhand_geometry deckhand_targets deckhand_core)
+# --plot: the script's place in this source tree, the last place plot.cpp looks.
+target_compile_definitions(deckhand_replay PRIVATE
+  DECKHAND_PLOT_SCRIPT_DEFAULT="${PROJECT_SOURCE_DIR}/tools/plot-poses.py")

@@ -29,6 +29,8 @@ RawDumpReader::RawDumpReader(std::string path, std::size_t frame_bytes)
   if (size == 0) {
     error_ = InputError{path_, 0, -1, "empty dump (no frames)"};
   } else if (rest != 0) {
+    trailing_ = rest;
+    partial_tail_ = true;
     error_ = InputError{path_, 0, static_cast<std::int64_t>(frames_ * frame_bytes_),
                         "truncated frame " + std::to_string(frames_) + ": " + std::to_string(rest) +
                             " of " + std::to_string(frame_bytes_) +
@@ -42,6 +44,19 @@ RawDumpReader::~RawDumpReader() {
   }
 }
 
+bool RawDumpReader::rewind() {
+  if (file_ == nullptr) {
+    return false;
+  }
+  if (std::fseek(file_, 0, SEEK_SET) != 0) {
+    error_ = InputError{path_, 0, 0, std::string("seek failed: ") + std::strerror(errno)};
+    partial_tail_ = false;
+    return false;
+  }
+  read_ = 0;
+  return true;
+}
+
 bool RawDumpReader::next(std::span<std::uint8_t> out) {
   if (file_ == nullptr || read_ >= frames_ || out.size() < frame_bytes_) {
     return false;
@@ -51,6 +66,7 @@ bool RawDumpReader::next(std::span<std::uint8_t> out) {
     error_ = InputError{path_, 0, static_cast<std::int64_t>(read_ * frame_bytes_ + n),
                         std::string("read error: ") + std::strerror(errno)};
     frames_ = read_;
+    partial_tail_ = false;
     return false;
   }
   ++read_;

@@ -29,6 +29,12 @@ class RawDumpReader {
   std::size_t frame_bytes() const noexcept { return frame_bytes_; }
   // Open failure, empty file, or the trailing partial frame (offset of its first byte).
   const std::optional<InputError>& error() const noexcept { return error_; }
+  // Bytes after the last complete frame (a cut-off capture); 0 for a whole dump.
+  std::uint64_t trailing_bytes() const noexcept { return trailing_; }
+  // True when error() is only the trailing partial frame (the whole frames are all readable).
+  bool only_partial_tail() const noexcept { return partial_tail_ && error_ && frames_ > 0; }
+  // Back to the first frame (--loop); false on a seek error (then error() is set).
+  bool rewind();
   // Reads the next complete frame into `out` (frame_bytes long). False at the end or on a read
   // error (then error() is set).
   bool next(std::span<std::uint8_t> out);
@@ -39,6 +45,8 @@ class RawDumpReader {
   std::FILE* file_ = nullptr;
   std::uint64_t frames_ = 0;
   std::uint64_t read_ = 0;
+  std::uint64_t trailing_ = 0;
+  bool partial_tail_ = false;
   std::optional<InputError> error_;
 };
 

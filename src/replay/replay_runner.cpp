@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "config/daemon_config.h"
+#include "core/latency_histogram.h"
 #include "geometry/camera_file.h"
 #include "replay/estimator_factory.h"
 #include "replay/pose_csv.h"
@@ -36,22 +37,15 @@ struct FileCloser {
   }
 };
 
-StageStats stats_of(std::string name, std::vector<std::int64_t> ns) {
+StageStats stats_of(std::string name, const LatencyHistogram& h) {
   StageStats s;
   s.name = std::move(name);
-  if (ns.empty()) {
+  if (h.count() == 0) {
     return s;
   }
-  double sum = 0;
-  for (auto v : ns) {
-    sum += static_cast<double>(v);
-  }
-  s.mean_us = sum / static_cast<double>(ns.size()) * 1e-3;
-  const std::size_t k = (ns.size() * 99) / 100;
-  std::nth_element(ns.begin(), ns.begin() + static_cast<std::ptrdiff_t>(std::min(k, ns.size() - 1)),
-                   ns.end());
-  s.p99_us = static_cast<double>(ns[std::min(k, ns.size() - 1)]) * 1e-3;
-  s.max_us = static_cast<double>(*std::max_element(ns.begin(), ns.end())) * 1e-3;
+  s.mean_us = h.mean_ns() * 1e-3;
+  s.p99_us = static_cast<double>(h.quantile_ns(0.99)) * 1e-3;
+  s.max_us = static_cast<double>(h.max_ns()) * 1e-3;
   return s;
 }
 
@@ -90,6 +84,10 @@ ReplaySummary run_replay(const ReplayOptions& o) {
 
   // Sidecars: the first fault limits how many frames run.
   std::uint64_t limit = dump.frame_count();
+  const bool partial_ok = o.allow_partial && dump.only_partial_tail();
+  if (partial_ok) {
+    sum.ignored_tail_bytes = dump.trailing_bytes();
+  }
   std::optional<InputError> limit_error;
   bool count_mismatch = false;  // the sidecar is fine, it just does not match the dump
   auto limit_to = [&](std::uint64_t n, const InputError& e, bool mismatch = false) {
@@ -112,6 +110,8 @@ ReplaySummary run_replay(const ReplayOptions& o) {
                           std::to_string(ts->rows.size()) + " timestamps for " +
                               std::to_string(dump.frame_count()) + " frames in " + o.dump_path},
                true);
+    } else if (partial_ok && ts->rows.size() == dump.frame_count() + 1) {
+      // v4l2-ctl stamped the frame it was writing when the capture was cut: not an error.
     } else if (ts->rows.size() > dump.frame_count()) {
       limit_to(dump.frame_count(),
                InputError{ts_path, static_cast<std::int64_t>(dump.frame_count()) + 2, -1,
@@ -159,12 +159,9 @@ ReplaySummary run_replay(const ReplayOptions& o) {
   writer.header();
 
   const auto stages = estimator->stage_names();
-  std::vector<std::vector<std::int64_t>> stage_ns(stages.size());
-  std::vector<std::int64_t> total_ns;
-  for (auto& v : stage_ns) {
-    v.reserve(limit);
-  }
-  total_ns.reserve(limit);
+  // Fixed-size: a soak of millions of frames keeps the same footprint as a short replay.
+  std::vector<LatencyHistogram> stage_hist(stages.size());
+  LatencyHistogram total_hist;
   std::optional<TruthComparison> truth;
   {
     std::string path = o.truth_path.value_or(o.dump_path + ".truth.csv");
@@ -178,49 +175,83 @@ ReplaySummary run_replay(const ReplayOptions& o) {
       truth.emplace(std::move(t));
     }
   }
+  // A faulty input stops after its good prefix, so only a clean one is looped.
+  const std::uint64_t passes = limit_error ? 1 : std::max<std::uint64_t>(1, o.loops);
+  // What one pass adds to frame numbers and times so that they keep increasing: the span of
+  // the pass plus one frame interval (the mean one, from the .ts.csv or --fps).
+  std::uint64_t frame_period = limit;
+  std::int64_t time_period_ns = 0;
+  if (ts && limit > 0) {
+    const FrameStamp& first = ts->rows.front();
+    const FrameStamp& last = ts->rows[limit - 1];
+    frame_period = last.frame - first.frame + 1;
+    const std::int64_t interval_ns =
+        limit > 1 ? (last.t_ns - first.t_ns) / static_cast<std::int64_t>(last.frame - first.frame)
+                  : std::llround(1e9 / fps);
+    time_period_ns = last.t_ns - first.t_ns + interval_ns;
+  }
+  const std::uint64_t total_frames = limit * passes;
   std::vector<std::uint8_t> buffer(frame_bytes);
   const ImageView view = make_view(buffer, sum.format, sum.width, sum.height);
-  for (std::uint64_t i = 0; i < limit; ++i) {
-    if (!dump.next(buffer)) {
-      limit_to(i, dump.error() ? *dump.error() : InputError{o.dump_path, 0, -1, "read failed"});
+  bool stopped = false;
+  for (std::uint64_t pass = 0; pass < passes && !stopped; ++pass) {
+    if (pass > 0 && !dump.rewind()) {
+      limit_to(0, *dump.error());
       break;
     }
-    const std::uint64_t frame_no = ts ? ts->rows[i].frame : i;
-    const VisionMeasurement m = estimator->process(view, frame_no, frame_time(i));
-    writer.row(m);
-    ++sum.frames_processed;
-    sum.frames_ok += m.ok() ? 1 : 0;
-    if (truth && m.ok()) {
-      // The same Euler extraction as the CSV, so the figures describe the written numbers.
-      const EulerZyx e = moire::det_euler_from_rotation(m.target_from_body.R);
-      const double xyz[3] = {m.target_from_body.p.x(), m.target_from_body.p.y(),
-                             m.target_from_body.p.z()};
-      const double rpy[3] = {rad_to_deg(e.roll_rad), rad_to_deg(e.pitch_rad),
-                             rad_to_deg(e.yaw_rad)};
-      truth->add(frame_no, xyz, rpy);
+    for (std::uint64_t i = 0; i < limit; ++i) {
+      if (!dump.next(buffer)) {
+        limit_to(i, dump.error() ? *dump.error() : InputError{o.dump_path, 0, -1, "read failed"});
+        stopped = true;
+        break;
+      }
+      const std::uint64_t base_frame = ts ? ts->rows[i].frame : i;
+      std::uint64_t frame_no = base_frame + pass * frame_period;
+      std::int64_t t_ns = ts ? frame_time(i) + static_cast<std::int64_t>(pass) * time_period_ns
+                             : std::llround(static_cast<double>(i + pass * limit) * (1e9 / fps));
+      const VisionMeasurement m = estimator->process(view, frame_no, t_ns);
+      writer.row(m);
+      ++sum.frames_processed;
+      sum.frames_ok += m.ok() ? 1 : 0;
+      // The truth describes one pass; later passes repeat it, so comparing once is enough.
+      if (truth && m.ok() && pass == 0) {
+        // The same Euler extraction as the CSV, so the figures describe the written numbers.
+        const EulerZyx e = moire::det_euler_from_rotation(m.target_from_body.R);
+        const double xyz[3] = {m.target_from_body.p.x(), m.target_from_body.p.y(),
+                               m.target_from_body.p.z()};
+        const double rpy[3] = {rad_to_deg(e.roll_rad), rad_to_deg(e.pitch_rad),
+                               rad_to_deg(e.yaw_rad)};
+        truth->add(base_frame, xyz, rpy);
+      }
+      std::int64_t tot = 0;
+      for (std::size_t k = 0; k < stages.size(); ++k) {
+        stage_hist[k].add(m.stage_ns[k]);
+        tot += m.stage_ns[k];
+      }
+      total_hist.add(tot);
+      if (o.progress) {
+        o.progress(sum.frames_processed, total_frames);
+      }
     }
-    std::int64_t tot = 0;
-    for (std::size_t k = 0; k < stages.size(); ++k) {
-      stage_ns[k].push_back(m.stage_ns[k]);
-      tot += m.stage_ns[k];
+    if (!stopped) {
+      ++sum.loops_done;
     }
-    total_ns.push_back(tot);
   }
   if (std::fflush(out.get()) != 0 || !writer.ok()) {
     throw std::runtime_error(o.out_path + ": write failed: " + std::strerror(errno));
   }
   for (std::size_t k = 0; k < stages.size(); ++k) {
-    sum.stages.push_back(stats_of(std::string(stages[k]), std::move(stage_ns[k])));
+    sum.stages.push_back(stats_of(std::string(stages[k]), stage_hist[k]));
   }
-  sum.stages.push_back(stats_of("total", std::move(total_ns)));
+  sum.stages.push_back(stats_of("total", total_hist));
   if (truth) {
     sum.truth = truth->figures();
   }
   // A cut-off dump explains a timestamp count that does not match, so it is the one reported.
   if (limit_error && !(count_mismatch && dump.error())) {
     sum.error = limit_error;
-  } else if (dump.error()) {
-    sum.error = dump.error();  // the trailing partial frame
+  } else if (dump.error() && !(partial_ok && dump.only_partial_tail())) {
+    sum.error = dump.error();  // the trailing partial frame (or a read error)
   }
   return sum;
 }
@@ -233,6 +264,18 @@ std::string format_summary(const ReplaySummary& s, const std::string& out_path) 
                 static_cast<unsigned long long>(s.frames_in_dump), s.width, s.height,
                 std::string(to_string(s.format)).c_str(), s.estimator.c_str());
   t += line;
+  if (s.loops_done > 1) {
+    std::snprintf(line, sizeof line, "  looped the dump %llu times\n",
+                  static_cast<unsigned long long>(s.loops_done));
+    t += line;
+  }
+  if (s.ignored_tail_bytes > 0) {
+    std::snprintf(line, sizeof line,
+                  "  --allow-partial: ignored the last %llu bytes (a partial frame of %zu)\n",
+                  static_cast<unsigned long long>(s.ignored_tail_bytes),
+                  deckhand::frame_bytes(s.format, s.width, s.height));
+    t += line;
+  }
   const double rate = s.frames_processed ? 100.0 * s.frames_ok / s.frames_processed : 0.0;
   std::snprintf(line, sizeof line, "  pose measured in %llu frames (%.1f %%), lost %llu\n",
                 static_cast<unsigned long long>(s.frames_ok), rate,

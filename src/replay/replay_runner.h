@@ -7,6 +7,7 @@
 // replay at the first frame they affect; every frame before it is processed and written, then
 // the run reports the fault in one line and fails. Thread-bound to the calling thread.
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -29,8 +30,18 @@ struct ReplayOptions {
   bool timing_columns = false;              // --timings (breaks byte-identity)
   // Ground truth to compare with: --truth, else DUMP.truth.csv when it exists; "" = none.
   std::optional<std::string> truth_path;
+  // --allow-partial: a dump cut off mid-frame replays its whole frames (the tail is reported in
+  // the summary, not as an error); a .ts.csv with one row for that cut frame is accepted too.
+  bool allow_partial = false;
+  // --loop N: the dump N times, frame numbers and times continued (soak runs). A fault in the
+  // dump or a sidecar stops after the first pass, as without --loop.
+  std::uint64_t loops = 1;
+  // Called after every frame (the caller throttles what it draws); may be empty.
+  std::function<void(std::uint64_t frames_done, std::uint64_t frames_total)> progress;
 };
 
+// Per-stage time over the run, from a fixed-size LatencyHistogram (so memory stays flat over a
+// soak): mean and max exact, p99 the upper edge of its bin (1 µs below 100 µs, ≤ 9 % above).
 struct StageStats {
   std::string name;
   double mean_us = 0;
@@ -45,6 +56,8 @@ struct ReplaySummary {
   std::uint64_t frames_in_dump = 0;
   std::uint64_t frames_processed = 0;
   std::uint64_t frames_ok = 0;
+  std::uint64_t loops_done = 0;          // complete passes over the dump
+  std::uint64_t ignored_tail_bytes = 0;  // --allow-partial: the cut-off frame's bytes
   bool timestamps_from_file = false;
   double fps_used = 0;
   std::size_t imu_samples = 0;

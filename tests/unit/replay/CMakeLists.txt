@@ -13,3 +13,12 @@ add_test(NAME replay_cli
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/replay_cli.cmake)
 set_tests_properties(replay_cli PROPERTIES FIXTURES_REQUIRED replay_dump LABELS integration
                      TIMEOUT 300)
+# Soak (issue 10): RSS flat over a --loop replay. The short form runs in every suite (ASan
+# too); the million-frame form is `slow`.
+deckhand_add_test(NAME test_replay_soak
+  SOURCES test_replay_soak.cpp
+  LIBS deckhand_replay deckhand_render)
+set_tests_properties(test_replay_soak PROPERTIES
+  ENVIRONMENT "GTEST_FILTER=ReplaySoak.Short")
+add_test(NAME test_replay_soak_million COMMAND test_replay_soak --gtest_filter=ReplaySoak.MillionFrames)
+set_tests_properties(test_replay_soak_million PROPERTIES LABELS "unit;slow" TIMEOUT 3600)

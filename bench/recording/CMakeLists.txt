@@ -1,0 +1,2 @@
+deckhand_add_bench(bench_recording bench_recording.cpp)
+target_link_libraries(bench_recording PRIVATE deckhand_recording)

@@ -1,0 +1,217 @@
+// deckhand record --device /dev/videoN --out DIR [--frames N] [--duration-s S] [--config FILE]
+//                 [--camera FILE] [--format F] [--size WxH] [--fps F] [--name NAME]
+//                 [--imu DEVICE --imu-protocol gx1|mip [--imu-baud B]]
+//
+// Records camera frames (and IMU samples) with the flight drivers into DIR/NAME (SPEC §5) with
+// NAME.ts.csv, NAME.imu.csv and NAME.config.toml, through the same Recorder the daemon uses
+// (src/recording/): frames are copied out of the V4L2 buffer into the recorder's own buffers so
+// the camera gets its buffer back at once; a slow disk drops frames, counted and reported.
+// `deckhand replay DIR/NAME --camera ... --target ...` replays the result. Lives in src/wiring/
+// because it opens devices (drivers/).
+#include <atomic>
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <thread>
+
+#include "cli/command_registry.h"
+#include "config/daemon_config.h"
+#include "core/clock.h"
+#include "drivers/camera/formats.h"
+#include "drivers/camera/v4l2_camera.h"
+#include "drivers/imu/imu_driver.h"
+#include "drivers/imu/imu_reader.h"
+#include "geometry/camera_file.h"
+#include "recording/recorder.h"
+#include "replay/sidecars.h"
+
+namespace deckhand::cli {
+namespace {
+
+using namespace deckhand::camera;
+
+struct RecordOptions {
+  std::string device, out, name = "capture.raw", config_path, camera_path, format, size;
+  double fps = -1;
+  std::uint64_t frames = 300;
+  double duration_s = 0;
+  std::string imu_device, imu_protocol = "gx1";
+  std::uint32_t imu_baud = 0;
+};
+
+[[noreturn]] void bad_input(const std::string& message) {
+  throw ConfigError(message);
+}
+
+CaptureSettings settings_for(const RecordOptions& o) {
+  CaptureSettings s;
+  s.fourcc = fourcc_of(PixelFormat::kYuyv);
+  std::string model = o.camera_path;
+  if (!o.config_path.empty()) {
+    const DaemonConfig c = load_daemon_config(o.config_path);
+    s.device = c.camera.device;
+    s.fps = c.camera.fps;
+    s.buffers = c.camera.buffers;
+    s.exposure_us = c.camera.exposure_us;
+    s.gain = c.camera.gain;
+    if (model.empty()) {
+      model = c.camera.model_path;
+    }
+  }
+  if (!model.empty()) {
+    const CameraFile cam = load_camera_file(model);
+    s.width_px = cam.model.width();
+    s.height_px = cam.model.height();
+    s.fourcc = fourcc_of(cam.model.pixel_format());
+  }
+  if (!o.device.empty()) {
+    s.device = o.device;
+  }
+  if (!o.format.empty()) {
+    const auto code = parse_fourcc(o.format);
+    if (!code) {
+      bad_input("--format " + o.format + ": not a pixel format name or four-character code");
+    }
+    s.fourcc = *code;
+  }
+  if (!o.size.empty()) {
+    int w = 0, h = 0;
+    char tail = 0;
+    if (std::sscanf(o.size.c_str(), "%dx%d%c", &w, &h, &tail) != 2 || w <= 0 || h <= 0) {
+      bad_input("--size " + o.size + ": expected WIDTHxHEIGHT, e.g. 640x480");
+    }
+    s.width_px = w;
+    s.height_px = h;
+  }
+  if (o.fps >= 0) {
+    s.fps = o.fps;
+  }
+  return s;
+}
+
+int run_record(const RecordOptions& o) {
+  if (o.device.empty() && o.config_path.empty()) {
+    bad_input("--device or --config (its [camera] device) is needed");
+  }
+  const CaptureSettings settings = settings_for(o);
+  std::string config_text;
+  if (!o.config_path.empty()) {
+    std::string why;
+    const auto text = replay::read_text_file(o.config_path, &why);
+    if (!text) {
+      bad_input(o.config_path + ": " + why);
+    }
+    config_text = *text;
+  }
+  V4l2Camera cam;
+  const CameraStatus st = cam.start(settings);
+  if (!st.ok()) {
+    std::fprintf(stderr, "deckhand record: %s\n", st.message.c_str());
+    return kExitFailure;
+  }
+  const GrantedFormat g = cam.granted();
+  std::printf("granted: %s\n", describe(g).c_str());
+  std::fflush(stdout);
+  config_text += "\n# deckhand record: " + describe(g) + "\n";
+
+  recording::RecorderSettings rs;
+  rs.out_dir = o.out;
+  rs.name = o.name;
+  rs.format = g.format;
+  rs.width = g.width_px;
+  rs.height = g.height_px;
+  rs.config_text = config_text;
+  recording::Recorder rec(rs);
+
+  std::atomic<bool> stop{false};
+  std::thread imu_thread;
+  std::unique_ptr<imu::ImuReader> imu_reader;
+  if (!o.imu_device.empty()) {
+    imu::ImuConfig ic;
+    ic.device = o.imu_device;
+    ic.protocol = o.imu_protocol == "mip" ? imu::ImuProtocol::kMip : imu::ImuProtocol::kGx1;
+    ic.baud =
+        o.imu_baud != 0 ? o.imu_baud : (ic.protocol == imu::ImuProtocol::kMip ? 115200 : 38400);
+    imu_reader = std::make_unique<imu::ImuReader>(ic, imu::make_imu_driver(ic));
+    imu_thread = std::thread([&] {
+      imu::ImuDriver::SampleBuffer buf;
+      while (!stop.load(std::memory_order_relaxed)) {
+        const std::size_t n = imu_reader->step(monotonic_ns(), 50, buf);
+        for (std::size_t k = 0; k < n; ++k) {
+          recording::RecorderImuSample s;
+          s.t_ns = buf[k].t_ns;
+          for (int a = 0; a < 3; ++a) {
+            s.gyro_rad_s[a] = buf[k].gyro_B_rad_s[a];
+            s.accel_m_s2[a] = buf[k].accel_B_m_s2[a];
+          }
+          rec.push_imu(s);
+        }
+      }
+    });
+  }
+  const std::int64_t t_start = monotonic_ns();
+  const std::int64_t t_limit =
+      o.duration_s > 0 ? t_start + static_cast<std::int64_t>(o.duration_s * 1e9) : 0;
+  std::uint64_t frames = 0;
+  while (frames < o.frames && (t_limit == 0 || monotonic_ns() < t_limit)) {
+    CaptureEvent e = cam.next();
+    if (e.kind != CaptureEventKind::kFrame) {
+      std::fprintf(stderr, "deckhand record: camera event %s (errno %d)\n", event_name(e.kind),
+                   e.error_number);
+      continue;
+    }
+    const FrameInfo& info = e.frame.info();
+    rec.push_frame(e.frame.view(), info.sequence, info.t_capture_ns);
+    ++frames;
+  }
+  const CaptureStats cs = cam.stats();
+  cam.stop();
+  stop = true;
+  if (imu_thread.joinable()) {
+    imu_thread.join();
+  }
+  rec.stop();
+  const recording::RecorderStats rst = rec.stats();
+  std::printf(
+      "recorded %llu of %llu frames to %s (%llu dropped: queue full, %llu rejected), %llu IMU "
+      "samples (%llu dropped), camera dropped %llu\n",
+      static_cast<unsigned long long>(rst.frames_written), static_cast<unsigned long long>(frames),
+      rec.dump_path().c_str(), static_cast<unsigned long long>(rst.frames_dropped),
+      static_cast<unsigned long long>(rst.frames_rejected),
+      static_cast<unsigned long long>(rst.imu_written),
+      static_cast<unsigned long long>(rst.imu_dropped),
+      static_cast<unsigned long long>(cs.dropped));
+  if (const auto err = rec.error()) {
+    std::fprintf(stderr, "deckhand record: %s\n", err->c_str());
+    return kExitFailure;
+  }
+  return kExitOk;
+}
+
+const CommandRegistration registration{
+    260, "record", [](CLI::App& app) -> CommandMain {
+      auto o = std::make_shared<RecordOptions>();
+      auto* sub = app.add_subcommand(
+          "record", "Record camera frames (and IMU samples) as a replayable dump (SPEC 5)");
+      sub->add_option("--device", o->device, "V4L2 device (default: [camera] device of --config)");
+      sub->add_option("--out", o->out, "Output directory")->required();
+      sub->add_option("--name", o->name, "Dump file name in the directory")->capture_default_str();
+      sub->add_option("-n,--frames", o->frames, "Frames to record")->capture_default_str();
+      sub->add_option("--duration-s", o->duration_s, "Stop after S seconds (also)");
+      sub->add_option("--config", o->config_path, "Daemon config (camera settings; copied)")
+          ->check(CLI::ExistingFile);
+      sub->add_option("--camera", o->camera_path, "Camera file: size and pixel format")
+          ->check(CLI::ExistingFile);
+      sub->add_option("--format", o->format, "GREY, YUYV or RGB24");
+      sub->add_option("--size", o->size, "WIDTHxHEIGHT");
+      sub->add_option("--fps", o->fps, "Frame rate to ask for");
+      sub->add_option("--imu", o->imu_device, "Serial IMU to record alongside");
+      sub->add_option("--imu-protocol", o->imu_protocol, "gx1 | mip")
+          ->check(CLI::IsMember({"gx1", "mip"}))
+          ->capture_default_str();
+      sub->add_option("--imu-baud", o->imu_baud, "IMU baud rate (default: gx1 38400, mip 115200)");
+      return [o] { return run_record(*o); };
+    }};
+
+}  // namespace
+}  // namespace deckhand::cli
