@@ -21,4 +21,6 @@ deckhand_add_test(NAME test_replay_soak
 set_tests_properties(test_replay_soak PROPERTIES
   ENVIRONMENT "GTEST_FILTER=ReplaySoak.Short")
 add_test(NAME test_replay_soak_million COMMAND test_replay_soak --gtest_filter=ReplaySoak.MillionFrames)
-set_tests_properties(test_replay_soak_million PROPERTIES LABELS "unit;slow" TIMEOUT 3600)
+add_test(NAME test_replay_soak_measured COMMAND test_replay_soak --gtest_filter=ReplaySoak.MeasuredFrames)
+set_tests_properties(test_replay_soak_million test_replay_soak_measured PROPERTIES
+  LABELS "unit;slow" TIMEOUT 3600)

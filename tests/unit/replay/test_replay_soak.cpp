@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "geometry/camera_file.h"
 #include "replay/replay_runner.h"
 #include "tests/unit/moire/moire_scenes.h"
 
@@ -30,19 +31,25 @@ long rss_pages() {
   return resident;
 }
 
-// 8 rendered 160x120 YUYV frames (the MT-1 scene at a small size: cheap to estimate).
-std::string make_small_dump() {
-  const std::string dir = std::string(DECKHAND_BINARY_DIR) + "/replay_soak";
-  fs::create_directories(dir);
-  const std::string path = dir + "/small.raw";
-  CameraFile cam = moire::test::cam_moire(PixelFormat::kYuyv);
-  cam.model.set_size(160, 120);
+// 8 rendered MT-1 frames, either from cam-moire (640x480: every frame gives a pose, ~1,500
+// frames/s here) or from a 160x120 camera (its lens scaled by 1/4: the estimator finds no target
+// and rejects each frame, ~50,000 frames/s — the path for a million-frame run).
+const std::string kSoakDir = std::string(DECKHAND_BINARY_DIR) + "/replay_soak";
+
+std::string make_dump(bool small) {
+  fs::create_directories(kSoakDir);
+  const std::string cam_path = kSoakDir + "/cam-160.toml";
+  std::ofstream(cam_path) << "name = \"cam-160\"\nwidth_px = 160\nheight_px = 120\n"
+                             "pixel_format = \"YUYV\"\n[intrinsics]\nfx_px = 150.0\n"
+                             "fy_px = 150.0\ncx_px = 79.5\ncy_px = 59.5\n";
+  const std::string path = kSoakDir + (small ? "/small.raw" : "/full.raw");
+  const CameraFile cam = small ? load_camera_file(cam_path) : moire::test::cam_moire();
   const TargetFile tf = moire::test::mt1();
   render::Renderer r(cam, tf);
   std::ofstream dump(path, std::ios::binary);
   for (int i = 0; i < 8; ++i) {
     render::RenderRequest req;
-    req.target_from_body = moire::test::pose_from(0.01 * i, 0.0, -0.7, 1.0, -1.0, 30.0 + i);
+    req.target_from_body = moire::test::pose_from(0.005 * i, 0.0, -0.55, 1.0, -1.0, 30.0 + i);
     req.seed = 40 + static_cast<std::uint64_t>(i);
     const auto f = r.render(req);
     dump.write(reinterpret_cast<const char*>(f.data()), static_cast<std::streamsize>(f.size()));
@@ -50,14 +57,13 @@ std::string make_small_dump() {
   return path;
 }
 
-void soak(std::uint64_t loops) {
-  const std::string dump = make_small_dump();
+void soak(std::uint64_t loops, bool small) {
+  const std::string dump = make_dump(small);
   ReplayOptions o;
   o.dump_path = dump;
-  o.camera_path = std::string(DECKHAND_SOURCE_DIR) + "/config/cameras/cam-moire.toml";
+  o.camera_path = small ? kSoakDir + "/cam-160.toml"
+                        : std::string(DECKHAND_SOURCE_DIR) + "/config/cameras/cam-moire.toml";
   o.target_path = std::string(DECKHAND_SOURCE_DIR) + "/config/targets/mt1.toml";
-  o.size = std::make_pair(160, 120);
-  o.pixel_format = PixelFormat::kYuyv;
   o.out_path = "/dev/null";  // the rows are formatted and written; only the disk is spared
   o.loops = loops;
   const std::uint64_t total = loops * 8;
@@ -83,6 +89,9 @@ void soak(std::uint64_t loops) {
   ASSERT_FALSE(s.error) << s.error->text();
   EXPECT_EQ(s.frames_processed, total);
   EXPECT_EQ(s.loops_done, loops);
+  if (!small) {
+    EXPECT_EQ(s.frames_ok, total) << "the full-size scene gives a pose in every frame";
+  }
   ASSERT_GE(samples, 100u);
   const long page_kb = ::sysconf(_SC_PAGESIZE) / 1024;
   std::printf(
@@ -95,11 +104,15 @@ void soak(std::uint64_t loops) {
 }
 
 TEST(ReplaySoak, Short) {
-  soak(2'500);  // 20,000 frames
+  soak(250, false);  // 2,000 measured frames: fits ASan and qemu-user
 }
 
 TEST(ReplaySoak, MillionFrames) {
-  soak(125'000);  // 1,000,000 frames
+  soak(125'000, true);  // 1,000,000 rejected frames
+}
+
+TEST(ReplaySoak, MeasuredFrames) {
+  soak(25'000, false);  // 200,000 measured frames (about a minute here)
 }
 
 }  // namespace
