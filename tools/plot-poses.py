@@ -71,8 +71,13 @@ def main():
         fail(3, f"matplotlib is missing for {sys.executable} (apt-get install python3-matplotlib)")
     # Reproducible files: no timestamp or software version in the PNG metadata.
     matplotlib.rcParams["svg.hashsalt"] = "deckhand"
-    poses = read_rows(a.poses, ("t_ns",) + POS + ATT)
-    truth = read_rows(a.truth, ("t_ns",) + POS + ATT) if a.truth else None
+    poses = read_rows(a.poses, ("frame", "t_ns") + POS + ATT)
+    truth = read_rows(a.truth, ("frame", "t_ns") + POS + ATT) if a.truth else None
+    # Truth is matched by frame number, as replay compares it: a truth row is drawn at the time
+    # of the replayed frame with its number (its own t_ns only for frames not replayed).
+    t_of_frame = {r["frame"]: r["t_ns"] for r in poses}
+    for r in truth or []:
+        r["t_ns"] = t_of_frame.get(r["frame"], r["t_ns"])
     os.makedirs(a.out, exist_ok=True)
     t0 = poses[0]["t_ns"] if poses else 0.0
     if truth:
