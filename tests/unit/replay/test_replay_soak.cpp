@@ -36,13 +36,20 @@ long rss_pages() {
 // and rejects each frame, ~50,000 frames/s — the path for a million-frame run).
 const std::string kSoakDir = std::string(DECKHAND_BINARY_DIR) + "/replay_soak";
 
+std::string cam_160_path() {
+  return kSoakDir + "/" + ::testing::UnitTest::GetInstance()->current_test_info()->name() +
+         ".cam-160.toml";
+}
+
 std::string make_dump(bool small) {
   fs::create_directories(kSoakDir);
-  const std::string cam_path = kSoakDir + "/cam-160.toml";
+  const std::string cam_path = cam_160_path();
   std::ofstream(cam_path) << "name = \"cam-160\"\nwidth_px = 160\nheight_px = 120\n"
                              "pixel_format = \"YUYV\"\n[intrinsics]\nfx_px = 150.0\n"
                              "fy_px = 150.0\ncx_px = 79.5\ncy_px = 59.5\n";
-  const std::string path = kSoakDir + (small ? "/small.raw" : "/full.raw");
+  // One dump per test, so that the short and the long forms may run at the same time.
+  const std::string path =
+      kSoakDir + "/" + ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".raw";
   const CameraFile cam = small ? load_camera_file(cam_path) : moire::test::cam_moire();
   const TargetFile tf = moire::test::mt1();
   render::Renderer r(cam, tf);
@@ -61,8 +68,8 @@ void soak(std::uint64_t loops, bool small) {
   const std::string dump = make_dump(small);
   ReplayOptions o;
   o.dump_path = dump;
-  o.camera_path = small ? kSoakDir + "/cam-160.toml"
-                        : std::string(DECKHAND_SOURCE_DIR) + "/config/cameras/cam-moire.toml";
+  o.camera_path =
+      small ? cam_160_path() : std::string(DECKHAND_SOURCE_DIR) + "/config/cameras/cam-moire.toml";
   o.target_path = std::string(DECKHAND_SOURCE_DIR) + "/config/targets/mt1.toml";
   o.out_path = "/dev/null";  // the rows are formatted and written; only the disk is spared
   o.loops = loops;
