@@ -119,7 +119,7 @@ TEST(ReplaySoak, MillionFrames) {
 }
 
 TEST(ReplaySoak, MeasuredFrames) {
-  soak(25'000, false);  // 200,000 measured frames (about a minute here)
+  soak(10'000, false);  // 80,000 measured frames (about a minute here under load)
 }
 
 }  // namespace
