@@ -8,7 +8,7 @@ namespace deckhand::bench {
 std::int64_t map_to_ppm(double collective, double roll, double pitch, double yaw) {
   static StickMapper mapper(default_ppm_config());
   static ChannelFrame frame;
-  StickCommand c;
+  TransmitterInputs c;
   c.collective = collective;
   c.roll = roll;
   c.pitch = pitch;

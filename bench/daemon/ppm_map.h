@@ -1,6 +1,6 @@
 #pragma once
-// The PPM mapping step for the benchmark, in its own translation unit: rc/stick_mapper.h and
-// control/stick_command.h both declare deckhand::StickCommand, so no file may include both.
+// The PPM mapping step for the benchmark (rc's TransmitterInputs → channel pulses), in its own
+// translation unit so the benchmark's main file stays with the control types.
 #include <cstdint>
 
 namespace deckhand::bench {

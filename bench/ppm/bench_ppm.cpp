@@ -98,7 +98,7 @@ BENCHMARK(BM_GpioEdgeErrorChip)->Arg(150)->Iterations(200)->UseRealTime();
 
 void BM_StickMapperMap(benchmark::State& state) {
   StickMapper m(default_ppm_config());
-  StickCommand c;
+  TransmitterInputs c;
   ChannelFrame f;
   double x = 0.0;
   for (auto _ : state) {

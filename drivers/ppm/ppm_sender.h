@@ -25,7 +25,7 @@ namespace deckhand {
 struct TimedStickCommand {
   std::int64_t t_ns = 0;  // CLOCK_MONOTONIC time the controller produced it
   bool valid = false;
-  StickCommand command;
+  TransmitterInputs command;
 };
 
 struct PpmSenderStats {

@@ -43,9 +43,8 @@ class ImuSource {
 };
 
 // Normalised sticks as control/stick_command.h defines them (collective [0, 1], roll/pitch/yaw
-// [-1, 1]). A separate type on purpose: rc/stick_mapper.h declares another deckhand::StickCommand
-// (with armed/mode), so no translation unit may see both; the pipeline speaks this one and the
-// PPM adapter in src/wiring converts.
+// [-1, 1]). The pipeline speaks this one; the PPM adapter in src/wiring converts it into rc's
+// TransmitterInputs (sticks plus arm and mode channels).
 struct Sticks {
   double collective = 0.0;
   double roll = 0.0;

@@ -54,7 +54,7 @@ std::int32_t StickMapper::stick(int channel, double u) noexcept {
   return clamp_us(channel, c.centre_us + u * c.half_range_us);
 }
 
-void StickMapper::map(const StickCommand& command, ChannelFrame& out) noexcept {
+void StickMapper::map(const TransmitterInputs& command, ChannelFrame& out) noexcept {
   ++stats_.frames;
   out.count = count_;
   for (int i = 0; i < count_; ++i) {
@@ -85,7 +85,7 @@ void StickMapper::map(const StickCommand& command, ChannelFrame& out) noexcept {
 ChannelFrame StickMapper::neutral_frame() const noexcept {
   StickMapper copy = *this;
   ChannelFrame f;
-  copy.map(StickCommand{}, f);
+  copy.map(TransmitterInputs{}, f);
   return f;
 }
 

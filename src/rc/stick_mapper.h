@@ -21,7 +21,7 @@
 
 namespace deckhand {
 
-struct StickCommand {
+struct TransmitterInputs {
   double collective = 0.0;
   double roll = 0.0;
   double pitch = 0.0;
@@ -43,7 +43,7 @@ class StickMapper {
   // `config` must have passed validate_ppm_config.
   explicit StickMapper(const PpmConfig& config);
 
-  void map(const StickCommand& command, ChannelFrame& out) noexcept;
+  void map(const TransmitterInputs& command, ChannelFrame& out) noexcept;
   // The per-channel failsafe values (what the encoder holds in failsafe-hold mode).
   const ChannelFrame& failsafe_frame() const noexcept { return failsafe_; }
   // Every channel at its neutral: sticks centred, collective at min, disarmed, mode 0.

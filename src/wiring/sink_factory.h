@@ -1,8 +1,7 @@
 #pragma once
 // Builds the hardware stage adapters (wiring/sinks.h) behind the pipeline's interfaces. Kept
-// apart from sinks.h so that code seeing pipeline/pipeline.h (control's StickCommand) never
-// also sees drivers/ppm (rc's StickCommand, a different type of the same name). Start-up only;
-// free functions, reentrant.
+// apart from sinks.h so that code seeing the pipeline does not also pull in drivers/ppm.
+// Start-up only; free functions, reentrant.
 #include <memory>
 #include <string>
 

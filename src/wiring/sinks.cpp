@@ -27,7 +27,7 @@ void PpmSenderSink::emit(const pipeline::TimedCommand& command, std::int64_t fra
   TimedStickCommand& c = sender_.commands().writable();
   c.t_ns = command.t_ns;
   c.valid = command.valid;
-  c.command = StickCommand{};
+  c.command = TransmitterInputs{};
   c.command.collective = command.command.collective;
   c.command.roll = command.command.roll;
   c.command.pitch = command.command.pitch;

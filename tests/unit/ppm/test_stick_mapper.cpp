@@ -17,7 +17,7 @@ TEST(StickMapper, AetrCentresAndEnds) {
   const PpmConfig c = default_ppm_config();
   StickMapper m(c);
   ChannelFrame f;
-  m.map(StickCommand{}, f);
+  m.map(TransmitterInputs{}, f);
   ASSERT_EQ(f.count, 8);
   EXPECT_DOUBLE_EQ(us(f, 1), 1500.0);  // A roll
   EXPECT_DOUBLE_EQ(us(f, 2), 1500.0);  // E pitch
@@ -25,7 +25,7 @@ TEST(StickMapper, AetrCentresAndEnds) {
   EXPECT_DOUBLE_EQ(us(f, 4), 1500.0);  // R yaw
   EXPECT_DOUBLE_EQ(us(f, 5), 1000.0);  // mode 0
   EXPECT_DOUBLE_EQ(us(f, 6), 1000.0);  // disarmed
-  StickCommand cmd;
+  TransmitterInputs cmd;
   cmd.roll = 1.0;
   cmd.pitch = -1.0;
   cmd.collective = 0.75;
@@ -47,7 +47,7 @@ TEST(StickMapper, TaerOrderPutsThrottleFirst) {
   c.channel_order = "TAER";
   c.stick_channel = {1, 2, 0, 3};
   StickMapper m(c);
-  StickCommand cmd;
+  TransmitterInputs cmd;
   cmd.collective = 1.0;
   cmd.roll = -0.5;
   ChannelFrame f;
@@ -62,7 +62,7 @@ TEST(StickMapper, EndPointsTrimAndReverse) {
   c.channels[0] = {1100.0, 1900.0, 20.0, false, 1500.0};  // roll: trimmed
   c.channels[1] = {1000.0, 2000.0, 0.0, true, 1500.0};    // pitch: reversed
   StickMapper m(c);
-  StickCommand cmd;
+  TransmitterInputs cmd;
   cmd.roll = 0.5;
   cmd.pitch = 0.25;
   ChannelFrame f;
@@ -80,7 +80,7 @@ TEST(StickMapper, EndPointsTrimAndReverse) {
 TEST(StickMapper, OutOfRangeAndNonFiniteInputsAreCountedNotFlown) {
   const PpmConfig c = default_ppm_config();
   StickMapper m(c);
-  StickCommand cmd;
+  TransmitterInputs cmd;
   cmd.roll = 7.0;
   cmd.yaw = -1e300;
   cmd.pitch = std::numeric_limits<double>::quiet_NaN();
@@ -105,7 +105,7 @@ TEST(StickMapper, OutOfRangeAndNonFiniteInputsAreCountedNotFlown) {
 TEST(StickMapper, SubMicrosecondResolutionIsKept) {
   const PpmConfig c = default_ppm_config();
   StickMapper m(c);
-  StickCommand cmd;
+  TransmitterInputs cmd;
   cmd.roll = 0.0011;  // 0.55 µs
   ChannelFrame f;
   m.map(cmd, f);
