@@ -59,6 +59,5 @@ if(DECKHAND_BENCH)
   add_subdirectory(bench)
 endif()
 
-install(TARGETS deckhand RUNTIME DESTINATION bin)
-install(FILES config/deckhand.toml DESTINATION /etc/deckhand)
-install(DIRECTORY config/cameras config/targets DESTINATION /etc/deckhand)
+# Install rules and the per-architecture .deb (docs/packaging.md).
+include(cmake/Packaging.cmake)
