@@ -119,10 +119,14 @@ done
   fail "deckhand.service was enabled on install"
 
 # systemd-analyze verify needs no running systemd; it checks the unit's syntax, ExecStart's
-# binary and the directives this systemd knows. Any message is a finding.
-verify=$(systemd-analyze verify "$unit" 2>&1) || fail "systemd-analyze verify: $verify"
+# binary and the directives this systemd knows. Any message is a finding. Its man: check runs
+# man(1), which minimal images lack, so the page is looked up here only where man exists.
+verify=$(systemd-analyze verify --man=no "$unit" 2>&1) || fail "systemd-analyze verify: $verify"
 [ -z "$verify" ] || fail "systemd-analyze verify: $verify"
 echo "deb: systemd-analyze verify clean"
+if command -v man >/dev/null; then
+  man -w deckhand >/dev/null || fail "man deckhand(1) (the unit's Documentation=) not found"
+fi
 # Exposure score (0 = locked down, 10 = unprotected); the threshold catches a lost directive.
 systemd-analyze security --offline=yes --threshold=25 "$unit" | tail -1 ||
   fail "systemd-analyze security: exposure above 2.5 (see the table above)"
@@ -135,7 +139,12 @@ as_daemon /usr/bin/deckhand run --check-config --config "$config"
 # ---- upgrade keeps an edited conffile and the user --------------------------------------------
 echo "# edited by deb.sh" >>"$config"
 uid=$(id -u deckhand)
-next=$(package "$release_dir" "$out/upgrade" -D CPACK_PACKAGE_VERSION="$version+ci1")
+# The same package with a higher version: repacked, not rebuilt (cpack would strip again).
+rm -rf "$out/upgrade" && mkdir -p "$out/upgrade"
+dpkg-deb -R "$deb" "$out/upgrade/tree"
+sed -i "s/^Version: .*/Version: $version+ci1/" "$out/upgrade/tree/DEBIAN/control"
+next=$out/upgrade/deckhand_${version}+ci1_amd64.deb
+dpkg-deb -Zxz --root-owner-group -b "$out/upgrade/tree" "$next" >/dev/null
 apt-get install -y -qq --no-install-recommends -o Dpkg::Options::=--force-confdef \
   -o Dpkg::Options::=--force-confold "$next" >/dev/null
 [ "$(dpkg-query -W -f='${Version}' deckhand)" = "$version+ci1" ] || fail "upgrade not installed"
