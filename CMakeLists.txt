@@ -52,12 +52,12 @@ add_subdirectory(drivers)
 # The executable links every project library (declared with deckhand_library).
 get_property(DECKHAND_ALL_LIBRARIES GLOBAL PROPERTY DECKHAND_LIBRARIES)
 target_link_libraries(deckhand_cli_deps INTERFACE ${DECKHAND_ALL_LIBRARIES})
+# Install rules and the per-architecture .deb (docs/packaging.md); before tests/, whose
+# packaging tests use its variables.
+include(cmake/Packaging.cmake)
 if(DECKHAND_TESTS)
   add_subdirectory(tests)
 endif()
 if(DECKHAND_BENCH)
   add_subdirectory(bench)
 endif()
-
-# Install rules and the per-architecture .deb (docs/packaging.md).
-include(cmake/Packaging.cmake)
