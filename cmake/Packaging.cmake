@@ -12,8 +12,8 @@ if(CMAKE_INSTALL_PREFIX_INITIALIZED_TO_DEFAULT)
   set(CMAKE_INSTALL_PREFIX /usr CACHE PATH "Install prefix (the systemd unit expects /usr)" FORCE)
 endif()
 if(NOT CMAKE_INSTALL_PREFIX STREQUAL "/usr")
-  message(WARNING "CMAKE_INSTALL_PREFIX is ${CMAKE_INSTALL_PREFIX}: the installed "
-                  "deckhand.service still runs /usr/bin/deckhand")
+  message(STATUS "CMAKE_INSTALL_PREFIX is ${CMAKE_INSTALL_PREFIX}: the installed "
+                 "deckhand.service still runs /usr/bin/deckhand")
 endif()
 
 set(DECKHAND_DEB_MAINTAINER "deckhand maintainers <maintainers@deckhand.invalid>"

@@ -143,14 +143,25 @@ uid=$(id -u deckhand)
 rm -rf "$out/upgrade" && mkdir -p "$out/upgrade"
 dpkg-deb -R "$deb" "$out/upgrade/tree"
 sed -i "s/^Version: .*/Version: $version+ci1/" "$out/upgrade/tree/DEBIAN/control"
+# The new version changes two conffiles: one the administrator edited (dpkg keeps the local one
+# and leaves the package's as .dpkg-dist) and one they did not (dpkg takes the new one).
+echo "# new in $version+ci1" >>"$out/upgrade/tree$config"
+echo "# new in $version+ci1" >>"$out/upgrade/tree/etc/deckhand/targets/h1.toml"
+(cd "$out/upgrade/tree" && find . -path ./DEBIAN -prune -o -type f -printf '%P\0' | sort -z |
+  xargs -0 md5sum >DEBIAN/md5sums)
 next=$out/upgrade/deckhand_${version}+ci1_amd64.deb
 dpkg-deb -Zxz --root-owner-group -b "$out/upgrade/tree" "$next" >/dev/null
 apt-get install -y -qq --no-install-recommends -o Dpkg::Options::=--force-confdef \
   -o Dpkg::Options::=--force-confold "$next" >/dev/null
 [ "$(dpkg-query -W -f='${Version}' deckhand)" = "$version+ci1" ] || fail "upgrade not installed"
 tail -1 "$config" | grep -qx "# edited by deb.sh" || fail "upgrade lost the edit to $config"
+tail -1 "$config.dpkg-dist" | grep -qx "# new in $version+ci1" ||
+  fail "upgrade: the package's new $config is not kept as $config.dpkg-dist"
+tail -1 /etc/deckhand/targets/h1.toml | grep -qx "# new in $version+ci1" ||
+  fail "upgrade did not update the unedited conffile /etc/deckhand/targets/h1.toml"
 [ "$(id -u deckhand)" = "$uid" ] || fail "upgrade re-created the user"
-echo "deb: upgrade $version -> $version+ci1 kept the edited $config and the user"
+echo "deb: upgrade $version -> $version+ci1 kept the edited $config (new one as .dpkg-dist)," \
+  "updated an unedited conffile, kept the user"
 
 # ---- remove keeps config and user; purge removes them ------------------------------------------
 dpkg --remove deckhand >/dev/null
