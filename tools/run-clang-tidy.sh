@@ -9,7 +9,10 @@ build=${1:-$root/build/release}
 tidy=$(command -v clang-tidy || command -v clang-tidy-14)
 mapfile -t files < <(cd "$root" && git ls-files 'src/*.cpp' 'drivers/*.cpp' | grep -v '^drivers/camera/libcamera/' | sed "s#^#$root/#")
 # GCC-only flags in the compile database that clang does not know.
-extra=(--extra-arg=-Wno-unknown-warning-option --extra-arg=-Wno-unused-command-line-argument)
+# -Wdouble-promotion: clang's NAN/INFINITY are float constants; GCC (the compiler of record, which
+# builds with -Wdouble-promotion -Werror) does not count a constant's promotion.
+extra=(--extra-arg=-Wno-unknown-warning-option --extra-arg=-Wno-unused-command-line-argument
+       --extra-arg=-Wno-double-promotion)
 status=0
 printf '%s\n' "${files[@]}" | xargs -P "$(nproc)" -n 4 "$tidy" -p "$build" --quiet "${extra[@]}" 2>/dev/null > "$build/clang-tidy.log" || status=$?
 if grep -qE "(warning|error):" "$build/clang-tidy.log"; then

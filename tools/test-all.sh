@@ -39,6 +39,28 @@ format_check() {
 
 # CI builds the cross and sanitizer flavours without full debug info: same code (-O2, same
 # flags otherwise), a third less compile and link time. DECKHAND_FULL_DEBUGINFO=1 keeps -g.
+# What each flavour builds and tests in CI (2 cores, 90 minutes; DECKHAND_FULL=1 = everything
+# everywhere). release: all, incl. system tests in qemu and the slow accuracy tests. asan and
+# aarch64: all but slow/system. tsan: the programs with threads (rings, mailboxes, pool, logger,
+# daemon, recorder, drivers' threads). armhf and i686-atom: the deckhand binary, the
+# architecture-sensitive suites (maths, renderer, moiré, H marker, replay golden digests,
+# the bundled sample's byte-identical CSV, static linkage) — the whole suite of each is one
+# DECKHAND_FULL=1 away.
+tsan_tests=(test_core test_daemon test_daemon_pipeline test_daemon_cli test_recorder test_drv_ppm
+            test_imu_driver test_serial test_camera test_dronecan)
+cross_tests=(test_core test_geometry test_render test_moire test_hmarker test_replay
+             test_replay_render test_estimation test_rc)
+cross_cli_tests=(replay_cli sample_replay deckhand_is_static deckhand_self_check deckhand_help
+                 deckhand_check_config src_includes_no_drivers)
+targets_of() {
+  [ -n "${DECKHAND_FULL:-}" ] && return 0
+  case "$1" in
+    tsan) printf '%s\n' deckhand "${tsan_tests[@]}" ;;
+    armhf|i686-atom) printf '%s\n' deckhand "${cross_tests[@]}" ;;
+  esac
+}
+regex_of() { local IFS='|'; echo "^($*)\$"; }
+
 build_preset() {
   local extra=()
   if [ -z "${DECKHAND_FULL_DEBUGINFO:-}" ]; then
@@ -50,16 +72,29 @@ build_preset() {
                 "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O2 -DNDEBUG") ;;
     esac
   fi
-  cmake --preset "$1" "${extra[@]}" >/dev/null && cmake --build --preset "$1" -j "$jobs"
+  local targets
+  mapfile -t targets < <(targets_of "$1")
+  cmake --preset "$1" "${extra[@]}" >/dev/null || return 1
+  if [ ${#targets[@]} -gt 0 ]; then
+    cmake --build --preset "$1" -j "$jobs" --target "${targets[@]}"
+  else
+    cmake --build --preset "$1" -j "$jobs"
+  fi
 }
 
 test_preset() {
   local p=$1
   case "$p" in
     release) ctest --preset release -j "$jobs" ;;                       # everything, incl. system + slow
-    asan|tsan) ctest --preset "$p" -j "$jobs" -LE 'slow|system' ;;       # sanitizers: skip the long ones
-    debug) ctest --preset debug -j "$jobs" -LE 'slow|system' ;;
-    *) ctest --preset "$p" -j "$jobs" -LE 'slow|system|host-only' ;;     # cross flavours under qemu-user
+    asan|debug) ctest --preset "$p" -j "$jobs" -LE 'slow|system' ;;     # sanitizers: skip the long ones
+    tsan)
+      if [ -n "${DECKHAND_FULL:-}" ]; then ctest --preset tsan -j "$jobs" -LE 'slow|system'
+      else ctest --preset tsan -j "$jobs" -LE 'slow|system' -R "$(regex_of "${tsan_tests[@]}")"; fi ;;
+    aarch64) ctest --preset "$p" -j "$jobs" -LE 'slow|system|host-only' ;;  # under qemu-user
+    *)
+      if [ -n "${DECKHAND_FULL:-}" ]; then ctest --preset "$p" -j "$jobs" -LE 'slow|system|host-only'
+      else ctest --preset "$p" -j "$jobs" -LE 'slow|system|host-only' \
+             -R "$(regex_of "${cross_tests[@]}" "${cross_cli_tests[@]}")"; fi ;;
   esac
 }
 

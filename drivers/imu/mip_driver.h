@@ -37,7 +37,6 @@ class MipDriver final : public ImuDriver {
   DeviceClock clock_;
   detail::ArrivalEstimator arrival_;
   ImuStats stats_;
-  std::int64_t packet_wire_ns_ = 0;
 };
 
 }  // namespace deckhand::imu

@@ -25,7 +25,7 @@ SdNotifier::SdNotifier() {
   open_socket(path);
 }
 
-SdNotifier::SdNotifier(std::string socket_path, std::int64_t watchdog_usec)
+SdNotifier::SdNotifier(const std::string& socket_path, std::int64_t watchdog_usec)
     : watchdog_usec_(watchdog_usec) {
   open_socket(socket_path);
 }

@@ -15,7 +15,7 @@ class SdNotifier {
   // Reads $NOTIFY_SOCKET and $WATCHDOG_USEC; inactive (every call a no-op returning true) when
   // not started by systemd with Type=notify.
   SdNotifier();
-  explicit SdNotifier(std::string socket_path, std::int64_t watchdog_usec = 0);
+  explicit SdNotifier(const std::string& socket_path, std::int64_t watchdog_usec = 0);
   SdNotifier(const SdNotifier&) = delete;
   SdNotifier& operator=(const SdNotifier&) = delete;
   ~SdNotifier();

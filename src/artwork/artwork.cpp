@@ -226,7 +226,8 @@ std::string mt1_assembly_svg(const MoireTarget& t) {
   return svg.finish();
 }
 
-std::string h_marker_svg(const HMarkerTarget& h, double scale) {
+std::string h_marker_svg(const HMarkerTarget& target, double scale) {
+  const HMarkerTarget& h = target;
   const double s = 1000.0 * scale;  // m → mm at this scale
   const double r_out = std::max(h.ring_outer_radius_m, 0.5 * std::hypot(h.length_m, h.width_m));
   const double half = r_out * s + 10.0;

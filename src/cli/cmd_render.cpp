@@ -58,7 +58,12 @@ std::vector<double> numbers(const std::string& option, const std::string& text) 
     char* end = nullptr;
     const double x = std::strtod(cell.c_str(), &end);
     if (cell.empty() || end != cell.c_str() + cell.size() || !std::isfinite(x)) {
-      bad(option, "'" + cell + "' in '" + text + "' is not a number");
+      std::string msg = "'";
+      msg += cell;
+      msg += "' in '";
+      msg += text;
+      msg += "' is not a number";
+      bad(option, msg);
     }
     v.push_back(x);
     if (comma == std::string::npos) {

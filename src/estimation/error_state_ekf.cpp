@@ -152,7 +152,8 @@ double ErrorStateEkf::yaw_innovation(State& s, const VisionSample& m, const Mat3
   return innovation;
 }
 
-void ErrorStateEkf::initialise(State& s, const VisionSample& m, bool keep_state) const {
+void ErrorStateEkf::initialise(State& s, const VisionSample& m, bool keep_tilt_and_biases) const {
+  const bool keep_state = keep_tilt_and_biases;
   const double dt_off = static_cast<double>(m.t_ns - s.t_ns) * 1e-9;
   const Mat3 R_old = s.q.rotation();
   const EulerZyx old = euler_from_rotation(R_old);

@@ -18,7 +18,8 @@ namespace deckhand::est {
 
 class PerAxisFilter {
  public:
-  struct State {
+  struct State {  // NOLINT(bugprone-reserved-identifier): clang names the implicit array copy loop
+                  // __i0
     bool initialised = false;
     std::int64_t t_ns = 0;
     Vec<4> x[3];     // per axis: position, velocity, acceleration, accelerometer bias

@@ -1,9 +1,8 @@
 #include "pipeline/pipeline.h"
 
-#include <time.h>
-
 #include <array>
 #include <cstdio>
+#include <ctime>
 #include <optional>
 
 #include "core/alloc_counter.h"

@@ -1,4 +1,5 @@
 # The recorder (hardware-free): frames and IMU samples from real-time threads to a SPEC §5 dump
-# with its sidecars, through bounded lock-free rings and a writer thread (docs/recording.md).
-deckhand_library(deckhand_recording recorder.cpp)
-target_link_libraries(deckhand_recording PUBLIC deckhand_core)
+# with its sidecars, through bounded lock-free rings and a writer thread (docs/recording.md);
+# taps.h wraps the daemon's sources for `deckhand run --record`.
+deckhand_library(deckhand_recording recorder.cpp taps.cpp)
+target_link_libraries(deckhand_recording PUBLIC deckhand_pipeline deckhand_core)

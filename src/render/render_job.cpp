@@ -227,11 +227,19 @@ std::string truth_csv_header(const TargetFile& target) {
   if (target.is_moire()) {
     for (char id : {'A', 'B', 'C', 'D', 'E'}) {
       const std::string l(1, id);
-      h += "," + l + "_u_px," + l + "_v_px";
+      h += ',';
+      h += l;
+      h += "_u_px,";
+      h += l;
+      h += "_v_px";
     }
     for (char id : {'A', 'B', 'C', 'D', 'E'}) {
       const std::string l(1, id);
-      h += "," + l + "_centroid_u_px," + l + "_centroid_v_px";
+      h += ',';
+      h += l;
+      h += "_centroid_u_px,";
+      h += l;
+      h += "_centroid_v_px";
     }
   } else {
     h += ",h_occluded_fraction";

@@ -92,6 +92,7 @@ std::optional<std::string> plot_poses(const std::string& poses_csv, const std::s
     args.insert(args.end(), {"--truth", truth_csv});
   }
   std::vector<char*> argv;
+  argv.reserve(args.size() + 1);
   for (auto& a : args) {
     argv.push_back(a.data());
   }

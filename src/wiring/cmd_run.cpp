@@ -13,7 +13,7 @@ namespace {
 struct CliRunOptions {
   wiring::RunOptions run;
   bool check_only = false;
-  std::string dry_run, camera, target, ppm_out, log_file;
+  std::string dry_run, camera, target, ppm_out, log_file, record;
 };
 
 void print_config(const DaemonConfig& c) {
@@ -43,6 +43,7 @@ int run_command(CliRunOptions& o) {
   set(o.run.target_path, o.target);
   set(o.run.ppm_out, o.ppm_out);
   set(o.run.log_file, o.log_file);
+  set(o.run.record_dir, o.record);
   return wiring::run_daemon(o.run) == 0 ? kExitOk : kExitFailure;
 }
 
@@ -65,6 +66,9 @@ const CommandRegistration registration{
       sub->add_option("--target", o->target, "Target file of the landing target")
           ->check(CLI::ExistingFile);
       sub->add_option("--ppm-out", o->ppm_out, "Dry run: PPM timeline file (default DUMP.ppm.csv)");
+      sub->add_option(
+          "--record", o->record,
+          "Record camera frames, IMU samples and the config into DIR (SPEC 5 dump, replayable)");
       sub->add_option("--log-file", o->log_file, "Log to this file (reopened on SIGHUP)");
       sub->add_option("--duration", o->run.duration_s, "Stop by itself after this many seconds")
           ->check(CLI::NonNegativeNumber);

@@ -1,10 +1,10 @@
 #include "wiring/daemon.h"
 
 #include <fcntl.h>
-#include <signal.h>
 #include <unistd.h>
 
 #include <cerrno>
+#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <memory>
@@ -17,7 +17,10 @@
 #include "geometry/camera_file.h"
 #include "pipeline/dry_run.h"
 #include "pipeline/pipeline.h"
+#include "recording/recorder.h"
+#include "recording/taps.h"
 #include "replay/estimator_factory.h"
+#include "replay/sidecars.h"
 #include "targets/target_file.h"
 #include "wiring/sink_factory.h"
 #include "wiring/telemetry_udp.h"
@@ -130,6 +133,22 @@ int run_daemon(const RunOptions& o) {
     lock_process_memory();  // one warning when not permitted; the flight modes know
   }
   Built b = dry ? build_dry_run(o, camera, config.ekf.imu_rate_hz) : build_hardware(config, camera);
+  // Declared before the pipeline so that it outlives the sources that push into it.
+  std::optional<recording::Recorder> recorder;
+  if (o.record_dir) {
+    recording::RecorderSettings rs;
+    rs.out_dir = *o.record_dir;
+    rs.name = "flight.raw";
+    rs.format = camera.model.pixel_format();
+    rs.width = camera.model.width();
+    rs.height = camera.model.height();
+    std::string cfg_error;
+    rs.config_text = replay::read_text_file(o.config_path, &cfg_error).value_or("");
+    recorder.emplace(rs);
+    b.frames = std::make_unique<recording::RecordingFrameSource>(std::move(b.frames), *recorder);
+    b.imu = std::make_unique<recording::RecordingImuSource>(std::move(b.imu), *recorder);
+    b.description += ", recording to " + recorder->dump_path();
+  }
   std::string error;
   std::unique_ptr<pipeline::CommandSink> sink = make_ppm_sink(config.ppm, &error);
   if (!sink) {
@@ -206,6 +225,18 @@ int run_daemon(const RunOptions& o) {
   pipe.stop();
   std::printf("deckhand run: stopped (%s); PPM failsafe %s\n%s", why,
               failsafe ? "sent" : "NOT confirmed", pipeline::format_report(pipe.report()).c_str());
+  if (recorder) {
+    recorder->stop();
+    const recording::RecorderStats rst = recorder->stats();
+    std::printf(
+        "recording %s: frames_written=%llu frames_dropped=%llu imu_written=%llu "
+        "imu_dropped=%llu%s%s\n",
+        recorder->dump_path().c_str(), static_cast<unsigned long long>(rst.frames_written),
+        static_cast<unsigned long long>(rst.frames_dropped),
+        static_cast<unsigned long long>(rst.imu_written),
+        static_cast<unsigned long long>(rst.imu_dropped), recorder->error() ? " error: " : "",
+        recorder->error().value_or("").c_str());
+  }
   std::fflush(stdout);
   return 0;
 }

@@ -27,6 +27,7 @@ struct RunOptions {
   double duration_s = 0.0;                  // --duration: stop by itself after S seconds
   bool simulate_imu = false;                // --simulate-imu: ignore DUMP.imu.csv
   bool auto_engage = false;                 // --auto-engage (dry run implies it)
+  std::optional<std::string> record_dir;    // --record DIR: frames + IMU + config (SPEC §5)
 };
 
 // Exit status 0 after an orderly shutdown; throws ConfigError / std::runtime_error (file and

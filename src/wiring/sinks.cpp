@@ -1,9 +1,8 @@
 #include "wiring/sinks.h"
 
-#include <time.h>
-
 #include <algorithm>
 #include <cerrno>
+#include <ctime>
 #include <stdexcept>
 
 #include "core/clock.h"

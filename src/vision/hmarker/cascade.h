@@ -78,7 +78,7 @@ class Cascade {
 
   // Candidate ROIs among the feature points for one altitude (or every hypothesis when
   // altitude_m <= 0), deduplicated. `grey` and `polarity` serve the white-ratio layer.
-  std::size_t run(std::span<const FeaturePoint> points, const ImageView& grey,
+  std::size_t run(std::span<const FeaturePoint> pts, const ImageView& grey,
                   const ThresholdResult& global, MarkerPolarity polarity, double altitude_m,
                   BoundedVector<ClusterCandidate>& out);
 
@@ -87,11 +87,11 @@ class Cascade {
   const CascadeStats& stats() const noexcept { return stats_; }
 
   // DBSCAN labels of the last clustering (−1 noise); exposed for calibration and tests.
-  std::size_t dbscan(std::span<const FeaturePoint> points, double eps);
+  std::size_t dbscan(std::span<const FeaturePoint> pts, double eps);
   std::span<const std::int32_t> labels() const noexcept { return {labels_.data(), n_points_}; }
 
  private:
-  void run_one(std::span<const FeaturePoint> points, const ImageView& grey,
+  void run_one(std::span<const FeaturePoint> pts, const ImageView& grey,
                const ThresholdResult& global, MarkerPolarity polarity, double h,
                BoundedVector<ClusterCandidate>& out);
 

@@ -24,7 +24,8 @@ EdgeRefiner::EdgeRefiner(const CameraModel& camera, const HModel& model,
     : camera_(camera), model_(model), params_(params), samples_(params.max_samples) {}
 
 bool EdgeRefiner::sample_one(const EdLinesDetector& planes, const PlanarPose& pose, const Vec2& X_T,
-                             const Vec2& inward_T, int R, int feature) {
+                             const Vec2& inward_T, int search_px, int feature) {
+  const int R = search_px;
   const Vec3 P = pose.R_CT * Vec3(X_T.x(), X_T.y(), 0.0) + pose.t_CT;
   const Vec3 P2 =
       pose.R_CT * Vec3(X_T.x() + 1e-3 * inward_T.x(), X_T.y() + 1e-3 * inward_T.y(), 0.0) +
@@ -79,8 +80,9 @@ bool EdgeRefiner::sample_one(const EdLinesDetector& planes, const PlanarPose& po
   return true;
 }
 
-void EdgeRefiner::sample(const EdLinesDetector& planes, const PlanarPose& pose, int R,
+void EdgeRefiner::sample(const EdLinesDetector& planes, const PlanarPose& pose, int search_px,
                          bool with_ring, RefineResult& res) {
+  const int R = search_px;
   samples_.clear();
   attempt_counts_.fill(0);
   const double s_c = camera_.intrinsics().fx / std::max(pose.t_CT.z(), 1e-3);

@@ -80,7 +80,7 @@ class EdgeRefiner {
   const BoundedVector<EdgeSample>& samples() const noexcept { return samples_; }
 
  private:
-  void sample(const EdLinesDetector& planes, const PlanarPose& pose, int search_px, bool ring,
+  void sample(const EdLinesDetector& planes, const PlanarPose& pose, int search_px, bool with_ring,
               RefineResult& res);
   bool sample_one(const EdLinesDetector& planes, const PlanarPose& pose, const Vec2& X_T,
                   const Vec2& inward_T, int search_px, int feature);

@@ -215,7 +215,7 @@ bool HIdentifier::fit(std::span<const IdealSegment> segs, const Mat3& H0, HCandi
       const IdealSegment& s = segs[static_cast<std::size_t>(as.seg)];
       const bool along_x = as.line < 4;
       const Vec3 l = model_.plane_line(along_x, along_x ? as.line : as.line - 4);
-      used[static_cast<std::size_t>(as.line)] = true;
+      used[static_cast<std::size_t>(static_cast<unsigned char>(as.line))] = true;
       lc_buf[nl++] = {l, s.a};
       lc_buf[nl++] = {l, s.b};
     }
@@ -237,7 +237,8 @@ bool HIdentifier::fit(std::span<const IdealSegment> segs, const Mat3& H0, HCandi
           continue;
         }
         const IdealSegment& s = segs[static_cast<std::size_t>(as.seg)];
-        const double yi = model_.y_lines[static_cast<std::size_t>(as.line)];
+        const double yi =
+            model_.y_lines[static_cast<std::size_t>(static_cast<unsigned char>(as.line))];
         for (const Vec2& e : {s.a, s.b}) {
           const Vec2 P = map(G, e);
           for (int j = 0; j < 4 && np < pc_buf.size(); ++j) {
@@ -299,7 +300,7 @@ bool HIdentifier::fit(std::span<const IdealSegment> segs, const Mat3& H0, HCandi
     const auto& as = assigned_[static_cast<std::size_t>(k)];
     const IdealSegment& s = segs[static_cast<std::size_t>(as.seg)];
     out.assigned_px += s.length;
-    Acc& a = acc[static_cast<std::size_t>(as.line)];
+    Acc& a = acc[static_cast<std::size_t>(static_cast<unsigned char>(as.line))];
     for (const Vec2& p : {s.a, s.b}) {
       const double w = s.length;
       a.w += w;

@@ -9,7 +9,7 @@ namespace deckhand::moire {
 
 namespace {
 
-constexpr int kA = 0, kB = 1, kC = 2, kD = 3, kE = 4;
+constexpr int kD = 3, kE = 4;      // light indices (A = 0 … E = 4) used by name below
 constexpr int kMaxConsidered = 8;  // strongest blobs tried when there are more than five
 
 double cross2(const Vec2& a, const Vec2& b) {
@@ -39,9 +39,9 @@ TripleFit best_triple(const std::array<Vec2, kLightCount>& n, const int* idx, in
         if (i >= j || m == i || m == j) {
           continue;
         }
-        const Vec2 e1 = n[static_cast<std::size_t>(idx[i])],
-                   e2 = n[static_cast<std::size_t>(idx[j])];
-        const Vec2 p = n[static_cast<std::size_t>(idx[m])];
+        const Vec2& e1 = n[static_cast<std::size_t>(idx[i])];
+        const Vec2& e2 = n[static_cast<std::size_t>(idx[j])];
+        const Vec2& p = n[static_cast<std::size_t>(idx[m])];
         const Vec2 d = e2 - e1;
         const double len2 = dot2(d, d);
         if (!(len2 > 0)) {
@@ -105,8 +105,9 @@ bool label_four_from_line(const std::array<Vec2, kLightCount>& n, const int* idx
       x = idx[k];
     }
   }
-  const Vec2 b = n[static_cast<std::size_t>(t.b)], c = n[static_cast<std::size_t>(t.c)],
-             p = n[static_cast<std::size_t>(x)];
+  const Vec2& b = n[static_cast<std::size_t>(t.b)];
+  const Vec2& c = n[static_cast<std::size_t>(t.c)];
+  const Vec2& p = n[static_cast<std::size_t>(x)];
   const Vec2 bc = c - b, bp = p - b, cb = b - c, cp = p - c;
   const double cos_b = det_abs(dot2(bc, bp)) / det_sqrt(dot2(bc, bc) * dot2(bp, bp));
   const double cos_c = det_abs(dot2(cb, cp)) / det_sqrt(dot2(cb, cb) * dot2(cp, cp));
@@ -141,7 +142,7 @@ double homography_rms(const std::array<Vec2, kLightCount>& layout,
   *inconsistency = det_abs(l1 - l2) / (0.5 * (l1 + l2)) + det_abs(dot3(h1, h2)) / (l1 * l2);
   double ss = 0;
   for (int k = 0; k < kLightCount; ++k) {
-    const Vec2 L = layout[static_cast<std::size_t>(k)];
+    const Vec2& L = layout[static_cast<std::size_t>(k)];
     const Vec3 p = mulv(H, Vec3(L.x(), L.y(), 1.0));
     if (!(p.z() > 0)) {
       return 1e9;

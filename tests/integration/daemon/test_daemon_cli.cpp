@@ -12,6 +12,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <cstring>
@@ -188,6 +189,26 @@ TEST(DaemonCli, SigtermPutsPpmToFailsafeThenExitsZero) {
   EXPECT_EQ(WEXITSTATUS(r.status), 0) << r.out;
   EXPECT_LT(index_of(r.messages, "READY=1"), r.messages.size()) << joined(r.messages);
   EXPECT_NE(r.out.find("stopped (SIGTERM); PPM failsafe sent"), std::string::npos) << r.out;
+}
+
+// --record while the dump plays to its end: the recording holds the same frame bytes in the same
+// order (a dry run has no drops at 30 fps), a .ts.csv row per frame, the IMU samples the
+// estimator saw, and the config used.
+TEST(DaemonCli, RecordWritesTheFramesItFlew) {
+  const std::string dump = test::hover_dump(kDir + "/rec_src", 30);
+  const std::string rec = kDir + "/rec";
+  std::vector<std::string> args = base_args(dump, kDir + "/rec.ppm.csv");
+  args.insert(args.end(), {"--record", rec});
+  const DaemonRun r = run_daemon(args, false);
+  ASSERT_TRUE(WIFEXITED(r.status)) << r.status;
+  ASSERT_EQ(WEXITSTATUS(r.status), 0) << r.out;
+  EXPECT_NE(r.out.find("frames_written=30 frames_dropped=0"), std::string::npos) << r.out;
+  EXPECT_EQ(slurp(rec + "/flight.raw"), slurp(dump)) << "recorded frames differ from the dump";
+  const std::string ts = slurp(rec + "/flight.raw.ts.csv");
+  EXPECT_EQ(std::count(ts.begin(), ts.end(), '\n'), 31) << ts.substr(0, 200);
+  const std::string imu = slurp(rec + "/flight.raw.imu.csv");
+  EXPECT_GT(std::count(imu.begin(), imu.end(), '\n'), 100) << "about 1 s at the IMU rate";
+  EXPECT_EQ(slurp(rec + "/flight.raw.config.toml"), slurp(test::kDaemonConfig));
 }
 
 }  // namespace
