@@ -6,7 +6,9 @@ set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
 tools/install-deps.sh build
-cmake --preset release >/dev/null
+# Tests off: their configure needs the test-only packages (AVR toolchain, simavr, OpenCV, qemu);
+# tools/test-all.sh installs those and reconfigures the same build directory with tests on.
+cmake --preset release -DDECKHAND_TESTS=OFF -DDECKHAND_BENCH=OFF >/dev/null
 cmake --build --preset release -j "$(nproc)" --target deckhand
 tools/make-sample.sh build/release/deckhand build/sample
 build/release/deckhand replay build/sample/mt1-hover.yuyv \
