@@ -34,6 +34,10 @@ function(deckhand_project_flags)
   add_compile_options(-ffp-contract=off -fno-math-errno)
   if(DECKHAND_SANITIZE STREQUAL "address")
     add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+    # GCC 12's flow analysis reports Eigen fixed-size members as uninitialised under ASan's
+    # instrumentation (seen in vision/moire/light_identify.cpp); the release, cross and TSan
+    # builds keep these warnings as errors, so real cases are still caught there.
+    add_compile_options(-Wno-uninitialized -Wno-maybe-uninitialized)
     add_link_options(-fsanitize=address,undefined)
   elseif(DECKHAND_SANITIZE STREQUAL "thread")
     add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
