@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "estimation/chi_square.h"
+#include "estimation/vision_start.h"
 
 namespace deckhand::est {
 
@@ -152,22 +153,8 @@ void PerAxisFilter::initialise(State& s, const VisionSample& m, bool keep) const
 }
 
 void PerAxisFilter::fuse_vision(State& s, const VisionSample& m) const {
-  // The first pose needs gravity for roll/pitch unless vision measured them: wait until the
-  // accelerometer average is a window long (single samples are far too noisy).
-  if (!s.have_accel || (!s.initialised && (m.flags & kFlagAttitudeFromVision) == 0 &&
-                        s.accel_window_s < config_.gravity_window_s)) {
-    ++s.counters.vision_waiting_for_imu;
-    return;
-  }
-  if (!s.initialised) {
-    initialise(s, m, false);
-    ++s.counters.initialisations;
-    return;
-  }
   const double since_s = static_cast<double>(m.t_ns - s.t_last_vision_ns) * 1e-9;
-  if (since_s > config_.reset_after_loss_s) {
-    initialise(s, m, true);
-    ++s.counters.resets_after_loss;
+  if (vision_start_or_reset(s, m, config_, [&](bool keep) { initialise(s, m, keep); })) {
     return;
   }
   const double dt_off = static_cast<double>(m.t_ns - s.t_ns) * 1e-9;
