@@ -14,6 +14,16 @@
 #include "replay/replay_runner.h"
 #include "tests/unit/moire/moire_scenes.h"
 
+#if defined(__SANITIZE_ADDRESS__)
+// ASan parks freed blocks in a quarantine (256 MB, and 1 MB per thread, by default) instead of
+// reusing them, so every short-lived allocation grows the resident set by itself and the bound
+// below would measure the quarantine. With it off, freed blocks are reused as in the other builds
+// and the bound keeps its meaning; LeakSanitizer still checks for leaks at exit.
+extern "C" const char* __asan_default_options() {
+  return "quarantine_size_mb=0:thread_local_quarantine_size_kb=0";
+}
+#endif
+
 namespace deckhand::replay {
 namespace {
 
