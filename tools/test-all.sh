@@ -40,22 +40,37 @@ format_check() {
 # CI builds the cross and sanitizer flavours without full debug info: same code (-O2, same
 # flags otherwise), a third less compile and link time. DECKHAND_FULL_DEBUGINFO=1 keeps -g.
 # What each flavour builds and tests in CI (2 cores, 90 minutes; DECKHAND_FULL=1 = everything
-# everywhere). release: all, incl. system tests in qemu and the slow accuracy tests. asan and
-# aarch64: all but slow/system. tsan: the programs with threads (rings, mailboxes, pool, logger,
-# daemon, recorder, drivers' threads). armhf and i686-atom: the deckhand binary, the
-# architecture-sensitive suites (maths, renderer, moiré, H marker, replay golden digests,
-# the bundled sample's byte-identical CSV, static linkage) — the whole suite of each is one
-# DECKHAND_FULL=1 away.
+# everywhere). release: all, incl. system tests in qemu and the slow accuracy tests. asan: every
+# test but slow/system (and only the programs those run: no tools, benchmarks or slow-only test
+# programs). tsan: the programs with threads (rings, mailboxes, pool, logger, daemon, recorder,
+# drivers' threads). aarch64: the armhf/i686 set below plus the daemon, recorder, links codecs,
+# control and flight suites. armhf and i686-atom: the deckhand binary, the
+# architecture-sensitive suites (maths, renderer, moiré, H marker, ToF deck plane, replay
+# golden digests, the bundled sample's byte-identical CSV, static linkage) — the whole suite of
+# each is one DECKHAND_FULL=1 away.
 tsan_tests=(test_core test_daemon test_daemon_pipeline test_daemon_cli test_recorder test_drv_ppm
             test_imu_driver test_serial test_camera test_dronecan)
 cross_tests=(test_core test_geometry test_render test_moire test_hmarker test_replay
-             test_replay_render test_estimation test_rc)
+             test_replay_render test_estimation test_rc test_tof)
 cross_cli_tests=(replay_cli sample_replay deckhand_is_static deckhand_self_check deckhand_help
                  deckhand_check_config src_includes_no_drivers)
+aarch64_tests=("${cross_tests[@]}" test_daemon test_daemon_pipeline test_daemon_cli test_recorder
+               test_imu_codec test_dronecan test_telemetry test_control test_flight)
+
+# The project's executables the tests of a build tree run, but for the excluded labels.
+needed_targets() {  # needed_targets PRESET EXCLUDED_LABEL...
+  local p=$1
+  shift
+  ninja -C "build/$p" -t targets all | sed -n 's/^\([^:]*\): CXX_EXECUTABLE_LINKER.*/\1/p' |
+    python3 tools/test-targets.py "build/$p" "$@"
+}
+
 targets_of() {
   [ -n "${DECKHAND_FULL:-}" ] && return 0
   case "$1" in
+    asan) needed_targets asan slow system ;;
     tsan) printf '%s\n' deckhand "${tsan_tests[@]}" ;;
+    aarch64) printf '%s\n' deckhand "${aarch64_tests[@]}" ;;
     armhf|i686-atom) printf '%s\n' deckhand "${cross_tests[@]}" ;;
   esac
 }
@@ -73,8 +88,8 @@ build_preset() {
     esac
   fi
   local targets
-  mapfile -t targets < <(targets_of "$1")
   cmake --preset "$1" "${extra[@]}" >/dev/null || return 1
+  mapfile -t targets < <(targets_of "$1") || return 1
   if [ ${#targets[@]} -gt 0 ]; then
     cmake --build --preset "$1" -j "$jobs" --target "${targets[@]}"
   else
@@ -90,7 +105,10 @@ test_preset() {
     tsan)
       if [ -n "${DECKHAND_FULL:-}" ]; then ctest --preset tsan -j "$jobs" -LE 'slow|system'
       else ctest --preset tsan -j "$jobs" -LE 'slow|system' -R "$(regex_of "${tsan_tests[@]}")"; fi ;;
-    aarch64) ctest --preset "$p" -j "$jobs" -LE 'slow|system|host-only' ;;  # under qemu-user
+    aarch64)  # under qemu-user
+      if [ -n "${DECKHAND_FULL:-}" ]; then ctest --preset aarch64 -j "$jobs" -LE 'slow|system|host-only'
+      else ctest --preset aarch64 -j "$jobs" -LE 'slow|system|host-only' \
+             -R "$(regex_of "${aarch64_tests[@]}" "${cross_cli_tests[@]}")"; fi ;;
     *)
       if [ -n "${DECKHAND_FULL:-}" ]; then ctest --preset "$p" -j "$jobs" -LE 'slow|system|host-only'
       else ctest --preset "$p" -j "$jobs" -LE 'slow|system|host-only' \

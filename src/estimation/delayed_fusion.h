@@ -12,7 +12,8 @@
 // propagation per buffered IMU step per late measurement (see docs/performance.md) and needs no
 // output-predictor tuning.
 //
-// Filter is ErrorStateEkf or PerAxisFilter (State, initial, propagate, fuse_vision, fuse_range).
+// Filter is ErrorStateEkf or PerAxisFilter (State, initial, propagate, fuse_vision, fuse_range,
+// fuse_deck_plane).
 // Buffers are allocated once in the constructor. Thread-bound to the estimator thread; no
 // allocation, lock or system call after construction.
 #include <algorithm>
@@ -87,6 +88,14 @@ class DelayedFusion {
     return add(x);
   }
 
+  Result add_deck_plane(const DeckPlaneSample& d) {
+    Measurement x;
+    x.t_ns = d.t_ns;
+    x.kind = Kind::kDeck;
+    x.deck = d;
+    return add(x);
+  }
+
   bool empty() const noexcept { return count_ == 0; }
   // Newest posterior. Precondition: !empty().
   const State& latest() const noexcept { return slot(count_ - 1).post; }
@@ -103,12 +112,13 @@ class DelayedFusion {
   const Filter& filter() const noexcept { return filter_; }
 
  private:
-  enum class Kind : std::uint8_t { kVision = 0, kRange = 1 };
+  enum class Kind : std::uint8_t { kVision = 0, kRange = 1, kDeck = 2 };
   struct Measurement {
     std::int64_t t_ns = 0;
     Kind kind = Kind::kVision;
     VisionSample vision;
     RangeSample range;
+    DeckPlaneSample deck;
   };
   struct Slot {
     ImuSample imu;
@@ -176,10 +186,10 @@ class DelayedFusion {
       if (m.t_ns > t1) {
         break;
       }
-      if (m.kind == Kind::kVision) {
-        filter_.fuse_vision(s, m.vision);
-      } else {
-        filter_.fuse_range(s, m.range);
+      switch (m.kind) {
+        case Kind::kVision: filter_.fuse_vision(s, m.vision); break;
+        case Kind::kRange: filter_.fuse_range(s, m.range); break;
+        case Kind::kDeck: filter_.fuse_deck_plane(s, m.deck); break;
       }
     }
   }

@@ -54,6 +54,13 @@ struct EkfConfig {
   double range_max_tilt_rad = deg_to_rad(45.0);
   double range_gate_probability = 0.999;
 
+  // Deck plane from the range camera: its own 1σ, floored (a plane through thousands of points
+  // reports hundredths of a degree; the deck's flatness and the extrinsic are not that good).
+  double deck_sigma_min_m = 0.003;
+  double deck_tilt_sigma_min_rad = deg_to_rad(0.3);
+  double deck_max_tilt_rad = deg_to_rad(40.0);
+  double deck_gate_probability = 0.999;
+
   // Loss handling.
   double coasting_after_s = 0.2;    // no accepted vision for this long → status "coasting"
   double reset_after_loss_s = 1.0;  // reacquisition after this long → re-initialise position
@@ -124,6 +131,13 @@ inline EkfConfig read_ekf_config(TableReader& t) {
       deg_to_rad(t.number_or("range_max_tilt_deg", rad_to_deg(c.range_max_tilt_rad), 1.0, 80.0));
   c.range_gate_probability =
       t.number_or("range_gate_probability", c.range_gate_probability, 0.5, 0.999999);
+  c.deck_sigma_min_m = t.number_or("deck_sigma_min_m", c.deck_sigma_min_m, 1e-5, 1.0);
+  c.deck_tilt_sigma_min_rad = deg_to_rad(
+      t.number_or("deck_tilt_sigma_min_deg", rad_to_deg(c.deck_tilt_sigma_min_rad), 1e-3, 30.0));
+  c.deck_max_tilt_rad =
+      deg_to_rad(t.number_or("deck_max_tilt_deg", rad_to_deg(c.deck_max_tilt_rad), 1.0, 80.0));
+  c.deck_gate_probability =
+      t.number_or("deck_gate_probability", c.deck_gate_probability, 0.5, 0.999999);
   c.coasting_after_s = t.number_or("coasting_after_s", c.coasting_after_s, 0.0, 10.0);
   c.reset_after_loss_s = t.number_or("reset_after_loss_s", c.reset_after_loss_s, 0.05, 60.0);
   c.reset_after_rejections =

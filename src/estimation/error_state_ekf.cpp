@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "estimation/chi_square.h"
+#include "estimation/deck_fusion.h"
 #include "estimation/vision_start.h"
 
 namespace deckhand::est {
@@ -49,6 +50,7 @@ ErrorStateEkf::ErrorStateEkf(const EkfConfig& config)
     vision_gate_[k] = chi_square_quantile(config_.vision_gate_probability, k);
   }
   range_gate_ = chi_square_quantile(config_.range_gate_probability, 1);
+  deck_gate_ = chi_square_quantile(config_.deck_gate_probability, 3);
 }
 
 ErrorStateEkf::State ErrorStateEkf::initial(const ImuSample& first) const {
@@ -318,6 +320,34 @@ void ErrorStateEkf::fuse_range(State& s, const RangeSample& r) const {
     ++s.counters.range_rejected;
   }
   s.counters.last_range_nis = nis;
+}
+
+void ErrorStateEkf::fuse_deck_plane(State& s, const DeckPlaneSample& m) const {
+  if (!s.initialised || !deck_sample_valid(m, config_)) {
+    ++s.counters.deck_invalid;
+    return;
+  }
+  const double dt_off = static_cast<double>(m.t_ns - s.t_ns) * 1e-9;
+  const Mat3 R = s.q.rotation();
+  const Mat3 j = euler_jacobian_body(R);
+  const EulerZyx e = euler_from_rotation(R);
+  Mat<3, kN> h = Mat<3, kN>::Zero();
+  h(0, kP + 2) = -1.0;  // height = -p_z
+  h(0, kV + 2) = -dt_off;
+  for (int a = 0; a < 3; ++a) {
+    h(1, kTheta + a) = j(0, a);
+    h(2, kTheta + a) = j(1, a);
+  }
+  const Vec3 innovation(m.height_m + (s.p(2) + s.v(2) * dt_off), wrap_pi(m.roll_rad - e.roll_rad),
+                        m.pitch_rad - e.pitch_rad);
+  const Vec3 sigma = deck_sample_sigma(m, config_);
+  double nis = 0.0;
+  if (update<3>(s, h, innovation, sigma.cwiseProduct(sigma), deck_gate_, nis)) {
+    ++s.counters.deck_accepted;
+  } else {
+    ++s.counters.deck_rejected;
+  }
+  s.counters.last_deck_nis = nis;
 }
 
 NavState ErrorStateEkf::nav(const State& s) const {

@@ -50,6 +50,8 @@ class ErrorStateEkf {
   // IMU period later; the offset is compensated with the velocity).
   void fuse_vision(State& s, const VisionSample& m) const;
   void fuse_range(State& s, const RangeSample& r) const;
+  // Height above the deck and roll/pitch relative to it, one 3-dof gated update.
+  void fuse_deck_plane(State& s, const DeckPlaneSample& m) const;
   NavState nav(const State& s) const;
 
   const EkfConfig& config() const noexcept { return config_; }
@@ -66,6 +68,7 @@ class ErrorStateEkf {
   // Chi-square gates for 1, 2 and 3 degrees of freedom.
   double vision_gate_[4] = {};
   double range_gate_ = 0.0;
+  double deck_gate_ = 0.0;
 };
 
 }  // namespace deckhand::est

@@ -32,12 +32,16 @@ struct FusionCounters {
   std::uint32_t range_accepted = 0;
   std::uint32_t range_rejected = 0;  // outside the gate
   std::uint32_t range_invalid = 0;   // out of limits, too tilted, or before initialisation
+  std::uint32_t deck_accepted = 0;   // range-camera deck planes
+  std::uint32_t deck_rejected = 0;   // outside the gate
+  std::uint32_t deck_invalid = 0;    // non-finite, beyond the limits, or before initialisation
   std::uint32_t initialisations = 0;
   std::uint32_t resets_after_loss = 0;
   std::uint32_t resets_after_rejections = 0;
   std::uint32_t consecutive_rejections = 0;  // current run of gated vision positions
   double last_vision_nis = 0.0;              // NIS of the last vision position innovation
   double last_range_nis = 0.0;
+  double last_deck_nis = 0.0;
 };
 
 struct NavState {

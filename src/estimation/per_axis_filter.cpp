@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "estimation/chi_square.h"
+#include "estimation/deck_fusion.h"
 #include "estimation/vision_start.h"
 
 namespace deckhand::est {
@@ -32,7 +33,8 @@ PerAxisFilter::PerAxisFilter(const EkfConfig& config)
     : config_(config),
       vision_gate_(chi_square_quantile(config.vision_gate_probability, 3)),
       yaw_gate_(chi_square_quantile(config.vision_gate_probability, 1)),
-      range_gate_(chi_square_quantile(config.range_gate_probability, 1)) {}
+      range_gate_(chi_square_quantile(config.range_gate_probability, 1)),
+      deck_gate_(chi_square_quantile(config.deck_gate_probability, 1)) {}
 
 PerAxisFilter::State PerAxisFilter::initial(const ImuSample& first) const {
   State s;
@@ -216,16 +218,23 @@ void PerAxisFilter::fuse_range(State& s, const RangeSample& r) const {
     ++s.counters.range_invalid;
     return;
   }
-  const double dt_off = static_cast<double>(r.t_ns - s.t_ns) * 1e-9;
   const double sigma = (r.sigma_m > 0.0 ? r.sigma_m : config_.range_sigma_m) * c;
-  Mat<4, 4>& P = s.P[2];
-  const double innovation = -r.distance_m * c - (s.x[2](0) + dt_off * s.x[2](1));
-  const double S = P(0, 0) + 2.0 * dt_off * P(0, 1) + dt_off * dt_off * P(1, 1) + sigma * sigma;
-  const double nis = innovation * innovation / S;
-  s.counters.last_range_nis = nis;
-  if (!(nis <= range_gate_)) {
+  if (update_z(s, -r.distance_m * c, sigma, r.t_ns, range_gate_, s.counters.last_range_nis)) {
+    ++s.counters.range_accepted;
+  } else {
     ++s.counters.range_rejected;
-    return;
+  }
+}
+
+bool PerAxisFilter::update_z(State& s, double z_m, double sigma_m, std::int64_t t_ns, double gate,
+                             double& nis) const {
+  const double dt_off = static_cast<double>(t_ns - s.t_ns) * 1e-9;
+  Mat<4, 4>& P = s.P[2];
+  const double innovation = z_m - (s.x[2](0) + dt_off * s.x[2](1));
+  const double S = P(0, 0) + 2.0 * dt_off * P(0, 1) + dt_off * dt_off * P(1, 1) + sigma_m * sigma_m;
+  nis = innovation * innovation / S;
+  if (!(nis <= gate)) {
+    return false;
   }
   const Vec<4> pht(P(0, 0) + dt_off * P(0, 1), P(1, 0) + dt_off * P(1, 1),
                    P(2, 0) + dt_off * P(2, 1), P(3, 0) + dt_off * P(3, 1));
@@ -233,7 +242,22 @@ void PerAxisFilter::fuse_range(State& s, const RangeSample& r) const {
   s.x[2] += k * innovation;
   P -= mul_bt<4, 1, 4>(k, pht);
   symmetrise(P);
-  ++s.counters.range_accepted;
+  return true;
+}
+
+// The height only: this baseline's attitude is a complementary filter with no measurement
+// covariance to weigh a tilt against (docs/ekf.md).
+void PerAxisFilter::fuse_deck_plane(State& s, const DeckPlaneSample& m) const {
+  if (!s.initialised || !deck_sample_valid(m, config_)) {
+    ++s.counters.deck_invalid;
+    return;
+  }
+  const double sigma = deck_sample_sigma(m, config_)(0);
+  if (update_z(s, -m.height_m, sigma, m.t_ns, deck_gate_, s.counters.last_deck_nis)) {
+    ++s.counters.deck_accepted;
+  } else {
+    ++s.counters.deck_rejected;
+  }
 }
 
 NavState PerAxisFilter::nav(const State& s) const {

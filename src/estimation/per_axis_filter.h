@@ -40,15 +40,20 @@ class PerAxisFilter {
   void propagate(State& s, const ImuSample& prev, const ImuSample& cur) const;
   void fuse_vision(State& s, const VisionSample& m) const;
   void fuse_range(State& s, const RangeSample& r) const;
+  void fuse_deck_plane(State& s, const DeckPlaneSample& m) const;
   NavState nav(const State& s) const;
 
  private:
   void initialise(State& s, const VisionSample& m, bool keep) const;
+  // A gated position update of the z axis at time t_ns (velocity-compensated); false if gated.
+  bool update_z(State& s, double z_m, double sigma_m, std::int64_t t_ns, double gate,
+                double& nis) const;
 
   EkfConfig config_;
   double vision_gate_ = 0.0;  // 3 dof
   double yaw_gate_ = 0.0;     // 1 dof
   double range_gate_ = 0.0;   // 1 dof
+  double deck_gate_ = 0.0;    // 1 dof (height)
 };
 
 }  // namespace deckhand::est

@@ -23,6 +23,16 @@ struct RangeSample {
   double sigma_m = 0.0;  // 1σ; 0 → the configured default
 };
 
+// The deck plane from the range camera (vision/tof): the body's height above the deck and its roll
+// and pitch relative to it (R_TB's ZYX angles; yaw is not observable from a plane).
+struct DeckPlaneSample {
+  std::int64_t t_ns = 0;  // capture time
+  double height_m = 0.0;
+  double roll_rad = 0.0;
+  double pitch_rad = 0.0;
+  Vec3 sigma = Vec3::Zero();  // 1σ of height [m], roll, pitch [rad]
+};
+
 // The part of a VisionMeasurement the filters use, stored compactly in the delayed-fusion
 // buffer. Sigmas are 1σ, already floored and scaled by the configuration.
 struct VisionSample {

@@ -21,6 +21,7 @@ struct StateEstimator::Backend {
   virtual void add_imu(const ImuSample& s) = 0;
   virtual InputResult add_vision(const VisionSample& m) = 0;
   virtual InputResult add_range(const RangeSample& r) = 0;
+  virtual InputResult add_deck_plane(const DeckPlaneSample& d) = 0;
   virtual NavState nav() const = 0;
   virtual const DelayStats& stats() const = 0;
 };
@@ -44,6 +45,9 @@ struct BackendImpl final : StateEstimator::Backend {
   }
   InputResult add_range(const RangeSample& r) override {
     return map_result(static_cast<int>(fusion.add_range(r)));
+  }
+  InputResult add_deck_plane(const DeckPlaneSample& d) override {
+    return map_result(static_cast<int>(fusion.add_deck_plane(d)));
   }
   NavState nav() const override {
     return fusion.empty() ? NavState{} : fusion.filter().nav(fusion.latest());
@@ -167,6 +171,17 @@ InputResult StateEstimator::add_range(const RangeSample& s) {
   return r;
 }
 
+InputResult StateEstimator::add_deck_plane(const DeckPlaneSample& s) {
+  if (!std::isfinite(s.height_m) || !std::isfinite(s.roll_rad) || !std::isfinite(s.pitch_rad) ||
+      !finite(s.sigma) || s.sigma.minCoeff() < 0.0) {
+    ++counters_.deck_invalid;
+    return InputResult::kRejected;
+  }
+  const InputResult r = backend_->add_deck_plane(s);
+  publish();
+  return r;
+}
+
 void StateEstimator::publish() {
   nav_ = backend_->nav();
   const FusionCounters& c = nav_.counters;
@@ -186,6 +201,10 @@ void StateEstimator::publish() {
     if (c.vision_rejected > logged_.vision_rejected) {
       log_->log(LogLevel::kWarning, "ekf: vision position rejected by the gate (NIS {})",
                 c.last_vision_nis);
+    }
+    if (c.deck_rejected > logged_.deck_rejected) {
+      log_->log(LogLevel::kWarning, "ekf: deck plane rejected by the gate (NIS {})",
+                c.last_deck_nis);
     }
     if (c.yaw_branch_flips > logged_.yaw_branch_flips) {
       log_->log(LogLevel::kInfo, "ekf: H yaw taken on the filter's branch (modulo 180 deg)");

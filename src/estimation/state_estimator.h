@@ -27,6 +27,7 @@ struct InputCounters {
   std::uint64_t vision_lost = 0;     // frames without a pose (status lost): nothing to fuse
   std::uint64_t vision_invalid = 0;  // ok status but non-finite pose or covariance
   std::uint64_t range_invalid = 0;   // non-finite or non-positive time
+  std::uint64_t deck_invalid = 0;    // deck plane: non-finite values or negative sigmas
   DelayStats delay;
 };
 
@@ -48,6 +49,8 @@ class StateEstimator {
   InputResult add_imu(const ImuSample& sample);
   InputResult add_vision(const VisionMeasurement& measurement);
   InputResult add_range(const RangeSample& sample);
+  // The range camera's deck plane (vision/tof); gated like the others.
+  InputResult add_deck_plane(const DeckPlaneSample& sample);
 
   // The newest estimate (after the last call).
   const NavState& nav() const noexcept { return nav_; }

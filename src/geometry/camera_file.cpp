@@ -4,22 +4,18 @@
 
 namespace deckhand {
 
-CameraFile read_camera_file(TableReader& root) {
-  CameraFile f;
-  f.source = root.source();
-  const std::string name = root.string("name");
-  const int width = static_cast<int>(root.integer("width_px", 16, 16384));
-  const int height = static_cast<int>(root.integer("height_px", 16, 16384));
-  const std::string fmt = root.choice("pixel_format", {"GREY", "YUYV", "RGB24"});
+Intrinsics read_intrinsics_table(TableReader& root) {
   Intrinsics k;
-  {
-    TableReader t = root.table("intrinsics");
-    k.fx = t.number("fx_px", 1.0, 1e6);
-    k.fy = t.number("fy_px", 1.0, 1e6);
-    k.cx = t.number("cx_px", -1e5, 1e5);
-    k.cy = t.number("cy_px", -1e5, 1e5);
-    t.finish();
-  }
+  TableReader t = root.table("intrinsics");
+  k.fx = t.number("fx_px", 1.0, 1e6);
+  k.fy = t.number("fy_px", 1.0, 1e6);
+  k.cx = t.number("cx_px", -1e5, 1e5);
+  k.cy = t.number("cy_px", -1e5, 1e5);
+  t.finish();
+  return k;
+}
+
+Distortion read_distortion_table(TableReader& root) {
   Distortion d;
   if (auto t = root.optional_table("distortion")) {
     d.k1 = t->number_or("k1", 0.0, -100.0, 100.0);
@@ -29,6 +25,18 @@ CameraFile read_camera_file(TableReader& root) {
     d.k3 = t->number_or("k3", 0.0, -1000.0, 1000.0);
     t->finish();
   }
+  return d;
+}
+
+CameraFile read_camera_file(TableReader& root) {
+  CameraFile f;
+  f.source = root.source();
+  const std::string name = root.string("name");
+  const int width = static_cast<int>(root.integer("width_px", 16, 16384));
+  const int height = static_cast<int>(root.integer("height_px", 16, 16384));
+  const std::string fmt = root.choice("pixel_format", {"GREY", "YUYV", "RGB24"});
+  const Intrinsics k = read_intrinsics_table(root);
+  const Distortion d = read_distortion_table(root);
   if (auto t = root.optional_table("sensor")) {
     SensorModel& s = f.sensor;
     s.read_noise_dn = t->number_or("read_noise_dn", s.read_noise_dn, 0.0, 50.0);

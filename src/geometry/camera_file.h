@@ -25,6 +25,9 @@ struct CameraFile {
 };
 
 CameraFile load_camera_file(const std::string& path);
+// The [intrinsics] (required) and [distortion] (optional) tables, shared with depth camera files.
+Intrinsics read_intrinsics_table(TableReader& root);
+Distortion read_distortion_table(TableReader& root);
 CameraFile read_camera_file(TableReader& root);
 // Writes a camera file that load_camera_file reads back identically (17 significant digits).
 std::string camera_file_text(const CameraModel& model, const SensorModel& sensor,

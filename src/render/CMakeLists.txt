@@ -1,5 +1,6 @@
 # Reference-target renderer (issue 3): physically modelled MT-1 / H-1 frames with ground truth.
 deckhand_library(deckhand_render
+  depth_renderer.cpp
   det_math.cpp
   polygon.cpp
   pose_math.cpp

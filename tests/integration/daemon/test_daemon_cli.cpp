@@ -93,7 +93,8 @@ DaemonRun run_daemon(const std::vector<std::string>& args, bool term_after_ready
   posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, out_path.c_str(),
                                    O_WRONLY | O_CREAT | O_TRUNC, 0644);
   pid_t pid = -1;
-  const int rc = posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), envp.data());
+  // posix_spawnp: the emulator (qemu-*-static, cross flavours) is found on PATH.
+  const int rc = posix_spawnp(&pid, argv[0], &fa, nullptr, argv.data(), envp.data());
   posix_spawn_file_actions_destroy(&fa);
   EXPECT_EQ(rc, 0) << std::strerror(rc);
   if (rc != 0) {

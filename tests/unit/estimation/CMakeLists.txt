@@ -1,6 +1,7 @@
 deckhand_add_test(NAME test_estimation
   SOURCES test_det_math.cpp test_error_state_ekf.cpp test_delayed_fusion.cpp
           test_per_axis_filter.cpp test_estimator_inputs.cpp test_ekf_config.cpp
+          test_deck_fusion.cpp
   LIBS deckhand_estimation deckhand_alloc_counter)
 # 50 seeded runs per filter: NEES/NIS consistency and the accuracy table (docs/accuracy.md).
 deckhand_add_test(NAME test_estimation_consistency
