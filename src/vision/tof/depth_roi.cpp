@@ -29,23 +29,28 @@ bool DepthRoi::contains(double x, double y) const noexcept {
 }
 
 void DepthRoi::bounds(int width, int height, int& x0, int& y0, int& x1, int& y1) const noexcept {
+  x0 = y0 = 0;
+  x1 = y1 = -1;
   double lx = 1e300, ly = 1e300, hx = -1e300, hy = -1e300;
   for (int i = 0; i < count; ++i) {
     const Vec2& p = vertices[static_cast<std::size_t>(i)];
+    if (!p.allFinite()) {
+      return;
+    }
     lx = std::min(lx, p.x());
     ly = std::min(ly, p.y());
     hx = std::max(hx, p.x());
     hy = std::max(hy, p.y());
   }
   if (count < 3) {
-    x0 = y0 = 0;
-    x1 = y1 = -1;
     return;
   }
-  x0 = static_cast<int>(std::max(0.0, std::ceil(lx)));
-  y0 = static_cast<int>(std::max(0.0, std::ceil(ly)));
-  x1 = static_cast<int>(std::min(static_cast<double>(width - 1), std::floor(hx)));
-  y1 = static_cast<int>(std::min(static_cast<double>(height - 1), std::floor(hy)));
+  // Clamped before the conversion: a vertex far outside the image must not overflow an int.
+  const double w = width, h = height;
+  x0 = static_cast<int>(std::clamp(std::ceil(lx), 0.0, w));
+  y0 = static_cast<int>(std::clamp(std::ceil(ly), 0.0, h));
+  x1 = static_cast<int>(std::clamp(std::floor(hx), -1.0, w - 1.0));
+  y1 = static_cast<int>(std::clamp(std::floor(hy), -1.0, h - 1.0));
 }
 
 DepthRoi DepthRoi::window(int width, int height, double fraction) noexcept {

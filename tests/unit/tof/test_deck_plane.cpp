@@ -223,6 +223,20 @@ TEST(DepthRoi, MarkerRegionAroundTheProjectedCentre) {
   EXPECT_TRUE(grown->contains(outside.x(), outside.y()));
   // Behind the depth camera: no region.
   EXPECT_FALSE(roi_from_marker(s.cam, s.mount, body_over_deck(0, 0, -1.0, 0, 0, 0), s.h));
+  // Far outside the image, or not finite: an empty box, no overflow.
+  DepthRoi far;
+  far.vertices[0] = Vec2(-1e12, -1e12);
+  far.vertices[1] = Vec2(1e12, -1e12);
+  far.vertices[2] = Vec2(1e12, 1e12);
+  far.count = 3;
+  int x0, y0, x1, y1;
+  far.bounds(165, 120, x0, y0, x1, y1);
+  EXPECT_EQ(x0, 0);
+  EXPECT_EQ(x1, 164);
+  EXPECT_EQ(y1, 119);
+  far.vertices[1] = Vec2(std::nan(""), 0.0);
+  far.bounds(165, 120, x0, y0, x1, y1);
+  EXPECT_LT(x1, x0);
 }
 
 }  // namespace
