@@ -107,10 +107,9 @@ DeckPlane DeckPlaneFitter::fit(std::span<const std::uint16_t> frame, const Depth
   roi.bounds(w, h, x0, y0, x1, y1);
   int n = 0;
   for (int y = y0; y <= y1; ++y) {
-    for (int x = x0; x <= x1; ++x) {
-      if (!roi.contains(x, y)) {
-        continue;
-      }
+    int sx0 = 0, sx1 = -1;
+    roi.row_span(y, w, sx0, sx1);
+    for (int x = std::max(x0, sx0); x <= std::min(x1, sx1); ++x) {
       ++out.roi_pixels;
       const std::size_t i =
           static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x);

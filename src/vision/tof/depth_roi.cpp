@@ -53,6 +53,47 @@ void DepthRoi::bounds(int width, int height, int& x0, int& y0, int& x1, int& y1)
   y1 = static_cast<int>(std::clamp(std::floor(hy), -1.0, h - 1.0));
 }
 
+void DepthRoi::row_span(int y, int width, int& x0, int& x1) const noexcept {
+  x0 = 0;
+  x1 = -1;
+  if (count < 3) {
+    return;
+  }
+  double lo = 1e300, hi = -1e300;
+  for (int i = 0; i < count; ++i) {
+    const Vec2& a = vertices[static_cast<std::size_t>(i)];
+    const Vec2& b = vertices[static_cast<std::size_t>((i + 1) % count)];
+    if (!a.allFinite()) {
+      return;
+    }
+    const double ya = a.y(), yb = b.y();
+    if ((y < ya && y < yb) || (y > ya && y > yb)) {
+      continue;
+    }
+    if (ya == yb) {  // a horizontal edge on this row: both ends
+      lo = std::min({lo, a.x(), b.x()});
+      hi = std::max({hi, a.x(), b.x()});
+      continue;
+    }
+    const double x = a.x() + (b.x() - a.x()) * ((y - ya) / (yb - ya));
+    lo = std::min(lo, x);
+    hi = std::max(hi, x);
+  }
+  if (!(lo <= hi)) {
+    return;
+  }
+  const double w = width;
+  x0 = static_cast<int>(std::clamp(std::ceil(lo), 0.0, w));
+  x1 = static_cast<int>(std::clamp(std::floor(hi), -1.0, w - 1.0));
+  // The span's ends are computed, not tested: keep contains()'s verdict at the boundary.
+  while (x0 <= x1 && !contains(x0, y)) {
+    ++x0;
+  }
+  while (x1 >= x0 && !contains(x1, y)) {
+    --x1;
+  }
+}
+
 DepthRoi DepthRoi::window(int width, int height, double fraction) noexcept {
   const double f = std::clamp(fraction, 0.0, 1.0);
   const double cx = (width - 1) / 2.0, cy = (height - 1) / 2.0;

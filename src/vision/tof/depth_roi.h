@@ -21,6 +21,10 @@ struct DepthRoi {
   bool contains(double x, double y) const noexcept;
   // Pixel bounding box, clipped to a width × height image; empty when x1 < x0.
   void bounds(int width, int height, int& x0, int& y0, int& x1, int& y1) const noexcept;
+  // The pixels of row y inside the polygon (the same ones contains() accepts), clipped to
+  // [0, width - 1]; empty when x1 < x0. One pass over the edges per row instead of a test per
+  // pixel.
+  void row_span(int y, int width, int& x0, int& x1) const noexcept;
 
   // The centred rectangle covering `fraction` (0..1] of each image dimension.
   static DepthRoi window(int width, int height, double fraction) noexcept;

@@ -223,6 +223,19 @@ TEST(DepthRoi, MarkerRegionAroundTheProjectedCentre) {
   EXPECT_TRUE(grown->contains(outside.x(), outside.y()));
   // Behind the depth camera: no region.
   EXPECT_FALSE(roi_from_marker(s.cam, s.mount, body_over_deck(0, 0, -1.0, 0, 0, 0), s.h));
+  // Row spans select exactly the pixels contains() accepts.
+  for (const DepthRoi& r : {*roi, DepthRoi::window(165, 120, 0.5), *grown}) {
+    int inside = 0;
+    for (int y = 0; y < 120; ++y) {
+      int a, b;
+      r.row_span(y, 165, a, b);
+      for (int x = 0; x < 165; ++x) {
+        ASSERT_EQ(r.contains(x, y), x >= a && x <= b) << x << "," << y;
+        inside += r.contains(x, y) ? 1 : 0;
+      }
+    }
+    EXPECT_GT(inside, 500);
+  }
   // Far outside the image, or not finite: an empty box, no overflow.
   DepthRoi far;
   far.vertices[0] = Vec2(-1e12, -1e12);
