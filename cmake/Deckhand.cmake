@@ -85,6 +85,20 @@ function(deckhand_add_test)
   set_tests_properties(${T_NAME} PROPERTIES LABELS "${T_LABELS}" TIMEOUT ${T_TIMEOUT})
 endfunction()
 
+# deckhand_add_cli_test(NAME n SCRIPT file.cmake DIR workdir LABELS ... TIMEOUT s): a test that
+# drives this flavour's deckhand from a CMake script in the calling directory (under the cross
+# emulator when there is one). The script gets -DDECKHAND, -DEMULATOR (may be empty), -DDIR
+# (PROJECT_BINARY_DIR/workdir) and -DSRC (the source tree).
+function(deckhand_add_cli_test)
+  cmake_parse_arguments(T "" "NAME;SCRIPT;DIR;TIMEOUT" "LABELS" ${ARGN})
+  add_test(NAME ${T_NAME}
+           COMMAND ${CMAKE_COMMAND} -DDECKHAND=$<TARGET_FILE:deckhand>
+                   "-DEMULATOR=${CMAKE_CROSSCOMPILING_EMULATOR}"
+                   -DDIR=${PROJECT_BINARY_DIR}/${T_DIR} -DSRC=${PROJECT_SOURCE_DIR}
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/${T_SCRIPT})
+  set_tests_properties(${T_NAME} PROPERTIES LABELS "${T_LABELS}" TIMEOUT ${T_TIMEOUT})
+endfunction()
+
 # Adds every immediate subdirectory of the current source dir that has a CMakeLists.txt, so a
 # new component is one new folder and no shared list needs editing.
 function(deckhand_add_subdirectories)

@@ -6,3 +6,5 @@ foreach(kind unit integration system)
     add_subdirectory(${kind})
   endif()
 endforeach()
+# The fault-injection suite as one list (label "fault"), over the programs above.
+include(${CMAKE_CURRENT_SOURCE_DIR}/faults.cmake)

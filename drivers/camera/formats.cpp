@@ -15,6 +15,8 @@ std::uint32_t fourcc_of(PixelFormat f) noexcept {
     case PixelFormat::kGrey: return V4L2_PIX_FMT_GREY;
     case PixelFormat::kYuyv: return V4L2_PIX_FMT_YUYV;
     case PixelFormat::kRgb24: return V4L2_PIX_FMT_RGB24;
+    case PixelFormat::kY16: return V4L2_PIX_FMT_Y16;
+    case PixelFormat::kZ16: return V4L2_PIX_FMT_Z16;
   }
   return 0;
 }
@@ -24,6 +26,8 @@ std::optional<PixelFormat> pixel_format_of(std::uint32_t code) noexcept {
     case V4L2_PIX_FMT_GREY: return PixelFormat::kGrey;
     case V4L2_PIX_FMT_YUYV: return PixelFormat::kYuyv;
     case V4L2_PIX_FMT_RGB24: return PixelFormat::kRgb24;
+    case V4L2_PIX_FMT_Y16: return PixelFormat::kY16;
+    case V4L2_PIX_FMT_Z16: return PixelFormat::kZ16;
     default: return std::nullopt;
   }
 }
@@ -45,6 +49,9 @@ std::string fourcc_text(std::uint32_t code) {
 
 std::optional<std::uint32_t> parse_fourcc(std::string_view text) noexcept {
   if (auto f = parse_pixel_format(text)) {
+    return fourcc_of(*f);
+  }
+  if (auto f = parse_depth_format(text)) {
     return fourcc_of(*f);
   }
   if (text.empty() || text.size() > 4) {
@@ -87,7 +94,7 @@ std::string format_refusal(const FormatOffer& offer, std::uint32_t wanted,
                            std::string_view device) {
   std::string m = std::string(device) + ": pixel format " + fourcc_text(wanted) + " refused: ";
   if (!pixel_format_of(wanted)) {
-    m += "deckhand reads GREY, YUYV and RGB24 (RGB3) only";
+    m += "deckhand reads GREY, YUYV and RGB24 (RGB3), and Y16 and Z16 for depth, only";
   } else {
     m += "the device does not offer it";
   }

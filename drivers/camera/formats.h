@@ -12,14 +12,14 @@
 
 namespace deckhand::camera {
 
-// V4L2_PIX_FMT_GREY, _YUYV, _RGB24 ("RGB3").
+// V4L2_PIX_FMT_GREY, _YUYV, _RGB24 ("RGB3"); _Y16 ("Y16 "), _Z16 ("Z16 ") for depth.
 std::uint32_t fourcc_of(PixelFormat f) noexcept;
 // The deckhand format for a fourcc, or nullopt for any other (NV12, MJPG, ...).
 std::optional<PixelFormat> pixel_format_of(std::uint32_t code) noexcept;
 // "YUYV"; non-printable bytes as '?', and "-BE" for V4L2's big-endian flag.
 std::string fourcc_text(std::uint32_t code);
-// "GREY", "YUYV", "RGB24" or "RGB3" (both RGB24), and any other four characters ("NV12") as a
-// fourcc the device may be asked for; case-sensitive beyond the three deckhand names.
+// "GREY", "YUYV", "RGB24" or "RGB3" (both RGB24), "Y16", "Z16", and any other four characters
+// ("NV12") as a fourcc the device may be asked for; case-sensitive beyond the three deckhand names.
 std::optional<std::uint32_t> parse_fourcc(std::string_view text) noexcept;
 
 struct OfferedFormat {

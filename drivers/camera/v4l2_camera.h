@@ -60,6 +60,8 @@ class V4l2Camera {
   const CaptureStats& stats() const noexcept { return stats_; }
   // The pool frames come from (after a successful start()).
   FramePool* pool() noexcept { return pool_.get(); }
+  // Buffers a FrameRef still holds (0 once every consumer let go).
+  std::size_t frames_held() const noexcept { return pool_ ? pool_->held_count() : 0; }
   // Events worth a log line (stall begins, unplug, reconnect) go here; optional.
   void set_log(LogChannel* log) noexcept { log_ = log; }
 

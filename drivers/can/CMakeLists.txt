@@ -1,2 +1,2 @@
-deckhand_library(deckhand_drv_can can_socket.cpp can_node_runner.cpp)
+deckhand_library(deckhand_drv_can can_socket.cpp can_range_link.cpp can_node_runner.cpp)
 target_link_libraries(deckhand_drv_can PUBLIC deckhand_dronecan deckhand_core)

@@ -3,7 +3,8 @@
 //   deckhand render --camera CAM.toml --target TGT.toml (--pose x,y,z,r,p,y | --trajectory T.csv)
 //                   --out FILE [scene, sensor and realism options]
 //
-// Writes FILE (raw frames, SPEC §5), FILE.ts.csv and FILE.truth.csv.
+// Writes FILE (raw frames, SPEC §5), FILE.ts.csv and FILE.truth.csv; with --depth-camera also
+// FILE.depth and FILE.depth.ts.csv (16-bit depth frames, docs/tof.md).
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -43,6 +44,9 @@ struct RenderOptions {
   bool no_marker = false, no_ring = false;
   std::vector<double> glare;
   double illumination_gradient = 0;
+  // Depth (H-1).
+  std::string depth_camera;
+  double depth_paint_bias_m = 0.005, depth_fixed_pattern_m = 0.002, depth_invalid_fraction = 0.01;
 };
 
 [[noreturn]] void bad(const std::string& option, const std::string& what) {
@@ -222,6 +226,16 @@ render::RenderJob make_job(const RenderOptions& o) {
   }
   r.h.rain_streaks = o.rain;
   r.h.illumination_gradient = o.illumination_gradient;
+
+  if (!o.depth_camera.empty()) {
+    job.depth_camera = load_depth_camera_file(o.depth_camera);
+    render::DepthSceneOptions& d = job.depth_scene;
+    d.noise = !o.no_noise;
+    set(d.paint_range_bias_m, o.depth_paint_bias_m, "--depth-paint-bias-m", -0.1, 0.1);
+    set(d.fixed_pattern_sigma_m, o.depth_fixed_pattern_m, "--depth-fixed-pattern-m", 0, 0.1);
+    set(d.invalid_fraction, o.depth_invalid_fraction, "--depth-invalid-fraction", 0, 0.9);
+    d.scene_seed = o.scene_seed;
+  }
   return job;
 }
 
@@ -233,6 +247,11 @@ int run_render(const RenderOptions& o) {
                job.camera.model.height(),
                std::string(to_string(job.camera.model.pixel_format())).c_str(), o.out.c_str(),
                s.saturated_values > 0 ? ", some pixels saturated" : "");
+  if (job.depth_camera) {
+    std::fprintf(stderr, "deckhand render: depth %dx%d %s -> %s.depth (+ .depth.ts.csv)\n",
+                 job.depth_camera->model.width(), job.depth_camera->model.height(),
+                 std::string(to_string(job.depth_camera->pixel_format())).c_str(), o.out.c_str());
+  }
   return kExitOk;
 }
 
@@ -367,6 +386,24 @@ const CommandRegistration registration{
                       "Relative illumination change across the image (left to right)")
           ->capture_default_str()
           ->group(h);
+      const char* dg = "Depth frames (H-1, docs/tof.md)";
+      sub->add_option("--depth-camera", o->depth_camera,
+                      "Also render a time-of-flight depth dump of the same poses: FILE.depth "
+                      "(16-bit counts) and FILE.depth.ts.csv (depth camera file, "
+                      "config/cameras/tof-*.toml)")
+          ->group(dg);
+      sub->add_option("--depth-paint-bias-m", o->depth_paint_bias_m,
+                      "Range offset of the painted H and ring in the depth frames [m]")
+          ->capture_default_str()
+          ->group(dg);
+      sub->add_option("--depth-fixed-pattern-m", o->depth_fixed_pattern_m,
+                      "1-sigma per-pixel constant range offset [m]")
+          ->capture_default_str()
+          ->group(dg);
+      sub->add_option("--depth-invalid-fraction", o->depth_invalid_fraction,
+                      "Fraction of depth pixels that return nothing (0 counts)")
+          ->capture_default_str()
+          ->group(dg);
       return [o] {
         if (o->pose.empty() && o->trajectory.empty()) {
           throw ConfigError("render: give --pose or --trajectory");

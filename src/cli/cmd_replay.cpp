@@ -1,6 +1,7 @@
 // deckhand replay DUMP --camera CAMERA.toml --target TARGET.toml --out POSES.csv
 //                [--size WxH] [--pixel-format GREY|YUYV|RGB24] [--fps F] [--config DAEMON.toml]
 //                [--timings] [--truth TRUTH.csv] [--allow-partial] [--loop N] [--plot DIR]
+//                [--depth DEPTH --depth-camera TOF.toml [--deck-out DECK.csv]]
 // SPEC §5–§7. Exit 0 on success; 2 with a one-line reason on bad input (a fault in the dump or
 // a sidecar still writes every frame before it); 1 when the output cannot be written.
 #include <unistd.h>
@@ -25,6 +26,7 @@ struct ReplayCli {
   std::string config;
   std::string truth;
   std::string plot_dir;
+  std::string depth;
 };
 
 // The terminal progress line: redrawn at most 5 times a second on stderr, erased at the end.
@@ -100,6 +102,9 @@ int run_replay_command(ReplayCli& c) {
   if (!c.truth.empty()) {
     c.o.truth_path = c.truth;
   }
+  if (!c.depth.empty()) {
+    c.o.depth_path = c.depth;
+  }
   if (!c.plot_dir.empty()) {
     std::string why;
     if (!replay::find_plot_script(&why)) {  // before the run, not after a long one
@@ -173,6 +178,15 @@ const CommandRegistration registration{
       sub->add_option("--plot", c->plot_dir,
                       "Write position/attitude PNG plots to DIR (python3-matplotlib; against "
                       "truth when there is one)");
+      sub->add_option("--depth", c->depth,
+                      "Time-of-flight depth dump beside DUMP (Y16/Z16 counts, with its own "
+                      "DEPTH.ts.csv): deck planes to --deck-out (docs/tof.md)")
+          ->check(CLI::ExistingFile);
+      sub->add_option("--depth-camera", c->o.depth_camera_path,
+                      "The depth camera's file (config/cameras/tof-*.toml); needed with --depth")
+          ->check(CLI::ExistingFile);
+      sub->add_option("--deck-out", c->o.deck_out_path,
+                      "Deck-plane CSV (default: OUT with .csv replaced by .deck.csv)");
       sub->add_flag("--timings", c->o.timing_columns,
                     "Append per-stage time columns (t_<stage>_us); these differ run to run");
       return [c] { return run_replay_command(*c); };

@@ -4,13 +4,13 @@
 
 namespace deckhand {
 
-CameraConfig read_camera_config(TableReader& t) {
+CameraConfig read_camera_config(TableReader& t, const std::string& default_model) {
   CameraConfig c;
   c.device = t.string_or("device", c.device);
   if (c.device.empty()) {
     t.fail("device", "must name a V4L2 device node or link");
   }
-  c.model_path = t.string_or("model", "cameras/cam-moire.toml");
+  c.model_path = t.string_or("model", default_model);
   const std::filesystem::path model(c.model_path);
   if (model.is_relative()) {
     c.model_path = (std::filesystem::path(t.source()).parent_path() / model).string();
@@ -28,6 +28,13 @@ CameraConfig read_camera_config(TableReader& t) {
       t.integer_or("reconnect_max_ms", c.reconnect_max_ms, c.reconnect_min_ms, 600'000));
   t.finish();
   return c;
+}
+
+DepthConfig read_depth_config(TableReader& t) {
+  DepthConfig d;
+  d.enabled = t.boolean_or("enabled", d.enabled);
+  d.capture = read_camera_config(t, "cameras/tof-pmd-165x120.toml");
+  return d;
 }
 
 }  // namespace deckhand

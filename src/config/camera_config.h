@@ -23,6 +23,15 @@ struct CameraConfig {
 };
 
 // Reads a [camera] table; unknown keys and out-of-range values are errors.
-CameraConfig read_camera_config(TableReader& table);
+CameraConfig read_camera_config(TableReader& table,
+                                const std::string& default_model = "cameras/cam-moire.toml");
+
+// [depth]: the time-of-flight range camera beside the main one (docs/tof.md), captured by
+// dh-depth. The keys of [camera] (its model is a depth camera file) plus `enabled`.
+struct DepthConfig {
+  bool enabled = false;
+  CameraConfig capture;
+};
+DepthConfig read_depth_config(TableReader& table);
 
 }  // namespace deckhand

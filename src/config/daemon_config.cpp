@@ -11,6 +11,9 @@ const char* thread_role_name(ThreadRole role) noexcept {
     case ThreadRole::kVision: return "vision";
     case ThreadRole::kTelemetry: return "telemetry";
     case ThreadRole::kLog: return "log";
+    case ThreadRole::kDepth: return "depth";
+    case ThreadRole::kCan: return "can";
+    case ThreadRole::kPilot: return "pilot";
   }
   return "?";
 }
@@ -55,6 +58,21 @@ ThreadSpec default_thread_spec(ThreadRole role) {
       s.priority = 0;
       s.cpu = -1;
       s.stack_bytes = 256 * 1024;
+      break;
+    case ThreadRole::kDepth:  // capture and plane fit of the range camera (under 1 ms a frame)
+      s.priority = 55;
+      s.cpu = -1;
+      s.stack_bytes = 256 * 1024;
+      break;
+    case ThreadRole::kCan:  // the DroneCAN node: range in, NodeStatus out
+      s.priority = 62;
+      s.cpu = -1;
+      s.stack_bytes = 128 * 1024;
+      break;
+    case ThreadRole::kPilot:  // the pilot's receiver: switches and override
+      s.priority = 66;
+      s.cpu = -1;
+      s.stack_bytes = 128 * 1024;
       break;
   }
   return s;
@@ -118,6 +136,12 @@ DaemonConfig read_daemon_config(TableReader& root) {
   }
   if (auto camera = root.optional_table("camera")) {
     c.camera = read_camera_config(*camera);
+  }
+  if (auto depth = root.optional_table("depth")) {
+    c.depth = read_depth_config(*depth);
+  }
+  if (auto pilot = root.optional_table("pilot")) {
+    c.pilot = flight::read_pilot_config(*pilot);
   }
   // Estimator, control loops, flight modes, telemetry (readers in their areas, inline).
   if (auto t = root.optional_table("ekf")) {

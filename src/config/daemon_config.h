@@ -1,6 +1,7 @@
 #pragma once
 // The daemon's own settings (config/deckhand.toml). Camera and target files are read by their
 // own modules. Value type; reentrant.
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -13,6 +14,7 @@
 #include "dronecan/can_config.h"
 #include "estimation/ekf_config.h"
 #include "flight/flight_config.h"
+#include "flight/pilot_config.h"
 #include "imu/imu_config.h"
 #include "telemetry/telemetry_config.h"
 
@@ -22,11 +24,26 @@ namespace deckhand {
 // the hardest (a late frame is a glitch on the transmitter), the estimator+control loop runs at
 // IMU rate and feeds it, capture must dequeue before the driver runs out of buffers, vision is
 // the heaviest and may overrun without harming the others, telemetry and the log drain are
-// best-effort.
-enum class ThreadRole { kPpm, kEstimator, kCapture, kImu, kVision, kTelemetry, kLog };
+// best-effort. The range camera (dh-depth), the DroneCAN node (dh-can) and the pilot's receiver
+// (dh-pilot) run only when configured.
+enum class ThreadRole {
+  kPpm,
+  kEstimator,
+  kCapture,
+  kImu,
+  kVision,
+  kTelemetry,
+  kLog,
+  kDepth,
+  kCan,
+  kPilot,
+};
 inline constexpr ThreadRole kAllThreadRoles[] = {
     ThreadRole::kPpm,    ThreadRole::kEstimator, ThreadRole::kCapture, ThreadRole::kImu,
-    ThreadRole::kVision, ThreadRole::kTelemetry, ThreadRole::kLog};
+    ThreadRole::kVision, ThreadRole::kTelemetry, ThreadRole::kLog,     ThreadRole::kDepth,
+    ThreadRole::kCan,    ThreadRole::kPilot};
+// DaemonConfig::threads is indexed by role: every role, in order.
+static_assert(std::size(kAllThreadRoles) == static_cast<std::size_t>(ThreadRole::kPilot) + 1);
 const char* thread_role_name(ThreadRole role) noexcept;
 ThreadSpec default_thread_spec(ThreadRole role);
 
@@ -48,10 +65,12 @@ struct DaemonConfig {
   LogConfig log;
   std::vector<ThreadSpec> threads;  // indexed by ThreadRole
   CameraConfig camera;
+  DepthConfig depth;  // [depth]: the range camera (off unless enabled)
   // Estimator, control loops, flight modes, telemetry: structs and readers in their areas.
   EkfConfig ekf;
   ControlConfig control;
   FlightConfig flight;
+  flight::PilotConfig pilot;  // [pilot]: the pilot's receiver (off unless enabled)
   TelemetryConfig telemetry;
   // [ppm]: the trainer-port link (config/ppm_config.h)
   PpmConfig ppm = default_ppm_config();

@@ -89,6 +89,14 @@ FrameRef FramePool::lend(std::uint32_t index) noexcept {
   return FrameRef(this, index);
 }
 
+std::size_t FramePool::held_count() const noexcept {
+  std::size_t n = 0;
+  for (const Slot& s : slots_) {
+    n += s.refs.load(std::memory_order_acquire) != 0 ? 1 : 0;
+  }
+  return n;
+}
+
 std::size_t FramePool::lent_count() const noexcept {
   std::size_t n = 0;
   for (const Slot& s : slots_) {

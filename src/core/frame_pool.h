@@ -102,6 +102,9 @@ class FramePool {
     slots_[index].owner_state = OwnerState::kExternal;
   }
   std::size_t lent_count() const noexcept;
+  // Buffers some FrameRef still points at (any thread may ask; a snapshot). Once every stage
+  // has let go of its frames this is 0: anything else is a leaked reference.
+  std::size_t held_count() const noexcept;
 
  private:
   friend class FrameRef;

@@ -32,4 +32,14 @@ std::optional<PixelFormat> parse_pixel_format(std::string_view text) noexcept {
   return std::nullopt;
 }
 
+std::optional<PixelFormat> parse_depth_format(std::string_view text) noexcept {
+  if (iequals(text, "Y16")) {
+    return PixelFormat::kY16;
+  }
+  if (iequals(text, "Z16")) {
+    return PixelFormat::kZ16;
+  }
+  return std::nullopt;
+}
+
 }  // namespace deckhand

@@ -344,6 +344,7 @@ void ErrorStateEkf::fuse_deck_plane(State& s, const DeckPlaneSample& m) const {
   double nis = 0.0;
   if (update<3>(s, h, innovation, sigma.cwiseProduct(sigma), deck_gate_, nis)) {
     ++s.counters.deck_accepted;
+    s.t_last_deck_ns = m.t_ns;
   } else {
     ++s.counters.deck_rejected;
   }
@@ -358,6 +359,7 @@ NavState ErrorStateEkf::nav(const State& s) const {
     return n;
   }
   n.t_last_vision_ns = s.t_last_vision_ns;
+  n.t_last_deck_ns = s.t_last_deck_ns;
   n.status = static_cast<double>(s.t_ns - s.t_last_vision_ns) * 1e-9 > config_.coasting_after_s
                  ? NavStatus::kCoasting
                  : NavStatus::kTracking;

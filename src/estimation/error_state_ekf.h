@@ -38,6 +38,7 @@ class ErrorStateEkf {
     double accel_window_s = 0.0;    // how much accelerometer history accel_lpf holds
     Vec3 last_gyro = Vec3::Zero();  // newest raw gyro, for the published body rate
     std::int64_t t_last_vision_ns = 0;
+    std::int64_t t_last_deck_ns = -1;  // capture time of the last accepted deck plane
     FusionCounters counters;
   };
 

@@ -3,6 +3,7 @@
 // counters that make its decisions visible. Value types; reentrant. NavState is copied through
 // a Mailbox from the estimator thread to its readers.
 #include <cstdint>
+#include <limits>
 
 #include "geometry/pose.h"
 
@@ -58,9 +59,15 @@ struct NavState {
   Vec3 sigma_v_m_s = Vec3::Zero();
   Vec3 sigma_att_rad = Vec3::Zero();  // roll, pitch, yaw (approximately, small tilt)
   std::int64_t t_last_vision_ns = 0;  // capture time of the last accepted vision position
+  std::int64_t t_last_deck_ns = -1;   // ... of the last accepted range-camera deck plane (-1: none)
   FusionCounters counters;
 
   bool valid() const noexcept { return status != NavStatus::kUninitialised; }
+  // Seconds since the last accepted deck plane (infinite when there has been none).
+  double since_deck_s() const noexcept {
+    return valid() && t_last_deck_ns >= 0 ? static_cast<double>(t_ns - t_last_deck_ns) * 1e-9
+                                          : std::numeric_limits<double>::infinity();
+  }
   // Seconds since the last accepted vision position (0 before initialisation).
   double since_vision_s() const noexcept {
     return valid() ? static_cast<double>(t_ns - t_last_vision_ns) * 1e-9 : 0.0;

@@ -255,6 +255,7 @@ void PerAxisFilter::fuse_deck_plane(State& s, const DeckPlaneSample& m) const {
   const double sigma = deck_sample_sigma(m, config_)(0);
   if (update_z(s, -m.height_m, sigma, m.t_ns, deck_gate_, s.counters.last_deck_nis)) {
     ++s.counters.deck_accepted;
+    s.t_last_deck_ns = m.t_ns;
   } else {
     ++s.counters.deck_rejected;
   }
@@ -268,6 +269,7 @@ NavState PerAxisFilter::nav(const State& s) const {
     return n;
   }
   n.t_last_vision_ns = s.t_last_vision_ns;
+  n.t_last_deck_ns = s.t_last_deck_ns;
   n.status = static_cast<double>(s.t_ns - s.t_last_vision_ns) * 1e-9 > config_.coasting_after_s
                  ? NavStatus::kCoasting
                  : NavStatus::kTracking;

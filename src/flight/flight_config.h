@@ -28,10 +28,15 @@ struct FlightConfig {
   double acquire_timeout_s = 15.0;    // ACQUIRE → STANDBY (no target)
   double lost_after_s = 0.3;          // no vision this long in HOVER/DESCEND → TARGET_LOST
   double coast_time_s = 1.0;          // TARGET_LOST coasts on the estimator this long
+  // DESCEND → LAND instead of TARGET_LOST when vision is lost below this height while a deck
+  // plane from the range camera was accepted within lost_after_s (0: never).
+  double deck_takeover_height_m = 1.0;
   FailsafeAction failsafe = FailsafeAction::kClimb;
   double climb_speed_m_s = 0.3;
   double climb_height_m = 0.5;  // above the height where the target was lost
   double failsafe_max_s = 8.0;  // FAILSAFE → STANDBY (pilot) after this long
+  // No IMU sample this long while engaged → STANDBY (pilot); engaging is refused meanwhile.
+  double imu_lost_after_s = 0.25;
 };
 
 inline const char* to_string(FailsafeAction a) noexcept {
@@ -61,12 +66,15 @@ inline FlightConfig read_flight_config(TableReader& t) {
   c.acquire_timeout_s = t.number_or("acquire_timeout_s", c.acquire_timeout_s, 0.1, 600.0);
   c.lost_after_s = t.number_or("lost_after_s", c.lost_after_s, 0.01, 10.0);
   c.coast_time_s = t.number_or("coast_time_s", c.coast_time_s, 0.0, 10.0);
+  c.deck_takeover_height_m =
+      t.number_or("deck_takeover_height_m", c.deck_takeover_height_m, 0.0, 10.0);
   const std::string a = t.choice_or("failsafe", "climb", {"hold", "climb", "pilot"});
   c.failsafe = a == "hold" ? FailsafeAction::kHold
                            : (a == "pilot" ? FailsafeAction::kPilot : FailsafeAction::kClimb);
   c.climb_speed_m_s = t.number_or("climb_speed_m_s", c.climb_speed_m_s, 0.01, 5.0);
   c.climb_height_m = t.number_or("climb_height_m", c.climb_height_m, 0.0, 10.0);
   c.failsafe_max_s = t.number_or("failsafe_max_s", c.failsafe_max_s, 0.1, 600.0);
+  c.imu_lost_after_s = t.number_or("imu_lost_after_s", c.imu_lost_after_s, 0.01, 5.0);
   t.finish();
   return c;
 }

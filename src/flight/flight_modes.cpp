@@ -41,12 +41,23 @@ constexpr Transition kTransitions[] = {
     {M::kHover, E::kTargetLost, M::kTargetLost, "vision lost"},
     {M::kDescend, E::kTargetLost, M::kTargetLost, "vision lost"},
     {M::kDescend, E::kLandHeightReached, M::kLand, "land height reached"},
+    {M::kDescend, E::kDeckTakeover, M::kLand,
+     "marker lost near the deck: landing on the range camera's deck plane"},
     {M::kLand, E::kTouchdown, M::kDisarmed, "touchdown"},
     {M::kTargetLost, E::kTargetLocked, M::kHover, "target reacquired"},
     {M::kTargetLost, E::kCoastTimeoutHold, M::kFailsafe, "coast time over: failsafe"},
     {M::kTargetLost, E::kCoastTimeoutPilot, M::kStandby, "coast time over: pilot has control"},
     {M::kFailsafe, E::kTargetLocked, M::kHover, "target reacquired"},
     {M::kFailsafe, E::kFailsafeTimeout, M::kStandby, "failsafe time over: pilot has control"},
+
+    // Without the IMU the estimate has neither attitude nor prediction: no automatic action is
+    // safe, so the pilot gets the vehicle back at once (the PPM failsafe policy applies).
+    {M::kAcquire, E::kImuLost, M::kStandby, "IMU lost: pilot has control"},
+    {M::kHover, E::kImuLost, M::kStandby, "IMU lost: pilot has control"},
+    {M::kDescend, E::kImuLost, M::kStandby, "IMU lost: pilot has control"},
+    {M::kLand, E::kImuLost, M::kStandby, "IMU lost: pilot has control"},
+    {M::kTargetLost, E::kImuLost, M::kStandby, "IMU lost: pilot has control"},
+    {M::kFailsafe, E::kImuLost, M::kStandby, "IMU lost: pilot has control"},
 };
 
 constexpr std::uint32_t bit(E e) {
@@ -55,10 +66,10 @@ constexpr std::uint32_t bit(E e) {
 
 // Priority order in which the events of one step are tried.
 constexpr E kPriority[] = {
-    E::kDisarmRequest,     E::kPilotOverride,     E::kEngageReleased, E::kArmRequest,
-    E::kEngageRequest,     E::kTouchdown,         E::kTargetLost,     E::kTargetLocked,
-    E::kCoastTimeoutHold,  E::kCoastTimeoutPilot, E::kAcquireTimeout, E::kFailsafeTimeout,
-    E::kLandHeightReached, E::kLandRequest,
+    E::kDisarmRequest,  E::kPilotOverride,   E::kEngageReleased,    E::kImuLost,
+    E::kArmRequest,     E::kEngageRequest,   E::kTouchdown,         E::kDeckTakeover,
+    E::kTargetLost,     E::kTargetLocked,    E::kCoastTimeoutHold,  E::kCoastTimeoutPilot,
+    E::kAcquireTimeout, E::kFailsafeTimeout, E::kLandHeightReached, E::kLandRequest,
 };
 static_assert(std::size(kPriority) == kFlightEventCount);
 
@@ -103,6 +114,8 @@ const char* to_string(FlightEvent e) noexcept {
     case E::kLandRequest: return "land_request";
     case E::kLandHeightReached: return "land_height_reached";
     case E::kTouchdown: return "touchdown";
+    case E::kDeckTakeover: return "deck_takeover";
+    case E::kImuLost: return "imu_lost";
   }
   return "?";
 }
@@ -169,12 +182,20 @@ std::uint32_t FlightModeMachine::derive(const FlightInputs& in, const est::NavSt
   // hand-back the pilot must cycle the switch, so a switch left on never re-engages by itself.
   if (in.arm_request && !prev_arm_ && !in.disarm_request)
     ev |= bit(E::kArmRequest);
-  if (in.engage_request && !prev_engage_ && !in.pilot_override)
+  const bool imu_lost = static_cast<double>(in.imu_age_ns) * 1e-9 > config_.imu_lost_after_s;
+  if (engaged(mode_) && imu_lost)
+    ev |= bit(E::kImuLost);
+  if (in.engage_request && !prev_engage_ && !in.pilot_override && !imu_lost)
     ev |= bit(E::kEngageRequest);
   if (locked)
     ev |= bit(E::kTargetLocked);
   if (!tracking)
     ev |= bit(E::kTargetLost);
+  // Close to the deck the marker leaves the view (or is too close to resolve); the range
+  // camera's plane still holds the height and tilt, which is what the last metre needs.
+  if (!tracking && nav.valid() && -nav.p_TB(2) <= config_.deck_takeover_height_m &&
+      nav.since_deck_s() <= config_.lost_after_s)
+    ev |= bit(E::kDeckTakeover);
   if (in_mode_s >= config_.coast_time_s) {
     ev |= bit(config_.failsafe == FailsafeAction::kPilot ? E::kCoastTimeoutPilot
                                                          : E::kCoastTimeoutHold);

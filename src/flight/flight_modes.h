@@ -3,7 +3,8 @@
 // flight_modes.cpp, one row per allowed transition, each with its reason):
 //
 //   DISARMED ─arm→ STANDBY ─engage→ ACQUIRE ─locked→ HOVER ─land→ DESCEND ─low→ LAND ─touch→
-//   DISARMED;   HOVER/DESCEND ─lost→ TARGET_LOST ─coast timeout→ FAILSAFE (hold, climb) or
+//   DISARMED;   DESCEND ─H lost near the deck, deck plane fresh→ LAND;
+//   HOVER/DESCEND ─lost→ TARGET_LOST ─coast timeout→ FAILSAFE (hold, climb) or
 //   STANDBY (hand back);  TARGET_LOST/FAILSAFE ─locked→ HOVER;  any engaged mode ─pilot
 //   override or engage released→ STANDBY;  any armed mode ─disarm→ DISARMED.
 //
@@ -50,8 +51,10 @@ enum class FlightEvent : std::uint8_t {
   kLandRequest,
   kLandHeightReached,
   kTouchdown,
+  kDeckTakeover,  // vision lost close to the deck while the range camera's plane is fresh
+  kImuLost,       // no IMU sample for imu_lost_after_s: no attitude, no rates, no prediction
 };
-inline constexpr int kFlightEventCount = 14;
+inline constexpr int kFlightEventCount = 16;
 
 const char* to_string(FlightMode m) noexcept;
 const char* to_string(FlightEvent e) noexcept;
@@ -65,6 +68,7 @@ struct FlightInputs {
   bool pilot_override = false;  // sticks moved beyond the dead band while engaged
   bool realtime_ok = false;     // realtime_report(): memory locked and every thread SCHED_FIFO
   bool touchdown = false;       // on the ground (Autopilot derives it)
+  std::int64_t imu_age_ns = 0;  // now − the newest IMU sample (the pipeline's figure)
 };
 
 struct TransitionRecord {

@@ -46,6 +46,10 @@ struct DepthCamera {
   double noise_sigma_m(double d_m) const noexcept {
     return noise_sigma0_m + noise_sigma_quad_per_m * d_m * d_m;
   }
+  // The V4L2 capture format of this camera's frames.
+  PixelFormat pixel_format() const noexcept {
+    return format == DepthFormat::kZ16 ? PixelFormat::kZ16 : PixelFormat::kY16;
+  }
   std::size_t frame_bytes() const noexcept {
     return static_cast<std::size_t>(model.width()) * static_cast<std::size_t>(model.height()) * 2;
   }

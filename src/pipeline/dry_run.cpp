@@ -45,7 +45,8 @@ std::int64_t ReplayClock::to_monotonic(std::int64_t dump_t_ns) noexcept {
   return base + (dump_t_ns - dump_origin_ns_);
 }
 
-DumpFrameSource::DumpFrameSource(const DumpInfo& dump, std::size_t buffers)
+DumpFrameSource::DumpFrameSource(const DumpInfo& dump, std::size_t buffers,
+                                 std::shared_ptr<ReplayClock> clock)
     : dump_(dump),
       frame_bytes_(frame_bytes(dump.format, dump.width, dump.height)),
       pool_(buffers, frame_bytes(dump.format, dump.width, dump.height)) {
@@ -92,7 +93,7 @@ DumpFrameSource::DumpFrameSource(const DumpInfo& dump, std::size_t buffers)
       sequence_.push_back(i);
     }
   }
-  clock_ = std::make_shared<ReplayClock>(stamps_.front());
+  clock_ = clock ? std::move(clock) : std::make_shared<ReplayClock>(stamps_.front());
 }
 
 DumpFrameSource::~DumpFrameSource() {

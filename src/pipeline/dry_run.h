@@ -49,13 +49,17 @@ class DumpFrameSource final : public FrameSource {
   // Opens the dump and reads DUMP.ts.csv when present. Throws std::runtime_error naming the
   // file (and byte offset / line) when the dump cannot be used at all; a torn last frame or a
   // bad sidecar row limits the frames played to the good prefix and is kept in warning().
-  DumpFrameSource(const DumpInfo& dump, std::size_t buffers = 6);
+  // `clock`: share another source's clock (a depth dump beside the main one); null: its own,
+  // with the origin at this dump's first frame.
+  DumpFrameSource(const DumpInfo& dump, std::size_t buffers = 6,
+                  std::shared_ptr<ReplayClock> clock = nullptr);
   ~DumpFrameSource() override;
   DumpFrameSource(const DumpFrameSource&) = delete;
   DumpFrameSource& operator=(const DumpFrameSource&) = delete;
 
   SourcePoll next(FrameRef& out, int timeout_ms) noexcept override;
   const char* name() const noexcept override { return "dump"; }
+  std::size_t frames_held() const noexcept override { return pool_.held_count(); }
 
   std::uint64_t frame_count() const noexcept { return frames_; }
   std::int64_t dump_origin_ns() const noexcept { return stamps_.empty() ? 0 : stamps_[0]; }

@@ -1,5 +1,6 @@
 #include "pipeline/pipeline.h"
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <ctime>
@@ -68,12 +69,45 @@ std::string format_report(const PipelineReport& r) {
                 static_cast<unsigned long long>(r.inputs.imu_rejected),
                 static_cast<unsigned long long>(r.inputs.imu_gaps));
   out += line;
+  if (r.depth_frames > 0 || r.depth.cycles > 0) {
+    std::snprintf(line, sizeof line,
+                  "depth: frames=%llu planes=%llu from_marker=%llu dropped=%llu deck_accepted=%u "
+                  "deck_rejected=%u deck_invalid=%u\n",
+                  static_cast<unsigned long long>(r.depth_frames),
+                  static_cast<unsigned long long>(r.deck_planes),
+                  static_cast<unsigned long long>(r.deck_from_marker),
+                  static_cast<unsigned long long>(r.deck_dropped), r.fusion.deck_accepted,
+                  r.fusion.deck_rejected, r.fusion.deck_invalid);
+    out += line;
+  }
+  if (r.pilot_thread.cycles > 0) {
+    std::snprintf(line, sizeof line, "pilot: frames=%llu link_losses=%llu overrides=%llu\n",
+                  static_cast<unsigned long long>(r.pilot_frames),
+                  static_cast<unsigned long long>(r.pilot.link_losses),
+                  static_cast<unsigned long long>(r.pilot.overrides));
+    out += line;
+  }
+  if (r.can.cycles > 0) {
+    std::snprintf(line, sizeof line,
+                  "range: samples=%llu dropped=%llu range_accepted=%u range_rejected=%u "
+                  "range_invalid=%u\n",
+                  static_cast<unsigned long long>(r.range_samples),
+                  static_cast<unsigned long long>(r.range_dropped), r.fusion.range_accepted,
+                  r.fusion.range_rejected, r.fusion.range_invalid);
+    out += line;
+  }
   std::snprintf(line, sizeof line,
                 "ekf: vision_accepted=%u vision_rejected=%u vision_lost=%llu vision_invalid=%llu "
                 "initialisations=%u\n",
                 r.fusion.vision_accepted, r.fusion.vision_rejected,
                 static_cast<unsigned long long>(r.inputs.vision_lost),
                 static_cast<unsigned long long>(r.inputs.vision_invalid), r.fusion.initialisations);
+  out += line;
+  std::snprintf(
+      line, sizeof line, "delay: too_late=%llu dropped=%llu replays=%llu max_replay_steps=%u\n",
+      static_cast<unsigned long long>(r.inputs.delay.measurements_too_late),
+      static_cast<unsigned long long>(r.inputs.delay.measurements_dropped),
+      static_cast<unsigned long long>(r.inputs.delay.replays), r.inputs.delay.max_replay_steps);
   out += line;
   std::snprintf(line, sizeof line, "control: steps=%llu flying=%llu mode=%s transitions=%llu\n",
                 static_cast<unsigned long long>(r.control_steps),
@@ -98,12 +132,24 @@ std::string format_report(const PipelineReport& r) {
                 static_cast<unsigned long long>(r.ppm_loop.cycles),
                 static_cast<unsigned long long>(r.ppm_loop.overruns));
   out += line;
+  std::snprintf(line, sizeof line, "buffers: held_at_exit=%zu depth_held_at_exit=%zu\n",
+                r.frames_held_at_exit, r.depth_frames_held_at_exit);
+  out += line;
   out += "threads:\n";
   thread_line(out, "dh-capture", r.capture);
   thread_line(out, "dh-vision", r.vision);
   thread_line(out, "dh-imu", r.imu);
   thread_line(out, "dh-estimator", r.estimator);
   thread_line(out, "dh-ppm", r.ppm);
+  if (r.depth_frames > 0 || r.depth.cycles > 0) {
+    thread_line(out, "dh-depth", r.depth);
+  }
+  if (r.can.cycles > 0) {
+    thread_line(out, "dh-can", r.can);
+  }
+  if (r.pilot_thread.cycles > 0) {
+    thread_line(out, "dh-pilot", r.pilot_thread);
+  }
   std::snprintf(line, sizeof line, "log: written=%llu dropped=%llu\n",
                 static_cast<unsigned long long>(r.log_written),
                 static_cast<unsigned long long>(r.log_dropped));
@@ -127,9 +173,12 @@ Pipeline::Pipeline(const DaemonConfig& config, const PipelineOptions& options,
       log_vision_(&drain.make_channel("dh-vision")),
       log_estimator_(&drain.make_channel("dh-estimator")),
       log_ppm_(&drain.make_channel("dh-ppm")),
+      log_depth_(&drain.make_channel("dh-depth")),
+      log_can_(&drain.make_channel("dh-can")),
       state_(config.ekf, log_estimator_),
       modes_(config.flight, config.realtime.bench_mode, log_estimator_),
       controller_(config.control),
+      pilot_(config.pilot, config.ppm),
       last_sticks_(StickCommand::neutral(config.control.hover_collective)) {
   hb_capture_ = heartbeats_.add("dh-capture", kAllowanceNs);
   hb_vision_ = heartbeats_.add("dh-vision", kVisionAllowanceNs);
@@ -143,11 +192,38 @@ Pipeline::~Pipeline() {
   stop();
 }
 
+void Pipeline::set_depth(std::unique_ptr<FrameSource> frames,
+                         std::unique_ptr<tof::DeckTracker> tracker) {
+  if (started_ || !frames || !tracker) {
+    return;
+  }
+  depth_frames_ = std::move(frames);
+  deck_tracker_ = std::move(tracker);
+  hb_depth_ = heartbeats_.add("dh-depth", kAllowanceNs);
+}
+
+void Pipeline::set_range(std::unique_ptr<RangeSource> range) {
+  if (started_ || !range) {
+    return;
+  }
+  range_ = std::move(range);
+  hb_can_ = heartbeats_.add("dh-can", kAllowanceNs);
+}
+
+void Pipeline::set_pilot(std::unique_ptr<PilotSource> pilot) {
+  if (started_ || !pilot) {
+    return;
+  }
+  pilot_source_ = std::move(pilot);
+  hb_pilot_ = heartbeats_.add("dh-pilot", kAllowanceNs);
+}
+
 void Pipeline::start() {
   if (started_) {
     return;
   }
   started_ = true;
+  newest_imu_ns_ = monotonic_ns();
   // Consumers before producers, so nothing queues up before its reader runs.
   log_thread_ = RtThread(config_.thread(ThreadRole::kLog), [this] { log_main(); });
   ppm_thread_ = RtThread(config_.thread(ThreadRole::kPpm), [this] { ppm_main(); });
@@ -156,9 +232,30 @@ void Pipeline::start() {
   imu_thread_ = RtThread(config_.thread(ThreadRole::kImu), [this] { imu_main(); });
   vision_thread_ = RtThread(config_.thread(ThreadRole::kVision), [this] { vision_main(); });
   capture_thread_ = RtThread(config_.thread(ThreadRole::kCapture), [this] { capture_main(); });
+  if (depth_frames_) {
+    depth_thread_ = RtThread(config_.thread(ThreadRole::kDepth), [this] { depth_main(); });
+  }
+  if (range_) {
+    can_thread_ = RtThread(config_.thread(ThreadRole::kCan), [this] { can_main(); });
+  }
+  if (pilot_source_) {
+    pilot_thread_ = RtThread(config_.thread(ThreadRole::kPilot), [this] { pilot_main(); });
+  }
   for (RtThread* t : {&log_thread_, &ppm_thread_, &estimator_thread_, &imu_thread_, &vision_thread_,
                       &capture_thread_}) {
     t->wait_started();
+  }
+  if (depth_frames_) {
+    depth_thread_.wait_started();
+    report_.depth.got_realtime = depth_thread_.got_realtime();
+  }
+  if (range_) {
+    can_thread_.wait_started();
+    report_.can.got_realtime = can_thread_.got_realtime();
+  }
+  if (pilot_source_) {
+    pilot_thread_.wait_started();
+    report_.pilot_thread.got_realtime = pilot_thread_.got_realtime();
   }
   report_.capture.got_realtime = capture_thread_.got_realtime();
   report_.vision.got_realtime = vision_thread_.got_realtime();
@@ -194,12 +291,27 @@ void Pipeline::stop() {
   capture_thread_.join();
   vision_thread_.join();
   imu_thread_.join();
+  if (depth_frames_) {
+    depth_thread_.join();
+  }
+  if (range_) {
+    can_thread_.join();
+  }
+  if (pilot_source_) {
+    pilot_thread_.join();
+  }
   stop_estimator_.store(true, std::memory_order_release);
   estimator_thread_.join();
   stop_ppm_.store(true, std::memory_order_release);
   ppm_thread_.join();
   stop_log_.store(true, std::memory_order_release);
   log_thread_.join();
+  // Frames vision never took are let go here; after that every buffer must be back.
+  while (frame_ring_.front() != nullptr) {
+    frame_ring_.pop();
+  }
+  report_.frames_held_at_exit = frames_->frames_held();
+  report_.depth_frames_held_at_exit = depth_frames_ ? depth_frames_->frames_held() : 0;
   stopped_ = true;
 }
 
@@ -254,6 +366,12 @@ void Pipeline::vision_main() noexcept {
       ++report_.frames_processed;
       if (msg.measurement.ok()) {
         ++report_.poses_ok;
+        if (depth_frames_) {
+          MarkerFix& fix = marker_box_.writable();
+          fix.target_from_body = msg.measurement.target_from_body;
+          fix.t_capture_ns = t_capture;
+          marker_box_.publish_written();
+        }
       }
       if (!pose_ring_.try_push(msg)) {
         ++report_.poses_dropped;
@@ -285,6 +403,90 @@ void Pipeline::imu_main() noexcept {
       }
     }
     heartbeats_.beat(hb_imu_, monotonic_ns());
+    ++fig.cycles;
+    if (!scope) {
+      scope.emplace();
+    }
+  }
+  fig.allocations = scope ? scope->allocations() : 0;
+}
+
+void Pipeline::depth_main() noexcept {
+  std::optional<AllocationScope> scope;
+  ThreadFigures& fig = report_.depth;
+  std::int64_t marker_t = -1;
+  while (!stop_frontend_.load(std::memory_order_acquire)) {
+    FrameRef frame;
+    const SourcePoll r = depth_frames_->next(frame, kPollTimeoutMs);
+    if (r == SourcePoll::kEnd) {
+      sleep_for_ns(20 * kNsPerMs);
+    } else if (r == SourcePoll::kFrame) {
+      ++report_.depth_frames;
+      if (marker_box_.refresh() && marker_box_.latest().t_capture_ns != marker_t) {
+        marker_t = marker_box_.latest().t_capture_ns;
+        deck_tracker_->set_marker_pose(marker_box_.latest().target_from_body, marker_t);
+      }
+      const ImageView v = frame.view();
+      const std::int64_t t_capture = frame.info().t_capture_ns;
+      const std::span<const std::uint8_t> bytes(
+          v.data, v.stride_bytes * static_cast<std::size_t>(v.height));
+      const tof::DeckMeasurement m = deck_tracker_->measure(bytes, t_capture);
+      frame.reset();  // back to the camera before the ring push
+      if (m.plane.ok()) {
+        ++report_.deck_planes;
+        report_.deck_from_marker += m.roi == tof::RoiSource::kMarker ? 1 : 0;
+        est::DeckPlaneSample d;
+        d.t_ns = t_capture;
+        d.height_m = m.plane.height_m;
+        d.roll_rad = m.plane.roll_rad;
+        d.pitch_rad = m.plane.pitch_rad;
+        d.sigma = m.plane.covariance.diagonal().cwiseSqrt();
+        if (!deck_ring_.try_push(d)) {
+          ++report_.deck_dropped;
+        }
+      }
+      ++fig.cycles;
+      if (!scope) {
+        scope.emplace();  // the first frame is start-up
+      }
+    }
+    heartbeats_.beat(hb_depth_, monotonic_ns());
+  }
+  fig.allocations = scope ? scope->allocations() : 0;
+}
+
+void Pipeline::can_main() noexcept {
+  std::optional<AllocationScope> scope;
+  ThreadFigures& fig = report_.can;
+  std::array<est::RangeSample, RangeSource::kMaxBatch> batch{};
+  while (!stop_frontend_.load(std::memory_order_acquire)) {
+    (void)health_box_.refresh();
+    const std::size_t n = range_->poll(batch, health_box_.latest(), kPollTimeoutMs);
+    for (std::size_t i = 0; i < n; ++i) {
+      ++report_.range_samples;
+      if (!range_ring_.try_push(batch[i])) {
+        ++report_.range_dropped;
+      }
+    }
+    heartbeats_.beat(hb_can_, monotonic_ns());
+    ++fig.cycles;
+    if (!scope) {
+      scope.emplace();
+    }
+  }
+  fig.allocations = scope ? scope->allocations() : 0;
+}
+
+void Pipeline::pilot_main() noexcept {
+  std::optional<AllocationScope> scope;
+  ThreadFigures& fig = report_.pilot_thread;
+  while (!stop_frontend_.load(std::memory_order_acquire)) {
+    flight::PilotFrame& f = pilot_box_.writable();
+    if (pilot_source_->poll(f, kPollTimeoutMs)) {
+      ++report_.pilot_frames;
+      pilot_box_.publish_written();
+    }
+    heartbeats_.beat(hb_pilot_, monotonic_ns());
     ++fig.cycles;
     if (!scope) {
       scope.emplace();
@@ -338,6 +540,7 @@ control::Setpoint Pipeline::setpoint_for(FlightMode mode, std::int64_t now_ns) n
 
 void Pipeline::estimator_cycle(std::int64_t now_ns) noexcept {
   while (const est::ImuSample* s = imu_ring_.front()) {
+    newest_imu_ns_ = std::max(newest_imu_ns_, s->t_ns);
     state_.add_imu(*s);
     imu_ring_.pop();
   }
@@ -351,17 +554,39 @@ void Pipeline::estimator_cycle(std::int64_t now_ns) noexcept {
     state_.add_vision(m);  // fused at its capture time (delayed fusion), or held until the IMU
     pose_ring_.pop();      // catches up
   }
+  while (const est::DeckPlaneSample* d = deck_ring_.front()) {
+    state_.add_deck_plane(*d);
+    deck_ring_.pop();
+  }
+  while (const est::RangeSample* r = range_ring_.front()) {
+    state_.add_range(*r);
+    range_ring_.pop();
+  }
   const est::NavState& nav = state_.nav();
 
   flight::FlightInputs in;
   in.t_ns = now_ns;
-  in.arm_request = options_.auto_engage;
-  // Engaging acts on the switch's rising edge once armed, so it goes up one step after arming.
-  in.engage_request = options_.auto_engage && modes_.mode() != FlightMode::kDisarmed;
-  in.land_request = options_.auto_land;
+  if (pilot_source_) {
+    (void)pilot_box_.refresh();
+    pilot_.apply(pilot_box_.latest(), now_ns, last_sticks_, was_flying_, in);
+  } else {
+    in.arm_request = options_.auto_engage;
+    // Engaging acts on the switch's rising edge once armed, so it goes up one step after arming.
+    in.engage_request = options_.auto_engage && modes_.mode() != FlightMode::kDisarmed;
+    in.land_request = options_.auto_land;
+  }
   in.realtime_ok = realtime_ok_;
+  in.imu_age_ns = std::max<std::int64_t>(0, now_ns - newest_imu_ns_);
   modes_.step(in, nav);
   const FlightMode mode = modes_.mode();
+  if (range_) {
+    LinkHealth& h = health_box_.writable();
+    h.initialising = !nav.valid();
+    h.imu_ok = nav.t_ns > 0 && now_ns - nav.t_ns < 100 * kNsPerMs;
+    h.vision_ok = nav.status == est::NavStatus::kTracking;
+    h.failsafe = mode == FlightMode::kFailsafe || failsafe_.load(std::memory_order_relaxed);
+    health_box_.publish_written();
+  }
 
   TimedCommand& cmd = commands_.writable();
   cmd.valid = false;
@@ -428,6 +653,7 @@ void Pipeline::estimator_main() noexcept {
   report_.fusion = state_.nav().counters;
   report_.final_mode = modes_.mode();
   report_.transitions = modes_.transitions();
+  report_.pilot = pilot_.stats();
   report_.estimator_loop = loop.stats();
 }
 

@@ -5,6 +5,12 @@
 //   dh-capture   FrameSource → SpscRing<FrameRef,4>
 //   dh-vision    PoseEstimator → SpscRing<PoseMessage,8>
 //   dh-imu       ImuSource → SpscRing<ImuSample,64>
+//   dh-depth     (optional, set_depth) depth FrameSource → DeckTracker (region from the newest
+//                marker pose, Mailbox<MarkerFix> from dh-vision) → SpscRing<DeckPlaneSample,8>
+//   dh-can       (optional, set_range) RangeSource → SpscRing<RangeSample,16>; the daemon's
+//                health back through Mailbox<LinkHealth> from dh-estimator
+//   dh-pilot     (optional, set_pilot) PilotSource → Mailbox<PilotFrame> → dh-estimator, where
+//                PilotInterpreter turns it into the flight modes' arm/engage/land/override
 //   dh-estimator PeriodicLoop at ekf.imu_rate_hz: IMU → StateEstimator (vision fused at its
 //                capture time), flight modes, LandingController → Mailbox<TimedCommand>
 //   dh-ppm       PeriodicLoop at the sink's frame period: Mailbox<TimedCommand> → CommandSink
@@ -33,6 +39,7 @@
 #include "flight/flight_modes.h"
 #include "pipeline/heartbeat.h"
 #include "pipeline/stages.h"
+#include "vision/tof/deck_tracker.h"
 
 namespace deckhand::pipeline {
 
@@ -52,7 +59,7 @@ class TelemetrySink {
 };
 
 struct PipelineOptions {
-  // The pilot's switches are not wired yet: arm and engage at start (bench / dry run only;
+  // Without a pilot source (set_pilot): arm and engage at start (bench / dry run only;
   // the flight machine still refuses to arm without real-time scheduling unless bench_mode).
   bool auto_engage = false;
   bool auto_land = false;                               // also request the landing once hovering
@@ -73,7 +80,15 @@ struct PipelineReport {
   std::uint64_t poses_ok = 0;
   std::uint64_t poses_dropped = 0;  // vision ring full
   std::uint64_t imu_samples = 0;
-  std::uint64_t imu_dropped = 0;  // IMU ring full
+  std::uint64_t imu_dropped = 0;       // IMU ring full
+  std::uint64_t depth_frames = 0;      // range-camera frames captured (set_depth)
+  std::uint64_t deck_planes = 0;       // ... with a plane fitted
+  std::uint64_t deck_from_marker = 0;  // ... whose region came from a fresh marker pose
+  std::uint64_t deck_dropped = 0;      // deck ring full
+  std::uint64_t range_samples = 0;     // range readings received (set_range)
+  std::uint64_t range_dropped = 0;     // range ring full
+  std::uint64_t pilot_frames = 0;      // receiver frames (set_pilot)
+  flight::PilotStats pilot;            // as the estimator saw them
   est::InputCounters inputs;
   est::FusionCounters fusion;
   std::uint64_t control_steps = 0;
@@ -90,9 +105,12 @@ struct PipelineReport {
   LatencyHistogram capture_to_ppm;        // PPM frame − capture
   LoopStats estimator_loop;
   LoopStats ppm_loop;
-  ThreadFigures capture, vision, imu, estimator, ppm;
+  ThreadFigures capture, vision, imu, estimator, ppm, depth, can, pilot_thread;
   std::uint64_t log_written = 0;
   std::uint64_t log_dropped = 0;
+  // After stop(): camera (and range-camera) buffers some FrameRef still held, i.e. leaked.
+  std::size_t frames_held_at_exit = 0;
+  std::size_t depth_frames_held_at_exit = 0;
 };
 
 // Text lines for the shutdown report (and the tests' failure messages).
@@ -108,6 +126,17 @@ class Pipeline {
   ~Pipeline();
   Pipeline(const Pipeline&) = delete;
   Pipeline& operator=(const Pipeline&) = delete;
+
+  // The range camera (docs/tof.md): its frames and the tracker that fits the deck plane in them,
+  // run by dh-depth. Call before start(); without it there is no dh-depth.
+  void set_depth(std::unique_ptr<FrameSource> frames, std::unique_ptr<tof::DeckTracker> tracker);
+
+  // A range sensor (DroneCAN rangefinder), run by dh-can; its readings go to the EKF's range
+  // update. Call before start().
+  void set_range(std::unique_ptr<RangeSource> range);
+  // The pilot's receiver, run by dh-pilot: from then on the flight modes take arm, engage, land
+  // and override from it ([pilot]), not from PipelineOptions. Call before start().
+  void set_pilot(std::unique_ptr<PilotSource> pilot);
 
   void start();
   // PPM to failsafe first: from the next PPM frame on, commands are ignored and the sink sends
@@ -126,6 +155,9 @@ class Pipeline {
   void capture_main() noexcept;
   void vision_main() noexcept;
   void imu_main() noexcept;
+  void depth_main() noexcept;
+  void can_main() noexcept;
+  void pilot_main() noexcept;
   void estimator_main() noexcept;
   void ppm_main() noexcept;
   void log_main();
@@ -142,25 +174,43 @@ class Pipeline {
   std::unique_ptr<CommandSink> ppm_;
   LogDrain& drain_;
   std::unique_ptr<TelemetrySink> telemetry_;
+  std::unique_ptr<FrameSource> depth_frames_;
+  std::unique_ptr<tof::DeckTracker> deck_tracker_;
+  std::unique_ptr<RangeSource> range_;
+  std::unique_ptr<PilotSource> pilot_source_;
 
   // Queues (inside this heap object: constructed at start-up).
   SpscRing<FrameRef, 4> frame_ring_;
   SpscRing<PoseMessage, 8> pose_ring_;
   SpscRing<est::ImuSample, 64> imu_ring_;
   Mailbox<TimedCommand> commands_;
+  // dh-vision → dh-depth: the newest marker pose, for the depth frame's region.
+  struct MarkerFix {
+    Pose target_from_body;
+    std::int64_t t_capture_ns = -1;  // -1: none yet
+  };
+  Mailbox<MarkerFix> marker_box_;
+  SpscRing<est::DeckPlaneSample, 8> deck_ring_;
+  SpscRing<est::RangeSample, 16> range_ring_;
+  Mailbox<LinkHealth> health_box_;         // dh-estimator → dh-can
+  Mailbox<flight::PilotFrame> pilot_box_;  // dh-pilot → dh-estimator
   Mailbox<TelemetrySnapshot> telemetry_box_;
 
   LogChannel* log_capture_;
   LogChannel* log_vision_;
   LogChannel* log_estimator_;
   LogChannel* log_ppm_;
+  LogChannel* log_depth_;
+  LogChannel* log_can_;
 
   // Estimator-thread state.
   est::StateEstimator state_;
   flight::FlightModeMachine modes_;
   control::LandingController controller_;
+  flight::PilotInterpreter pilot_;
   bool was_flying_ = false;
   std::int64_t newest_capture_ns_ = 0;
+  std::int64_t newest_imu_ns_ = 0;  // start() sets it: a silent IMU is lost from the start
   std::int64_t newest_pose_ns_ = 0;
   bool new_pose_ = false;
   StickCommand last_sticks_;
@@ -173,7 +223,7 @@ class Pipeline {
 
   HeartbeatBoard heartbeats_;
   HeartbeatBoard::Slot hb_capture_ = 0, hb_vision_ = 0, hb_imu_ = 0, hb_estimator_ = 0, hb_ppm_ = 0,
-                       hb_log_ = 0;
+                       hb_log_ = 0, hb_depth_ = 0, hb_can_ = 0, hb_pilot_ = 0;
 
   std::atomic<bool> stop_frontend_{false};  // capture, vision, imu
   std::atomic<bool> stop_estimator_{false};
@@ -185,7 +235,7 @@ class Pipeline {
 
   PipelineReport report_;  // each field written by its one thread; read after join
   RtThread capture_thread_, vision_thread_, imu_thread_, estimator_thread_, ppm_thread_,
-      log_thread_;
+      log_thread_, depth_thread_, can_thread_, pilot_thread_;
   bool started_ = false;
   bool stopped_ = false;
 };

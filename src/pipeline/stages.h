@@ -6,13 +6,15 @@
 // serial IMU, PpmSender) and src/pipeline/dry_run.h implements over a replay dump.
 //
 // Thread model: each source/sink is thread-bound to the one pipeline thread that calls it
-// (FrameSource: dh-capture; ImuSource: dh-imu; CommandSink: dh-ppm). Their methods are called
+// (FrameSource: dh-capture, or dh-depth for the range camera; ImuSource: dh-imu; RangeSource:
+// dh-can; PilotSource: dh-pilot; CommandSink: dh-ppm). Their methods are called
 // after start-up and must not allocate, lock or block beyond their own bounded wait.
 #include <cstdint>
 #include <span>
 
 #include "core/frame_pool.h"
 #include "estimation/samples.h"
+#include "flight/pilot_input.h"
 #include "vision/pose_estimator.h"
 
 namespace deckhand::pipeline {
@@ -30,6 +32,9 @@ class FrameSource {
   // capture time on CLOCK_MONOTONIC.
   virtual SourcePoll next(FrameRef& out, int timeout_ms) noexcept = 0;
   virtual const char* name() const noexcept = 0;
+  // Buffers of the source's pool that a FrameRef still holds (FramePool::held_count); asked
+  // after the pipeline stopped, where anything but 0 is a leak.
+  virtual std::size_t frames_held() const noexcept = 0;
 };
 
 class ImuSource {
@@ -39,6 +44,35 @@ class ImuSource {
   // Fills `out` with up to out.size() samples (times on CLOCK_MONOTONIC, increasing), waiting
   // at most `timeout_ms`; returns how many.
   virtual std::size_t poll(std::span<est::ImuSample> out, int timeout_ms) noexcept = 0;
+  virtual const char* name() const noexcept = 0;
+};
+
+// What the daemon tells the range link about itself (a DroneCAN node reports it in NodeStatus).
+struct LinkHealth {
+  bool initialising = true;  // no estimate yet
+  bool imu_ok = false;
+  bool vision_ok = false;
+  bool failsafe = false;
+};
+
+// dh-can: range readings (a DroneCAN rangefinder) with their receive times on CLOCK_MONOTONIC.
+class RangeSource {
+ public:
+  static constexpr std::size_t kMaxBatch = 8;
+  virtual ~RangeSource() = default;
+  // Fills `out` with up to out.size() readings, waiting at most `timeout_ms`; `health` is the
+  // daemon's newest state for the source's status messages. Returns how many.
+  virtual std::size_t poll(std::span<est::RangeSample> out, const LinkHealth& health,
+                           int timeout_ms) noexcept = 0;
+  virtual const char* name() const noexcept = 0;
+};
+
+// dh-pilot: the pilot's receiver (flight/pilot_input.h says what its channels mean).
+class PilotSource {
+ public:
+  virtual ~PilotSource() = default;
+  // Waits at most `timeout_ms` for a receiver frame; true with `out` filled when one came.
+  virtual bool poll(flight::PilotFrame& out, int timeout_ms) noexcept = 0;
   virtual const char* name() const noexcept = 0;
 };
 

@@ -5,6 +5,18 @@
 
 namespace deckhand {
 
+double stick_from_width(const PpmConfig& ppm, int f, double width_us) noexcept {
+  const int ch = ppm.stick_channel[static_cast<std::size_t>(f)];
+  const PpmChannelLimits& c = ppm.channels[static_cast<std::size_t>(ch)];
+  const double centre = 0.5 * (c.min_us + c.max_us) + c.trim_us;
+  const double half = 0.5 * (c.max_us - c.min_us);
+  double u = half > 0.0 ? (width_us - centre) / half : 0.0;
+  if (c.reversed) {
+    u = -u;
+  }
+  return f == 2 ? 0.5 * (u + 1.0) : u;
+}
+
 StickMapper::StickMapper(const PpmConfig& config)
     : count_(config.channel_count),
       stick_channel_(config.stick_channel),

@@ -6,7 +6,8 @@
 // failsafe value and are counted):
 //   collective  [0, 1]   0 = lowest collective/throttle
 //   roll        [-1, 1]  +1 = full right roll (right side down, +x rotation in FRD)
-//   pitch       [-1, 1]  +1 = full nose-up pitch (+y rotation in FRD)
+//   pitch       [-1, 1]  +1 = stick fully forward: nose down (a −y rotation in FRD), as the
+//                        controller's StickCommand (control/stick_command.h) means it
 //   yaw         [-1, 1]  +1 = full yaw right (nose turns right seen from above, +z in FRD)
 // An input of +1 gives max_us, -1 gives min_us (collective 0 → min_us), 0 gives the centre
 // (min_us + max_us) / 2 + trim_us; `reversed` swaps the ends. Transmitters that want the
@@ -37,6 +38,11 @@ struct MapperStats {
   std::uint64_t bad_mode = 0;   // mode index without a mode_us entry (mode 0 sent instead)
   std::array<std::uint64_t, ChannelFrame::kMaxChannels> clamped_per_channel{};
 };
+
+// The mapper's inverse for one stick function f (0 roll, 1 pitch, 2 collective [0, 1], 3 yaw):
+// the normalised value that [ppm]'s mapping sends as `width_us`, unclamped (a receiver read-back
+// or the simulator's transmitter). Reentrant.
+double stick_from_width(const PpmConfig& ppm, int f, double width_us) noexcept;
 
 class StickMapper {
  public:

@@ -17,6 +17,8 @@ class RecordingFrameSource final : public pipeline::FrameSource {
       : inner_(std::move(inner)), recorder_(recorder) {}
   pipeline::SourcePoll next(FrameRef& out, int timeout_ms) noexcept override;
   const char* name() const noexcept override { return inner_->name(); }
+  // Includes the frames still queued in the Recorder until it has stopped.
+  std::size_t frames_held() const noexcept override { return inner_->frames_held(); }
 
  private:
   std::unique_ptr<pipeline::FrameSource> inner_;

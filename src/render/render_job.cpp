@@ -261,6 +261,27 @@ RenderJobSummary run_render_job(const RenderJob& job,
   AtomicFile dump(job.out_path);
   AtomicFile ts(job.out_path + ".ts.csv");
   AtomicFile truth(job.out_path + ".truth.csv");
+  std::optional<DepthRenderer> depth;
+  std::optional<AtomicFile> depth_dump, depth_ts;
+  DepthRenderRequest depth_req;
+  std::vector<std::uint16_t> depth_frame;
+  std::vector<std::uint8_t> depth_bytes;
+  if (job.depth_camera) {
+    const auto* h = std::get_if<HMarkerTarget>(&job.target.target);
+    if (h == nullptr) {
+      throw std::invalid_argument("render job: depth frames are rendered for H-1 decks only, " +
+                                  job.target.source + " is not one");
+    }
+    depth.emplace(*job.depth_camera);
+    depth_dump.emplace(job.out_path + ".depth");
+    depth_ts.emplace(job.out_path + ".depth.ts.csv");
+    depth_ts->write(std::string("frame,t_ns\n"));
+    depth_req.mount = job.base.mount;
+    depth_req.scene = job.depth_scene;
+    depth_req.scene.marker = *h;
+    depth_frame.resize(job.depth_camera->frame_bytes() / 2);
+    depth_bytes.resize(job.depth_camera->frame_bytes());
+  }
   ts.write(std::string("frame,t_ns\n"));
   truth.write(truth_csv_header(job.target));
   const std::int64_t half_exposure_ns =
@@ -297,6 +318,17 @@ RenderJobSummary run_render_job(const RenderJob& job,
       }
     }
     truth.write(row + "\n");
+    if (depth) {
+      depth_req.target_from_body = req.target_from_body;
+      depth_req.seed = mix64(req.seed ^ 0xd1b54a32d192ed03ull);
+      (void)depth->render_into(depth_req, depth_frame);
+      for (std::size_t i = 0; i < depth_frame.size(); ++i) {  // little-endian on every host
+        depth_bytes[2 * i] = static_cast<std::uint8_t>(depth_frame[i] & 0xffu);
+        depth_bytes[2 * i + 1] = static_cast<std::uint8_t>(depth_frame[i] >> 8);
+      }
+      depth_dump->write(depth_bytes.data(), depth_bytes.size());
+      depth_ts->write(std::to_string(s.frame) + "," + std::to_string(s.t_ns) + "\n");
+    }
     summary.frames += 1;
     summary.bytes += frame.size();
     summary.saturated_values += st.saturated_values;
@@ -307,6 +339,10 @@ RenderJobSummary run_render_job(const RenderJob& job,
   dump.commit();
   ts.commit();
   truth.commit();
+  if (depth) {
+    depth_dump->commit();
+    depth_ts->commit();
+  }
   return summary;
 }
 

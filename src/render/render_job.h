@@ -10,10 +10,12 @@
 // Reentrant (free functions on value types).
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "render/depth_renderer.h"
 #include "render/renderer.h"
 
 namespace deckhand::render {
@@ -46,6 +48,11 @@ struct RenderJob {
   RenderRequest base;        // scene and sensor options; pose and seed are set per frame
   bool motion_blur = false;  // integrate the pose over the camera's exposure_s
   std::string out_path;      // the dump; sidecars are out_path + ".ts.csv" / ".truth.csv"
+  // Also a depth dump of the same poses and times (H-1 decks only): out_path + ".depth" and
+  // out_path + ".depth.ts.csv", the deck and its paint seen by this time-of-flight camera
+  // (docs/tof.md). The depth camera sits at its extrinsic in the main camera (base.mount).
+  std::optional<DepthCamera> depth_camera;
+  DepthSceneOptions depth_scene;  // its marker is set from the target
 };
 
 struct RenderJobSummary {
@@ -54,10 +61,11 @@ struct RenderJobSummary {
   std::uint32_t saturated_values = 0;
 };
 
-// Renders every trajectory sample in order. Each output is written to a temporary file and
-// renamed into place at the end, so a failure (or a bad input found late) never leaves a
-// truncated dump over a good one. Per-frame seed: a mix of base.seed and the frame number.
-// Throws std::runtime_error on I/O errors. `progress` (optional) is called after each frame.
+// Renders every trajectory sample in order (and its depth frame when depth_camera is set). Each
+// output is written to a temporary file and renamed into place at the end, so a failure (or a bad
+// input found late) never leaves a truncated dump over a good one. Per-frame seed: a mix of
+// base.seed and the frame number. Throws std::runtime_error on I/O errors. `progress` (optional) is
+// called after each frame.
 RenderJobSummary run_render_job(const RenderJob& job,
                                 const std::function<void(std::size_t done)>& progress = {});
 

@@ -208,6 +208,10 @@ struct Renderer::Impl {
         C(cam.model.pixel_format() == PixelFormat::kGrey ? 1 : 3),
         format(cam.model.pixel_format()),
         sensor(cam.sensor, cam.model.width(), cam.model.height()) {
+    if (is_depth(format)) {
+      throw std::invalid_argument("camera " + cam.model.name() +
+                                  ": a depth format; depth frames come from DepthRenderer");
+    }
     if (format == PixelFormat::kYuyv && W % 2 != 0) {
       throw std::invalid_argument("YUYV needs an even image width, camera " + cam.model.name() +
                                   " has " + std::to_string(W));

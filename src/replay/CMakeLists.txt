@@ -6,10 +6,11 @@ deckhand_library(deckhand_replay
   pose_csv.cpp
   estimator_factory.cpp
   replay_runner.cpp
+  deck_replay.cpp
   truth.cpp
   plot.cpp
 )
-target_link_libraries(deckhand_replay PUBLIC deckhand_vision_moire deckhand_vision_hmarker deckhand_vision deckhand_config
+target_link_libraries(deckhand_replay PUBLIC deckhand_vision_tof deckhand_vision_moire deckhand_vision_hmarker deckhand_vision deckhand_config
                       deckhand_geometry deckhand_targets deckhand_core)
 # --plot: the script's place in this source tree, the last place plot.cpp looks.
 target_compile_definitions(deckhand_replay PRIVATE

@@ -13,6 +13,7 @@
 #include "config/daemon_config.h"
 #include "core/latency_histogram.h"
 #include "geometry/camera_file.h"
+#include "geometry/depth_camera.h"
 #include "replay/estimator_factory.h"
 #include "replay/pose_csv.h"
 #include "replay/raw_dump.h"
@@ -51,8 +52,28 @@ StageStats stats_of(std::string name, const LatencyHistogram& h) {
 
 }  // namespace
 
+std::string default_deck_out(const std::string& out_path) {
+  const std::string ext = ".csv";
+  if (out_path.size() > ext.size() &&
+      out_path.compare(out_path.size() - ext.size(), ext.size(), ext) == 0) {
+    return out_path.substr(0, out_path.size() - ext.size()) + ".deck.csv";
+  }
+  return out_path + ".deck.csv";
+}
+
 ReplaySummary run_replay(const ReplayOptions& o) {
   ReplaySummary sum;
+  if (o.depth_path && o.loops > 1) {
+    throw std::invalid_argument(
+        "--depth and --loop do not go together (a soak replays one camera)");
+  }
+  if (o.depth_path && o.depth_camera_path.empty()) {
+    throw std::invalid_argument("--depth needs --depth-camera (the depth camera's file)");
+  }
+  std::optional<DepthCamera> depth_camera;
+  if (o.depth_path) {
+    depth_camera = load_depth_camera_file(o.depth_camera_path);  // bad files fail before the run
+  }
   CameraFile camera = load_camera_file(o.camera_path);
   if (o.size) {
     camera.model.set_size(o.size->first, o.size->second);
@@ -175,6 +196,17 @@ ReplaySummary run_replay(const ReplayOptions& o) {
       truth.emplace(std::move(t));
     }
   }
+  std::unique_ptr<DeckReplay> deck;
+  if (depth_camera) {
+    const auto* h = std::get_if<HMarkerTarget>(&target.target);
+    deck = std::make_unique<DeckReplay>(
+        *o.depth_path, *depth_camera, CameraMount::spec_default(),
+        h != nullptr ? std::optional<HMarkerTarget>(*h) : std::nullopt,
+        o.deck_out_path.empty() ? default_deck_out(o.out_path) : o.deck_out_path, fps);
+    if (truth) {
+      deck->set_truth(&truth->truth());
+    }
+  }
   // A faulty input stops after its good prefix, so only a clean one is looped.
   const std::uint64_t passes = limit_error ? 1 : std::max<std::uint64_t>(1, o.loops);
   // What one pass adds to frame numbers and times so that they keep increasing: the span of
@@ -209,8 +241,14 @@ ReplaySummary run_replay(const ReplayOptions& o) {
       std::uint64_t frame_no = base_frame + pass * frame_period;
       std::int64_t t_ns = ts ? frame_time(i) + static_cast<std::int64_t>(pass) * time_period_ns
                              : std::llround(static_cast<double>(i + pass * limit) * (1e9 / fps));
+      if (deck) {
+        deck->run_until(t_ns);  // the depth frames before this one, with the poses before it
+      }
       const VisionMeasurement m = estimator->process(view, frame_no, t_ns);
       writer.row(m);
+      if (deck && m.ok()) {
+        deck->marker_pose(m.target_from_body, t_ns);
+      }
       ++sum.frames_processed;
       sum.frames_ok += m.ok() ? 1 : 0;
       // The truth describes one pass; later passes repeat it, so comparing once is enough.
@@ -247,11 +285,17 @@ ReplaySummary run_replay(const ReplayOptions& o) {
   if (truth) {
     sum.truth = truth->figures();
   }
+  if (deck) {
+    sum.deck = deck->finish();
+  }
   // A cut-off dump explains a timestamp count that does not match, so it is the one reported.
   if (limit_error && !(count_mismatch && dump.error())) {
     sum.error = limit_error;
   } else if (dump.error() && !(partial_ok && dump.only_partial_tail())) {
     sum.error = dump.error();  // the trailing partial frame (or a read error)
+  }
+  if (!sum.error && sum.deck && sum.deck->error) {
+    sum.error = sum.deck->error;  // the depth stream stopped early: its rows before it stand
   }
   return sum;
 }
@@ -321,6 +365,27 @@ std::string format_summary(const ReplaySummary& s, const std::string& out_path) 
                     f.max_rpy_deg[1], f.max_rpy_deg[2]);
       t += line;
     }
+  }
+  if (s.deck) {
+    const DeckReplaySummary& d = *s.deck;
+    const double pct = d.frames_processed ? 100.0 * d.planes_ok / d.frames_processed : 0.0;
+    std::snprintf(line, sizeof line,
+                  "  deck: %llu of %llu depth frames (%dx%d %s), plane in %llu (%.1f %%), region "
+                  "from the marker in %llu\n",
+                  static_cast<unsigned long long>(d.frames_processed),
+                  static_cast<unsigned long long>(d.frames_in_dump), d.width, d.height,
+                  d.format.c_str(), static_cast<unsigned long long>(d.planes_ok), pct,
+                  static_cast<unsigned long long>(d.roi_from_marker));
+    t += line;
+    if (d.compared > 0) {
+      std::snprintf(
+          line, sizeof line,
+          "    deck vs truth: %llu planes, RMSE height %.2f mm  roll %.3f  pitch %.3f deg\n",
+          static_cast<unsigned long long>(d.compared), d.rmse_height_m * 1e3, d.rmse_roll_deg,
+          d.rmse_pitch_deg);
+      t += line;
+    }
+    t += "  wrote " + d.out_path + "\n";
   }
   t += "  wrote " + out_path + "\n";
   return t;

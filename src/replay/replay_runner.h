@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "core/image.h"
+#include "replay/deck_replay.h"
 #include "replay/input_error.h"
 #include "replay/truth.h"
 
@@ -36,6 +37,12 @@ struct ReplayOptions {
   // --loop N: the dump N times, frame numbers and times continued (soak runs). A fault in the
   // dump or a sidecar stops after the first pass, as without --loop.
   std::uint64_t loops = 1;
+  // --depth DEPTH --depth-camera TOF.toml [--deck-out DECK.csv]: the range camera's dump,
+  // replayed beside the main one (replay/deck_replay.h); DECK.csv defaults to OUT with ".csv"
+  // replaced by ".deck.csv". Not with --loop.
+  std::optional<std::string> depth_path;
+  std::string depth_camera_path;
+  std::string deck_out_path;
   // Called after every frame (the caller throttles what it draws); may be empty.
   std::function<void(std::uint64_t frames_done, std::uint64_t frames_total)> progress;
 };
@@ -66,12 +73,16 @@ struct ReplaySummary {
   std::string truth_path;          // "" when no truth was compared
   std::optional<TruthComparison::Figures> truth;
   std::optional<InputError> truth_error;  // a bad truth file: reported, the poses still stand
+  std::optional<DeckReplaySummary> deck;  // with --depth
   std::optional<InputError> error;        // set: exit non-zero with error->text()
 };
 
-// Throws ConfigError for bad camera/target/config files and std::runtime_error when the output
-// cannot be written.
+// Throws ConfigError for bad camera/target/config files, std::invalid_argument for options that
+// do not go together, and std::runtime_error when the output cannot be written.
 ReplaySummary run_replay(const ReplayOptions& options);
+
+// The default --deck-out for an --out path.
+std::string default_deck_out(const std::string& out_path);
 
 // The human summary printed after the run.
 std::string format_summary(const ReplaySummary& s, const std::string& out_path);

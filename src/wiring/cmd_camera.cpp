@@ -319,7 +319,8 @@ const CommandRegistration registration{
       cap->add_option("--camera", o->camera_path, "Camera model file: size and pixel format")
           ->check(CLI::ExistingFile);
       cap->add_option("-d,--device", o->device, "Device node or /dev/v4l/by-id link");
-      cap->add_option("-f,--format", o->format, "GREY, YUYV or RGB24 (others are refused)");
+      cap->add_option("-f,--format", o->format,
+                      "GREY, YUYV or RGB24; Y16 or Z16 for a depth camera (others are refused)");
       cap->add_option("-s,--size", o->size, "WIDTHxHEIGHT");
       cap->add_option("--fps", o->fps, "Frame rate to request (0: leave the device's)");
       cap->add_option("--buffers", o->buffers, "mmap buffers (2..32)");

@@ -48,6 +48,7 @@ void open_log_file(const std::string& path) {
 struct Built {
   std::unique_ptr<pipeline::FrameSource> frames;
   std::unique_ptr<pipeline::ImuSource> imu;
+  std::shared_ptr<pipeline::ReplayClock> clock;  // dry run: the dump's clock
   std::string description;
 };
 
@@ -76,6 +77,7 @@ Built build_dry_run(const RunOptions& o, const CameraFile& camera, double imu_ra
   }
   b.description = "dry run of " + info.path + " (" + std::to_string(frames->frame_count()) +
                   " frames, IMU " + imu->name() + ")";
+  b.clock = frames->clock();
   b.frames = std::move(frames);
   b.imu = std::move(imu);
   return b;
@@ -92,6 +94,43 @@ Built build_hardware(const DaemonConfig& c, const CameraFile& camera) {
   b.imu = make_imu_source(c.imu);
   b.description = "camera " + c.camera.device + ", IMU " + c.imu.device;
   return b;
+}
+
+// [depth] enabled: the range camera into dh-depth. A dry run plays DUMP.depth (what
+// `deckhand render --depth-camera` writes) on the main dump's clock; otherwise V4L2 capture.
+std::string attach_depth(pipeline::Pipeline& pipe, const DaemonConfig& c, const RunOptions& o,
+                         const TargetFile& target, const Built& b) {
+  const DepthCamera depth = load_depth_camera_file(c.depth.capture.model_path);
+  std::unique_ptr<pipeline::FrameSource> frames;
+  std::string what;
+  if (o.dry_run_dump) {
+    pipeline::DumpInfo info;
+    info.path = *o.dry_run_dump + ".depth";
+    if (!file_exists(info.path)) {
+      throw std::runtime_error(c.source + ": [depth] is enabled but the dry run has no " +
+                               info.path);
+    }
+    info.width = depth.model.width();
+    info.height = depth.model.height();
+    info.format = depth.pixel_format();
+    info.fps = c.depth.capture.fps > 0 ? c.depth.capture.fps : 30.0;
+    auto dump = std::make_unique<pipeline::DumpFrameSource>(info, 6, b.clock);
+    if (dump->warning()) {
+      log_now(LogLevel::kWarning, "deckhand run: " + dump->warning()->text() + " (playing the " +
+                                      std::to_string(dump->frame_count()) + " good frames)");
+    }
+    what = info.path;
+    frames = std::move(dump);
+  } else {
+    frames = make_depth_source(c.depth.capture, depth);
+    what = c.depth.capture.device;
+  }
+  const auto* h = std::get_if<HMarkerTarget>(&target.target);
+  pipe.set_depth(std::move(frames),
+                 std::make_unique<tof::DeckTracker>(
+                     depth, CameraMount::spec_default(),
+                     h != nullptr ? std::optional<HMarkerTarget>(*h) : std::nullopt));
+  return ", depth " + what + " (" + depth.model.name() + ")";
 }
 
 }  // namespace
@@ -166,6 +205,17 @@ int run_daemon(const RunOptions& o) {
       config, popt, replay::make_estimator(camera, target, est_settings), std::move(b.frames),
       std::move(b.imu), std::move(sink), drain,
       config.telemetry.enabled ? std::make_unique<UdpTelemetrySink>(config.telemetry) : nullptr);
+  if (config.depth.enabled) {
+    b.description += attach_depth(pipe, config, o, target, b);
+  }
+  if (config.can.enabled) {
+    pipe.set_range(make_range_source(config.can));
+    b.description += ", DroneCAN " + config.can.iface;
+  }
+  if (config.pilot.enabled) {  // the pilot's switches, not --auto-engage, from now on
+    pipe.set_pilot(make_pilot_source(config.pilot));
+    b.description += ", pilot receiver " + config.pilot.device;
+  }
   SdNotifier notifier;
   pipe.start();
   const RealtimeReport rt = realtime_report();

@@ -7,6 +7,7 @@
 
 #include "config/daemon_config.h"
 #include "geometry/camera_file.h"
+#include "geometry/depth_camera.h"
 #include "pipeline/stages.h"
 
 namespace deckhand::wiring {
@@ -18,5 +19,12 @@ std::unique_ptr<pipeline::FrameSource> make_camera_source(const DaemonConfig& co
                                                           const CameraFile& camera);
 // The [imu] serial IMU (reconnecting reader).
 std::unique_ptr<pipeline::ImuSource> make_imu_source(const imu::ImuConfig& config);
+// [pilot]: the pilot's SBUS receiver (opens lazily and reconnects: never throws).
+std::unique_ptr<pipeline::PilotSource> make_pilot_source(const flight::PilotConfig& config);
+// [can]: the DroneCAN rangefinder link; throws std::runtime_error naming the interface.
+std::unique_ptr<pipeline::RangeSource> make_range_source(const dronecan::CanConfig& config);
+// The range camera of [depth]: V4L2 capture of the depth camera file's Y16/Z16 frames.
+std::unique_ptr<pipeline::FrameSource> make_depth_source(const CameraConfig& config,
+                                                         const DepthCamera& camera);
 
 }  // namespace deckhand::wiring

@@ -47,6 +47,10 @@ V4l2FrameSource::~V4l2FrameSource() {
   camera_.stop();
 }
 
+std::size_t V4l2FrameSource::frames_held() const noexcept {
+  return camera_.frames_held();
+}
+
 pipeline::SourcePoll V4l2FrameSource::next(FrameRef& out, int /*timeout_ms*/) noexcept {
   // The camera's own wait is bounded by its stall timeout ([camera].stall_timeout_ms).
   camera::CaptureEvent ev = camera_.next();
@@ -92,21 +96,120 @@ std::unique_ptr<pipeline::CommandSink> make_ppm_sink(const PpmConfig& config, st
   return std::make_unique<PpmSenderSink>(std::move(emitter), config);
 }
 
+namespace {
+
+camera::CaptureSettings capture_settings(const CameraConfig& c, PixelFormat format, int width,
+                                         int height) {
+  camera::CaptureSettings s;
+  s.device = c.device;
+  s.fourcc = camera::fourcc_of(format);
+  s.width_px = width;
+  s.height_px = height;
+  s.fps = c.fps;
+  s.buffers = c.buffers;
+  s.exposure_us = c.exposure_us;
+  s.gain = c.gain;
+  s.stall_timeout_ns = c.stall_timeout_ms * kNsPerMs;
+  s.reconnect_min_ns = c.reconnect_min_ms * kNsPerMs;
+  s.reconnect_max_ns = c.reconnect_max_ms * kNsPerMs;
+  return s;
+}
+
+}  // namespace
+
 std::unique_ptr<pipeline::FrameSource> make_camera_source(const DaemonConfig& c,
                                                           const CameraFile& camera) {
-  camera::CaptureSettings s;
-  s.device = c.camera.device;
-  s.fourcc = camera::fourcc_of(camera.model.pixel_format());
-  s.width_px = camera.model.width();
-  s.height_px = camera.model.height();
-  s.fps = c.camera.fps;
-  s.buffers = c.camera.buffers;
-  s.exposure_us = c.camera.exposure_us;
-  s.gain = c.camera.gain;
-  s.stall_timeout_ns = c.camera.stall_timeout_ms * kNsPerMs;
-  s.reconnect_min_ns = c.camera.reconnect_min_ms * kNsPerMs;
-  s.reconnect_max_ns = c.camera.reconnect_max_ms * kNsPerMs;
-  return std::make_unique<V4l2FrameSource>(s);
+  return std::make_unique<V4l2FrameSource>(capture_settings(
+      c.camera, camera.model.pixel_format(), camera.model.width(), camera.model.height()));
+}
+
+std::unique_ptr<pipeline::RangeSource> make_range_source(const dronecan::CanConfig& config) {
+  return std::make_unique<CanRangeSource>(config);
+}
+
+std::unique_ptr<pipeline::FrameSource> make_depth_source(const CameraConfig& config,
+                                                         const DepthCamera& camera) {
+  return std::make_unique<V4l2FrameSource>(
+      capture_settings(config, camera.pixel_format(), camera.model.width(), camera.model.height()));
+}
+
+CanRangeSource::CanRangeSource(const dronecan::CanConfig& config) : link_(config) {
+  const can::CanStatus s = link_.open(monotonic_ns());
+  if (s != can::CanStatus::kOk) {
+    throw std::runtime_error("[can] " + config.iface + ": " + can::to_string(s));
+  }
+}
+
+std::size_t CanRangeSource::poll(std::span<est::RangeSample> out,
+                                 const pipeline::LinkHealth& health, int timeout_ms) noexcept {
+  dronecan::DaemonHealth h;
+  h.initialising = health.initialising;
+  h.imu_ok = health.imu_ok;
+  h.vision_ok = health.vision_ok;
+  h.failsafe = health.failsafe;
+  link_.set_health(h);
+  std::size_t n = 0;
+  const std::int64_t deadline = monotonic_ns() + std::int64_t{timeout_ms} * kNsPerMs;
+  while (n < out.size()) {
+    const std::int64_t now = monotonic_ns();
+    const int wait_ms =
+        n == 0 ? static_cast<int>(std::max<std::int64_t>(0, deadline - now) / kNsPerMs) : 0;
+    const can::CanLinkStep st = link_.step(now, wait_ms);
+    if (st.event == can::CanLinkEvent::kRange) {
+      out[n].t_ns = st.range.t_ns;
+      out[n].distance_m = st.range.range_m;
+      out[n].sigma_m = 0.0;  // the [ekf] default for the sensor
+      ++n;
+    } else if (st.event == can::CanLinkEvent::kNone && (n > 0 || now >= deadline)) {
+      break;
+    } else if (st.event == can::CanLinkEvent::kReceiveFailed) {
+      // The interface is down: wait out the timeout (dh-can's wait point), then try again.
+      if (n == 0 && now < deadline) {
+        const timespec ts{static_cast<time_t>(deadline / kNsPerS),
+                          static_cast<long>(deadline % kNsPerS)};
+        while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+        }
+      }
+      break;
+    }
+  }
+  return n;
+}
+
+SbusPilotSource::SbusPilotSource(const flight::PilotConfig& config)
+    : link_(config.device, serial::SerialSettings::sbus()) {}
+
+bool SbusPilotSource::poll(flight::PilotFrame& out, int timeout_ms) noexcept {
+  const std::int64_t now = monotonic_ns();
+  if (link_.service(now) != serial::LinkState::kConnected) {
+    // Unplugged: wait for the next attempt (bounded by the timeout), the thread's wait point.
+    const std::int64_t until =
+        std::min(link_.next_attempt_ns(), now + std::int64_t{timeout_ms} * kNsPerMs);
+    const timespec ts{static_cast<time_t>(until / kNsPerS), static_cast<long>(until % kNsPerS)};
+    while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+    }
+    return false;
+  }
+  const serial::IoResult r = link_.read(buf_, timeout_ms, now);
+  if (!r.ok() || r.bytes == 0) {
+    return false;
+  }
+  const std::int64_t t = monotonic_ns();
+  bool got = false;
+  decoder_.feed(std::span<const std::uint8_t>(buf_.data(), r.bytes), [&](const SbusChannels& c) {
+    out.t_ns = t;
+    out.failsafe = c.failsafe();
+    out.count = kSbusChannels;
+    for (int i = 0; i < kSbusChannels; ++i) {
+      out.width_us[static_cast<std::size_t>(i)] = c.width_us(i);
+    }
+    got = true;
+  });
+  return got;
+}
+
+std::unique_ptr<pipeline::PilotSource> make_pilot_source(const flight::PilotConfig& config) {
+  return std::make_unique<SbusPilotSource>(config);
 }
 
 std::unique_ptr<pipeline::ImuSource> make_imu_source(const imu::ImuConfig& config) {

@@ -8,9 +8,12 @@
 
 #include "config/daemon_config.h"
 #include "drivers/camera/v4l2_camera.h"
+#include "drivers/can/can_range_link.h"
 #include "drivers/imu/imu_reader.h"
 #include "drivers/ppm/ppm_sender.h"
+#include "drivers/serial/serial_link.h"
 #include "pipeline/stages.h"
+#include "rc/sbus_decoder.h"
 
 namespace deckhand::wiring {
 
@@ -39,6 +42,7 @@ class V4l2FrameSource final : public pipeline::FrameSource {
   ~V4l2FrameSource() override;
   pipeline::SourcePoll next(FrameRef& out, int timeout_ms) noexcept override;
   const char* name() const noexcept override { return "v4l2"; }
+  std::size_t frames_held() const noexcept override;
 
  private:
   camera::V4l2Camera camera_;
@@ -53,6 +57,35 @@ class SerialImuSource final : public pipeline::ImuSource {
  private:
   imu::ImuReader reader_;
   imu::ImuDriver::SampleBuffer buffer_{};
+};
+
+// [can]: the DroneCAN node on SocketCAN; valid range readings become EKF range samples, the
+// daemon's health goes into its NodeStatus.
+class CanRangeSource final : public pipeline::RangeSource {
+ public:
+  // Throws std::runtime_error naming the interface when it cannot be opened.
+  explicit CanRangeSource(const dronecan::CanConfig& config);
+  std::size_t poll(std::span<est::RangeSample> out, const pipeline::LinkHealth& health,
+                   int timeout_ms) noexcept override;
+  const char* name() const noexcept override { return "dronecan"; }
+
+ private:
+  can::CanRangeLink link_;
+};
+
+// [pilot]: the pilot's receiver on a serial port (SBUS, 100000 8E2), reconnecting after an
+// unplug; each decoded frame is handed on with its receive time.
+class SbusPilotSource final : public pipeline::PilotSource {
+ public:
+  explicit SbusPilotSource(const flight::PilotConfig& config);
+  bool poll(flight::PilotFrame& out, int timeout_ms) noexcept override;
+  const char* name() const noexcept override { return "sbus"; }
+  const SbusDecoderStats& decoder_stats() const noexcept { return decoder_.stats(); }
+
+ private:
+  serial::SerialLink link_;
+  SbusDecoder decoder_;
+  std::array<std::uint8_t, 128> buf_{};
 };
 
 }  // namespace deckhand::wiring

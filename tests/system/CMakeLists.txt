@@ -24,6 +24,9 @@ set_tests_properties(system_harness_selftest PROPERTIES LABELS unit TIMEOUT 60)
 file(GLOB scenario_files CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/*.sh)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${scenario_files} ${vmtest})
 
+# Scenarios that inject a fault into a real driver: also in the fault list (tests/faults.cmake).
+set(kFaultScenarios camera_unplug can_faults daemon_run)
+
 set(extra_tools)
 if(TARGET deckhand-libcamera)
   list(APPEND extra_tools --tool $<TARGET_FILE:deckhand-libcamera>)
@@ -54,7 +57,11 @@ foreach(target generic rt)
     add_test(NAME system.${target}.${name}
              COMMAND ${DECKHAND_PYTHON3} ${vmtest} check --results ${results} --scenario ${name}
                      --build-dir ${PROJECT_BINARY_DIR})
-    set_tests_properties(system.${target}.${name} PROPERTIES LABELS "system;slow" TIMEOUT 120
+    set(labels "system;slow")
+    if(name IN_LIST kFaultScenarios)
+      list(APPEND labels fault)
+    endif()
+    set_tests_properties(system.${target}.${name} PROPERTIES LABELS "${labels}" TIMEOUT 120
                          FIXTURES_REQUIRED vm_${target})
   endforeach()
 endforeach()

@@ -69,6 +69,10 @@ while read -r name timeout_s wants_peer; do
   mkdir -p "$out" "$work"
   dmesg -c >/dev/null 2>&1
   if [ "$wants_peer" = 1 ]; then
+    # Bytes an earlier scenario's peer sent after its scenario ended (a streaming device) must
+    # not reach this one: drain ttyS1 until it has been quiet for 0.3 s, before the new peer
+    # starts (from then on no byte is lost).
+    stty -F /dev/ttyS1 raw -echo min 0 time 3 2>/dev/null && timeout 5 cat /dev/ttyS1 >/dev/null
     echo "@@DH-PEER $name@@"
     go=""
     while [ "$go" != "@@GO@@" ]; do

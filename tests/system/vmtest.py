@@ -622,6 +622,10 @@ def boot(target: str, build_dir: Path, results: Path, only: list[str] | None,
                         data = serial1.recv(65536)
                     except BlockingIOError:
                         continue
+                    except ConnectionResetError:
+                        # QEMU closed the socket with bytes of ours unread (a peer that
+                        # streamed until its scenario ended): the end of the line, like EOF.
+                        data = b""
                     if not data:
                         sel.unregister(serial1)
                         continue

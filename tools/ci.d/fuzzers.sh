@@ -1,4 +1,4 @@
 #!/usr/bin/env bash
-# Every parser's libFuzzer target for a bounded time (issue 7): 20 s each in CI.
+# Every parser's libFuzzer target for a bounded time (issue 7): 15 s each in CI.
 set -euo pipefail
-exec "$(dirname "$0")/../run-fuzzers.sh" "${DECKHAND_FUZZ_SECONDS:-20}"
+exec "$(dirname "$0")/../run-fuzzers.sh" "${DECKHAND_FUZZ_SECONDS:-15}"

@@ -28,6 +28,8 @@ std::optional<libcamera::PixelFormat> libcamera_format(std::uint32_t v4l2_fourcc
     case PixelFormat::kGrey: return libcamera::formats::R8;
     case PixelFormat::kYuyv: return libcamera::formats::YUYV;
     case PixelFormat::kRgb24: return libcamera::formats::BGR888;
+    case PixelFormat::kY16:
+    case PixelFormat::kZ16: break;  // depth modules speak V4L2 (Debian 12's libcamera has no R16)
   }
   return std::nullopt;
 }

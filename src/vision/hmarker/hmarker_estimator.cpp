@@ -272,7 +272,8 @@ VisionMeasurement HMarkerEstimator::process(const ImageView& image, std::uint64_
   m.extra.fill(kNaN);
   ++stats_.frames;
   const bool bad =
-      !image.valid() || image.width != camera_.width() || image.height != camera_.height() ||
+      !image.valid() || is_depth(image.format) || image.width != camera_.width() ||
+      image.height != camera_.height() ||
       image.stride_bytes < bytes_per_pixel(image.format) * static_cast<std::size_t>(image.width);
   if (bad) {
     ++stats_.bad_frames;

@@ -6,7 +6,7 @@ ImageView luma_view(const ImageView& image, Plane<std::uint8_t>& scratch) noexce
   if (image.format == PixelFormat::kGrey) {
     return image;
   }
-  if (scratch.width() < image.width || scratch.height() < image.height) {
+  if (is_depth(image.format) || scratch.width() < image.width || scratch.height() < image.height) {
     return {};
   }
   for (int y = 0; y < image.height; ++y) {

@@ -122,6 +122,8 @@ bool clipped_any(const std::uint8_t* r0, const std::uint8_t* r1, int xi, PixelFo
       return clipped_at<PixelFormat::kGrey>(r0, xi) || clipped_at<PixelFormat::kGrey>(r0, xi + 1) ||
              clipped_at<PixelFormat::kGrey>(r1, xi) || clipped_at<PixelFormat::kGrey>(r1, xi + 1);
     case PixelFormat::kRgb24: break;
+    case PixelFormat::kY16:
+    case PixelFormat::kZ16: return false;  // never sampled: the estimator refuses them
   }
   return clipped_at<PixelFormat::kRgb24>(r0, xi) || clipped_at<PixelFormat::kRgb24>(r0, xi + 1) ||
          clipped_at<PixelFormat::kRgb24>(r1, xi) || clipped_at<PixelFormat::kRgb24>(r1, xi + 1);
@@ -246,6 +248,9 @@ void sample_window_fixed(const ImageView& image, const WindowPlan& plan, SampleC
           sample_impl<SampleChannel::kLuma, PixelFormat::kRgb24>(image, plan, lut, out);
           return;
       }
+      return;
+    case PixelFormat::kY16:
+    case PixelFormat::kZ16: return;  // never sampled: the estimator refuses them
   }
 }
 

@@ -16,12 +16,14 @@
 #include <chrono>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "tests/integration/daemon/daemon_fixture.h"
+#include "tests/unit/tof/deck_dump.h"
 
 extern char** environ;
 
@@ -190,6 +192,55 @@ TEST(DaemonCli, SigtermPutsPpmToFailsafeThenExitsZero) {
   EXPECT_EQ(WEXITSTATUS(r.status), 0) << r.out;
   EXPECT_LT(index_of(r.messages, "READY=1"), r.messages.size()) << joined(r.messages);
   EXPECT_NE(r.out.find("stopped (SIGTERM); PPM failsafe sent"), std::string::npos) << r.out;
+}
+
+// [depth] enabled in a dry run: DUMP.depth (as `deckhand render --depth-camera` writes it)
+// plays on the dump's clock into dh-depth, and the shutdown report counts its planes; without
+// DUMP.depth the daemon refuses to start and says which file it wanted.
+TEST(DaemonCli, DepthSectionPlaysTheDepthDumpBesideTheMainOne) {
+  const std::string dump = tof::test::deck_dump(kDir + "/deck", "hover.raw", 45, 1.2, 1.2, true);
+  const std::string config = kDir + "/depth.toml";
+  {
+    std::ofstream out(config);
+    out << slurp(test::kDaemonConfig) << "\n[depth]\nenabled = true\nmodel = \"" << tof::test::kPmd
+        << "\"\nfps = 30.0\n";
+  }
+  std::vector<std::string> args = {"run",
+                                   "--config",
+                                   config,
+                                   "--dry-run",
+                                   dump,
+                                   "--camera",
+                                   tof::test::kPelican,
+                                   "--target",
+                                   tof::test::kH1,
+                                   "--ppm-out",
+                                   kDir + "/depth.ppm.csv",
+                                   "--duration",
+                                   "3"};
+  const DaemonRun r = run_daemon(args, false);
+  ASSERT_TRUE(WIFEXITED(r.status)) << r.status;
+  EXPECT_EQ(WEXITSTATUS(r.status), 0) << r.out;
+  const std::size_t at = r.out.find("depth: frames=");
+  ASSERT_NE(at, std::string::npos) << r.out;
+  EXPECT_GT(std::stoi(r.out.substr(at + 14)), 30) << r.out;
+  const std::size_t planes = r.out.find("planes=", at);
+  ASSERT_NE(planes, std::string::npos) << r.out;
+  EXPECT_GT(std::stoi(r.out.substr(planes + 7)), 30) << r.out;
+  EXPECT_NE(r.out.find("deck_accepted="), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("deck_accepted=0 "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("dh-depth"), std::string::npos) << r.out;
+
+  // The same config over a dump that has no depth frames beside it.
+  const std::string bare = kDir + "/deck/nodepth.raw";
+  std::filesystem::copy_file(dump, bare, std::filesystem::copy_options::overwrite_existing);
+  std::filesystem::copy_file(dump + ".ts.csv", bare + ".ts.csv",
+                             std::filesystem::copy_options::overwrite_existing);
+  args[4] = bare;
+  const DaemonRun no = run_daemon(args, false);
+  ASSERT_TRUE(WIFEXITED(no.status)) << no.status;
+  EXPECT_NE(WEXITSTATUS(no.status), 0) << no.out;
+  EXPECT_EQ(index_of(no.messages, "READY=1"), no.messages.size()) << joined(no.messages);
 }
 
 // --record while the dump plays to its end: the recording holds the same frame bytes in the same

@@ -1,5 +1,6 @@
 #!/bin/sh
-# V4L2 negotiation against vivid (a real kernel driver): the three formats deckhand reads, the
+# V4L2 negotiation against vivid (a real kernel driver): the three image formats deckhand reads
+# and Y16 (the depth layout), the
 # granted frame rate, gain from the command line and from a daemon config, a /dev/v4l/by-id
 # link, and the refusals (a format deckhand does not read, a size the device does not have, an
 # exposure control it lacks), each naming what the device offers. v4l2-ctl, an independent
@@ -17,8 +18,10 @@ expect_grep '^  format YUYV \(YUYV 4:2:2\) \[usable\]' probe.txt
 expect_grep '^  format GREY \(8-bit Greyscale\) \[usable\]' probe.txt
 expect_grep '^  format RGB3 \(24-bit RGB 8-8-8\) \[usable\]' probe.txt
 expect_grep '^    640x480 \(1, 2, 4, 5, 10, 12.5, 15, 25 fps\)' probe.txt
+# 16-bit grey: the layout of a time-of-flight module's depth frames (issue 11).
+expect_grep '^  format Y16 \(16-bit Greyscale\) \[usable\]' probe.txt
 
-for f in GREY:GREY:640 YUYV:YUYV:1280 RGB24:RGB3:1920; do
+for f in GREY:GREY:640 YUYV:YUYV:1280 RGB24:RGB3:1920 Y16:'Y16 ':1280; do
   name=${f%%:*}
   rest=${f#*:}
   fourcc=${rest%%:*}

@@ -10,6 +10,10 @@ set -eu
 fail() { echo "can_vcan: FAIL: $*" >&2; exit 1; }
 
 modprobe vcan 2>/dev/null || true
+# Load the protocol before two programs open sockets at once: left to the kernel's on-demand
+# module loading, candump's socket() may trigger it while deckhand's fails with "no SocketCAN"
+# (seen once in CI on the generic kernel).
+modprobe can-raw 2>/dev/null || true
 ip link show vcan0 >/dev/null 2>&1 || ip link add dev vcan0 type vcan || fail "cannot create vcan0"
 ip link set up vcan0
 

@@ -17,9 +17,17 @@ TEST(Fourcc, MatchesTheKernelHeaders) {
   EXPECT_EQ(fourcc('G', 'R', 'E', 'Y'), static_cast<std::uint32_t>(V4L2_PIX_FMT_GREY));
   EXPECT_EQ(fourcc('R', 'G', 'B', '3'), static_cast<std::uint32_t>(V4L2_PIX_FMT_RGB24));
   EXPECT_EQ(fourcc_of(PixelFormat::kYuyv), static_cast<std::uint32_t>(V4L2_PIX_FMT_YUYV));
-  for (PixelFormat f : {PixelFormat::kGrey, PixelFormat::kYuyv, PixelFormat::kRgb24}) {
+  for (PixelFormat f : {PixelFormat::kGrey, PixelFormat::kYuyv, PixelFormat::kRgb24,
+                        PixelFormat::kY16, PixelFormat::kZ16}) {
     EXPECT_EQ(pixel_format_of(fourcc_of(f)), f);
   }
+  // The depth formats of ToF modules (issue 11): 16-bit little-endian, 2 bytes a pixel.
+  EXPECT_EQ(fourcc_of(PixelFormat::kY16), static_cast<std::uint32_t>(V4L2_PIX_FMT_Y16));
+  EXPECT_EQ(fourcc_of(PixelFormat::kZ16), static_cast<std::uint32_t>(V4L2_PIX_FMT_Z16));
+  EXPECT_EQ(frame_bytes(PixelFormat::kZ16, 165, 120), 165u * 120u * 2u);
+  EXPECT_TRUE(is_depth(PixelFormat::kY16));
+  EXPECT_FALSE(is_depth(PixelFormat::kGrey));
+  EXPECT_FALSE(pixel_format_of(V4L2_PIX_FMT_Y16_BE));  // big-endian: not what the fitter reads
   EXPECT_FALSE(pixel_format_of(V4L2_PIX_FMT_NV12));
   EXPECT_FALSE(pixel_format_of(V4L2_PIX_FMT_MJPEG));
 }
@@ -34,6 +42,10 @@ TEST(Fourcc, TextAndParsing) {
   EXPECT_EQ(parse_fourcc("NV12"), V4L2_PIX_FMT_NV12);
   EXPECT_EQ(parse_fourcc("MJPG"), V4L2_PIX_FMT_MJPEG);
   EXPECT_EQ(parse_fourcc("Y16"), fourcc('Y', '1', '6', ' '));
+  EXPECT_EQ(parse_fourcc("z16"), static_cast<std::uint32_t>(V4L2_PIX_FMT_Z16));
+  // The main camera's parser takes image formats only.
+  EXPECT_FALSE(parse_pixel_format("Y16"));
+  EXPECT_EQ(parse_depth_format("Z16"), PixelFormat::kZ16);
   EXPECT_FALSE(parse_fourcc(""));
   EXPECT_FALSE(parse_fourcc("TOOLONG"));
   EXPECT_FALSE(parse_fourcc("A B"));

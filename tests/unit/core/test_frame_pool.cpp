@@ -42,6 +42,24 @@ TEST(FramePool, BufferReturnsWhenLastReferenceGoes) {
   EXPECT_EQ(b.view().width, 4);
 }
 
+// held_count is the shutdown leak check: a buffer counts while any FrameRef points at it, not
+// until the owner reclaims it.
+TEST(FramePool, HeldCountFollowsReferencesNotOwnerState) {
+  FramePool pool(3, 8);
+  EXPECT_EQ(pool.held_count(), 0u);
+  FrameRef a = claim_and_lend(pool, 1);
+  FrameRef b = claim_and_lend(pool, 2);
+  FrameRef b2 = b;
+  EXPECT_EQ(pool.held_count(), 2u);
+  b.reset();
+  EXPECT_EQ(pool.held_count(), 2u) << "b2 still holds frame 2";
+  b2.reset();
+  EXPECT_EQ(pool.held_count(), 1u);
+  EXPECT_EQ(pool.lent_count(), 2u) << "not reclaimed yet, but no longer held";
+  a.reset();
+  EXPECT_EQ(pool.held_count(), 0u);
+}
+
 TEST(FramePool, AdoptedMemoryIsNotCopied) {
   std::vector<std::uint8_t> a(16, 1), b(16, 2);
   FramePool pool({std::span<std::uint8_t>(a), std::span<std::uint8_t>(b)});

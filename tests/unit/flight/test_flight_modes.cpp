@@ -25,6 +25,7 @@ const std::map<std::pair<M, E>, M>& expected() {
       if (a != M::kStandby) {
         m[{a, E::kPilotOverride}] = M::kStandby;
         m[{a, E::kEngageReleased}] = M::kStandby;
+        m[{a, E::kImuLost}] = M::kStandby;
       }
     }
     m[{M::kDisarmed, E::kArmRequest}] = M::kStandby;
@@ -35,6 +36,7 @@ const std::map<std::pair<M, E>, M>& expected() {
     m[{M::kHover, E::kTargetLost}] = M::kTargetLost;
     m[{M::kDescend, E::kTargetLost}] = M::kTargetLost;
     m[{M::kDescend, E::kLandHeightReached}] = M::kLand;
+    m[{M::kDescend, E::kDeckTakeover}] = M::kLand;
     m[{M::kLand, E::kTouchdown}] = M::kDisarmed;
     m[{M::kTargetLost, E::kTargetLocked}] = M::kHover;
     m[{M::kTargetLost, E::kCoastTimeoutHold}] = M::kFailsafe;
@@ -192,6 +194,95 @@ TEST_F(Scenario, LostCoastsThenFailsafeThenReacquires) {
   advance(config_.lock_time_s + 0.05, true);
   EXPECT_EQ(fm.mode(), M::kHover);
   EXPECT_STREQ(fm.last_transition().reason, "target reacquired");
+}
+
+// The IMU going quiet while deckhand flies hands the vehicle back to the pilot at once (there is
+// no attitude or prediction to coast on), and engaging is refused until samples come again.
+TEST_F(Scenario, ImuLostHandsBackToThePilotAndBlocksEngaging) {
+  in_.realtime_ok = true;
+  in_.arm_request = true;
+  run_for(0.1);
+  in_.engage_request = true;
+  run_for(config_.lock_time_s + 0.2);
+  ASSERT_EQ(fm_.mode(), M::kHover);
+  // Samples stop: the age grows step by step.
+  std::int64_t age = 0;
+  run_for(config_.imu_lost_after_s - 0.02, [&](FlightInputs& in, est::NavState&) {
+    age += kStep;
+    in.imu_age_ns = age;
+  });
+  EXPECT_EQ(fm_.mode(), M::kHover) << "a gap shorter than imu_lost_after_s is ridden through";
+  run_for(0.05, [&](FlightInputs& in, est::NavState&) {
+    age += kStep;
+    in.imu_age_ns = age;
+  });
+  EXPECT_EQ(fm_.mode(), M::kStandby);
+  EXPECT_EQ(fm_.last_transition().event, E::kImuLost);
+  EXPECT_STREQ(fm_.last_transition().reason, "IMU lost: pilot has control");
+  // The pilot cycles the engage switch while the IMU is still quiet: refused.
+  in_.engage_request = false;
+  run_for(0.05, [&](FlightInputs& in, est::NavState&) { in.imu_age_ns = age += kStep; });
+  in_.engage_request = true;
+  run_for(0.05, [&](FlightInputs& in, est::NavState&) { in.imu_age_ns = age += kStep; });
+  EXPECT_EQ(fm_.mode(), M::kStandby);
+  // Samples are back; a new rising edge engages.
+  in_.imu_age_ns = 0;
+  in_.engage_request = false;
+  run_for(0.05);
+  in_.engage_request = true;
+  const std::uint64_t before = fm_.transitions();
+  run_for(0.05);
+  ASSERT_GT(fm_.transitions(), before);
+  EXPECT_STREQ(fm_.history(fm_.history_size() - (fm_.transitions() - before)).reason,
+               "engage requested");
+  EXPECT_NE(fm_.mode(), M::kStandby);
+}
+
+// Issue 11: close to the deck the H leaves the view; with the range camera's plane fresh the
+// descent goes on to LAND instead of coasting into a failsafe — and only then.
+TEST_F(Scenario, MarkerLostNearTheDeckLandsOnTheDeckPlane) {
+  struct Case {
+    double height_m;
+    bool deck_planes;
+    M want;
+  };
+  const Case cases[] = {
+      {0.8, true, M::kLand},         // below deck_takeover_height_m (1.0), planes arriving
+      {0.8, false, M::kTargetLost},  // no range camera: the usual loss
+      {1.4, true, M::kTargetLost},   // too high for the plane to stand in for the marker
+  };
+  for (const Case& c : cases) {
+    FlightModeMachine fm(config_, true, nullptr, M::kDescend);
+    FlightInputs in;
+    in.engage_request = true;
+    in.t_ns = kStep;
+    fm.step(in, tracking_nav(kStep, c.height_m));  // the switch was already on
+    est::NavState nav = tracking_nav(kStep, c.height_m);
+    for (int k = 2; k < 200 && fm.mode() == M::kDescend; ++k) {
+      in.t_ns = nav.t_ns = k * kStep;
+      if (c.deck_planes && k % 4 == 0) {
+        nav.t_last_deck_ns = nav.t_ns - 30'000'000;  // 50 Hz, 30 ms old
+      }
+      fm.step(in, nav);
+    }
+    EXPECT_EQ(fm.mode(), c.want) << c.height_m << " m, planes " << c.deck_planes;
+    if (c.want == M::kLand) {
+      EXPECT_EQ(fm.last_transition().event, E::kDeckTakeover);
+      EXPECT_STREQ(fm.last_transition().reason,
+                   "marker lost near the deck: landing on the range camera's deck plane");
+    }
+  }
+  // Planes that stopped before the marker was lost do not count.
+  FlightModeMachine fm(config_, true, nullptr, M::kDescend);
+  FlightInputs in;
+  in.engage_request = true;
+  est::NavState nav = tracking_nav(kStep, 0.8);
+  nav.t_last_deck_ns = 0;
+  for (int k = 1; k < 200 && fm.mode() == M::kDescend; ++k) {
+    in.t_ns = nav.t_ns = k * kStep;
+    fm.step(in, nav);
+  }
+  EXPECT_EQ(fm.mode(), M::kTargetLost);
 }
 
 TEST_F(Scenario, FailsafePilotHandsBack) {

@@ -4,7 +4,7 @@
 #   test_drv_ppm_tty     SBUS through the serial layer on a pty (host: qemu-user lacks termios2)
 #   test_ppm_encoder_sim the encoder firmware in simavr, driven by the daemon's emitter (host)
 deckhand_add_test(NAME test_rc
-  SOURCES test_stick_mapper.cpp test_ppm_config.cpp test_sbus.cpp test_ppm_link.cpp
+  SOURCES test_stick_mapper.cpp test_ppm_config.cpp test_sbus.cpp test_sbus_decoder.cpp test_ppm_link.cpp
           test_ppm_timeline.cpp
   LIBS deckhand_rc)
 

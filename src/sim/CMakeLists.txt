@@ -1,0 +1,5 @@
+# The closed-loop simulator's models (issue 9): vehicle, IMU, moving deck, trainer path.
+deckhand_library(deckhand_sim vehicle.cpp vehicle_file.cpp imu_model.cpp deck_motion.cpp
+                 trainer_link.cpp)
+target_link_libraries(deckhand_sim PUBLIC deckhand_geometry deckhand_control deckhand_config
+                      deckhand_render deckhand_rc)
