@@ -34,7 +34,13 @@ fi
 sudo=""
 [ "$(id -u)" -eq 0 ] || sudo="sudo"
 echo "install-deps: installing ${#missing[@]} packages: ${missing[*]}"
-export DEBIAN_FRONTEND=noninteractive
-$sudo apt-get update -qq
-$sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+# The kernels (linux-image-amd64, -rt-amd64) are only for the VM tests, which build their own
+# initramfs from the modules (tests/system/vmtest.py): INITRD=No stops Debian's kernel hook from
+# generating one per kernel at install, and with none generated initramfs-tools' trigger has
+# nothing to regenerate. On this machine that trigger alone took ~13 minutes of the install.
+# (Through env: sudo would drop exported variables.)
+apt=(env DEBIAN_FRONTEND=noninteractive INITRD=No apt-get)
+[ -z "$sudo" ] || apt=("$sudo" "${apt[@]}")
+"${apt[@]}" update -qq
+"${apt[@]}" install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
 echo "install-deps: done"

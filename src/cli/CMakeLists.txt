@@ -23,6 +23,15 @@ add_executable(deckhand main.cpp command_registry.cpp ${DECKHAND_COMMAND_SOURCES
 target_include_directories(deckhand PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(deckhand PRIVATE deckhand_alloc_counter deckhand_cli_deps)
 deckhand_static_executable(deckhand)
+# CLI11 2.1 (Debian's) is header-only and costs ~10 s of -O2 per translation unit that includes
+# it: with a dozen commands that was the largest part of every build. So the commands compile as
+# one unit. The release preset turns this off: clang-tidy reads its compile database file by file,
+# and it proves that each command compiles on its own (names in the commands' anonymous
+# namespaces must therefore differ: `<command>_registration`).
+option(DECKHAND_UNITY_CLI "Compile the deckhand executable's sources as one translation unit" ON)
+if(DECKHAND_UNITY_CLI)
+  set_target_properties(deckhand PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
+endif()
 set_target_properties(deckhand PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 
 # Everything the subcommands use: filled in by the top-level CMakeLists with every library

@@ -255,7 +255,7 @@ int run_render(const RenderOptions& o) {
   return kExitOk;
 }
 
-const CommandRegistration registration{
+const CommandRegistration render_registration{
     300, "render", [](CLI::App& app) -> CommandMain {
       auto o = std::make_shared<RenderOptions>();
       auto* sub = app.add_subcommand(

@@ -145,7 +145,7 @@ int run_replay_command(ReplayCli& c) {
   return rc;
 }
 
-const CommandRegistration registration{
+const CommandRegistration replay_registration{
     30, "replay", [](CLI::App& app) -> CommandMain {
       auto c = std::make_shared<ReplayCli>();
       auto* sub = app.add_subcommand(

@@ -72,7 +72,7 @@ int run_artwork(const ArtworkOptions& o) {
   return kExitOk;
 }
 
-const CommandRegistration registration{
+const CommandRegistration target_registration{
     410, "target", [](CLI::App& app) -> CommandMain {
       auto* sub = app.add_subcommand("target", "Reference targets: printable artwork");
       sub->require_subcommand(1);

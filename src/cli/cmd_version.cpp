@@ -126,7 +126,7 @@ int run_version(bool self_check) {
   return all ? kExitOk : kExitFailure;
 }
 
-const CommandRegistration registration{
+const CommandRegistration version_registration{
     900, "version", [](CLI::App& app) -> CommandMain {
       auto* sub = app.add_subcommand("version", "Print version, build flavour and linkage");
       auto self_check = std::make_shared<bool>(false);

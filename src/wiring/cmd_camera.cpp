@@ -301,7 +301,7 @@ int run_probe(const std::string& device) {
   return rc;
 }
 
-const CommandRegistration registration{
+const CommandRegistration camera_registration{
     300, "camera", [](CLI::App& app) -> CommandMain {
       auto* cmd = app.add_subcommand(
           "camera", "Camera: probe a V4L2 device, capture frames, import an OpenCV calibration");

@@ -44,7 +44,7 @@ int print_range_frames(const CanOptions& o) {
   return kExitOk;
 }
 
-const CommandRegistration registration{
+const CommandRegistration can_registration{
     310, "can", [](CLI::App& app) -> CommandMain {
       auto o = std::make_shared<CanOptions>();
       auto* sub = app.add_subcommand("can", "DroneCAN over SocketCAN: bench and test tools");

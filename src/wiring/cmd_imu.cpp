@@ -17,7 +17,7 @@ struct ImuOptions {
   std::uint64_t count = 0;
 };
 
-const CommandRegistration registration{
+const CommandRegistration imu_registration{
     300, "imu", [](CLI::App& app) -> CommandMain {
       auto o = std::make_shared<ImuOptions>();
       auto* sub = app.add_subcommand("imu", "Read a serial IMU (3DM-GX1 or MIP) and print CSV");

@@ -201,7 +201,7 @@ int run_ppm(const PpmOptions& o) {
   return failures == 0 ? kExitOk : kExitFailure;
 }
 
-const CommandRegistration registration{
+const CommandRegistration ppm_registration{
     400, "ppm", [](CLI::App& app) -> CommandMain {
       auto o = std::make_shared<PpmOptions>();
       auto* sub = app.add_subcommand(

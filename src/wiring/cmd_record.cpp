@@ -39,10 +39,6 @@ struct RecordOptions {
   std::uint32_t imu_baud = 0;
 };
 
-[[noreturn]] void bad_input(const std::string& message) {
-  throw ConfigError(message);
-}
-
 CaptureSettings settings_for(const RecordOptions& o) {
   CaptureSettings s;
   s.fourcc = fourcc_of(PixelFormat::kYuyv);
@@ -70,7 +66,8 @@ CaptureSettings settings_for(const RecordOptions& o) {
   if (!o.format.empty()) {
     const auto code = parse_fourcc(o.format);
     if (!code) {
-      bad_input("--format " + o.format + ": not a pixel format name or four-character code");
+      throw ConfigError("--format " + o.format +
+                        ": not a pixel format name or four-character code");
     }
     s.fourcc = *code;
   }
@@ -78,7 +75,7 @@ CaptureSettings settings_for(const RecordOptions& o) {
     int w = 0, h = 0;
     char tail = 0;
     if (std::sscanf(o.size.c_str(), "%dx%d%c", &w, &h, &tail) != 2 || w <= 0 || h <= 0) {
-      bad_input("--size " + o.size + ": expected WIDTHxHEIGHT, e.g. 640x480");
+      throw ConfigError("--size " + o.size + ": expected WIDTHxHEIGHT, e.g. 640x480");
     }
     s.width_px = w;
     s.height_px = h;
@@ -91,7 +88,7 @@ CaptureSettings settings_for(const RecordOptions& o) {
 
 int run_record(const RecordOptions& o) {
   if (o.device.empty() && o.config_path.empty()) {
-    bad_input("--device or --config (its [camera] device) is needed");
+    throw ConfigError("--device or --config (its [camera] device) is needed");
   }
   const CaptureSettings settings = settings_for(o);
   std::string config_text;
@@ -99,7 +96,7 @@ int run_record(const RecordOptions& o) {
     std::string why;
     const auto text = replay::read_text_file(o.config_path, &why);
     if (!text) {
-      bad_input(o.config_path + ": " + why);
+      throw ConfigError(o.config_path + ": " + why);
     }
     config_text = *text;
   }
@@ -188,7 +185,7 @@ int run_record(const RecordOptions& o) {
   return kExitOk;
 }
 
-const CommandRegistration registration{
+const CommandRegistration record_registration{
     260, "record", [](CLI::App& app) -> CommandMain {
       auto o = std::make_shared<RecordOptions>();
       auto* sub = app.add_subcommand(

@@ -47,7 +47,7 @@ int run_command(CliRunOptions& o) {
   return wiring::run_daemon(o.run) == 0 ? kExitOk : kExitFailure;
 }
 
-const CommandRegistration registration{
+const CommandRegistration run_registration{
     100, "run", [](CLI::App& app) -> CommandMain {
       auto o = std::make_shared<CliRunOptions>();
       auto* sub = app.add_subcommand("run", "Run the flight daemon (systemd service entry point)");

@@ -434,13 +434,33 @@ class Peer:
         return rc
 
 
+def use_kvm() -> bool:
+    """KVM only when asked for (DECKHAND_VM_ACCEL=kvm) or when it can work (auto).
+
+    A /dev/kvm the process may open is not enough: one machine of this kind had the node but a
+    CPU without vmx/svm, and qemu -accel kvm then hung at boot without a byte on the console.
+    The default is TCG, which every scenario's timeouts and docs/system-tests.md's figures assume.
+    """
+    mode = os.environ.get("DECKHAND_VM_ACCEL", "tcg")
+    if mode not in ("tcg", "kvm", "auto"):
+        raise HarnessError(f"DECKHAND_VM_ACCEL={mode}: expected tcg, kvm or auto")
+    if mode != "auto":
+        return mode == "kvm"
+    if not os.access("/dev/kvm", os.R_OK | os.W_OK):
+        return False
+    try:
+        flags = Path("/proc/cpuinfo").read_text()
+    except OSError:
+        return False
+    return re.search(r"^flags\s*:.*\b(vmx|svm)\b", flags, re.MULTILINE) is not None
+
+
 def qemu_command(kernel: Kernel, initrd: Path, disk: Path, sock: Path, memory_mib: int,
                  smp: int) -> list[str]:
     qemu = shutil.which("qemu-system-x86_64")
     if qemu is None:
         raise HarnessError("qemu-system-x86_64 not found: install qemu-system-x86")
-    accel = ["-accel", "kvm", "-cpu", "host"] if os.access("/dev/kvm", os.R_OK | os.W_OK) \
-        else ["-accel", "tcg", "-cpu", "max"]
+    accel = ["-accel", "kvm", "-cpu", "host"] if use_kvm() else ["-accel", "tcg", "-cpu", "max"]
     return [qemu, *accel, "-m", str(memory_mib), "-smp", str(smp), "-nodefaults",
             "-display", "none", "-vga", "none", "-no-reboot",
             "-kernel", str(kernel.image), "-initrd", str(initrd),
