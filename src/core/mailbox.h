@@ -48,6 +48,8 @@ class Mailbox {
   }
   // The value taken by the last refresh() (T{} / the initial value before the first publish).
   const T& latest() const noexcept { return buffers_[reader_.index].value; }
+  // The same slot, for a reader that moves the value out (a handle it takes ownership of).
+  T& taken() noexcept { return buffers_[reader_.index].value; }
   // refresh() + copy out; returns whether it is newer than the previous read.
   bool read(T& out) {
     const bool fresh = refresh();

@@ -306,10 +306,8 @@ void Pipeline::stop() {
   ppm_thread_.join();
   stop_log_.store(true, std::memory_order_release);
   log_thread_.join();
-  // Frames vision never took are let go here; after that every buffer must be back.
-  while (frame_ring_.front() != nullptr) {
-    frame_ring_.pop();
-  }
+  // A frame vision never took is let go here; after that every buffer must be back.
+  frame_handoff_.release_all();
   report_.frames_held_at_exit = frames_->frames_held();
   report_.depth_frames_held_at_exit = depth_frames_ ? depth_frames_->frames_held() : 0;
   stopped_ = true;
@@ -332,8 +330,8 @@ void Pipeline::capture_main() noexcept {
         frames_ended_.store(true, std::memory_order_release);
       } else if (r == SourcePoll::kFrame) {
         ++report_.frames_captured;
-        if (!frame_ring_.try_push(std::move(frame))) {
-          ++report_.frames_dropped;  // vision is behind: the newest frame goes back at once
+        if (frame_handoff_.offer(std::move(frame))) {
+          ++report_.frames_dropped;  // vision is behind: the older frame went back
         }
       }
     }
@@ -350,12 +348,10 @@ void Pipeline::vision_main() noexcept {
   std::optional<AllocationScope> scope;
   ThreadFigures& fig = report_.vision;
   while (!stop_frontend_.load(std::memory_order_acquire)) {
-    FrameRef* front = frame_ring_.front();
-    if (front == nullptr) {
+    FrameRef frame;
+    if (!frame_handoff_.take(frame)) {
       sleep_for_ns(kNsPerMs);  // the vision thread's wait point
     } else {
-      FrameRef frame = std::move(*front);
-      frame_ring_.pop();
       const FrameInfo& info = frame.info();
       const std::int64_t t_capture = info.t_capture_ns;
       PoseMessage& msg = vision_scratch();

@@ -2,7 +2,7 @@
 // The daemon core: the stage threads of `deckhand run`, connected by the foundation's lock-free
 // queues (docs/daemon.md has the picture).
 //
-//   dh-capture   FrameSource → SpscRing<FrameRef,4>
+//   dh-capture   FrameSource → FrameHandoff (the newest frame wins)
 //   dh-vision    PoseEstimator → SpscRing<PoseMessage,8>
 //   dh-imu       ImuSource → SpscRing<ImuSample,64>
 //   dh-depth     (optional, set_depth) depth FrameSource → DeckTracker (region from the newest
@@ -29,6 +29,7 @@
 
 #include "config/daemon_config.h"
 #include "control/landing_controller.h"
+#include "core/frame_handoff.h"
 #include "core/latency_histogram.h"
 #include "core/log.h"
 #include "core/mailbox.h"
@@ -75,7 +76,7 @@ struct ThreadFigures {
 
 struct PipelineReport {
   std::uint64_t frames_captured = 0;
-  std::uint64_t frames_dropped = 0;  // frame ring full (vision behind)
+  std::uint64_t frames_dropped = 0;  // replaced by a newer one before vision took them
   std::uint64_t frames_processed = 0;
   std::uint64_t poses_ok = 0;
   std::uint64_t poses_dropped = 0;  // vision ring full
@@ -180,7 +181,7 @@ class Pipeline {
   std::unique_ptr<PilotSource> pilot_source_;
 
   // Queues (inside this heap object: constructed at start-up).
-  SpscRing<FrameRef, 4> frame_ring_;
+  FrameHandoff frame_handoff_;
   SpscRing<PoseMessage, 8> pose_ring_;
   SpscRing<est::ImuSample, 64> imu_ring_;
   Mailbox<TimedCommand> commands_;

@@ -202,7 +202,14 @@ TEST(DaemonCli, DepthSectionPlaysTheDepthDumpBesideTheMainOne) {
   const std::string config = kDir + "/depth.toml";
   {
     std::ofstream out(config);
-    out << slurp(test::kDaemonConfig) << "\n[depth]\nenabled = true\nmodel = \"" << tof::test::kPmd
+    // Under a sanitizer an H frame costs ~0.2 s, more than the shipped fusion window: without
+    // a wider one no pose would reach the filter and no plane could be accepted.
+    std::string shipped = slurp(test::kDaemonConfig);
+    const std::string window = "history_s = 0.25 ";
+    const std::size_t at = shipped.find(window);
+    ASSERT_NE(at, std::string::npos) << test::kDaemonConfig;
+    shipped.replace(at, window.size(), "history_s = 1.0  ");
+    out << shipped << "\n[depth]\nenabled = true\nmodel = \"" << tof::test::kPmd
         << "\"\nfps = 30.0\n";
   }
   std::vector<std::string> args = {"run",

@@ -1,8 +1,10 @@
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <thread>
 #include <vector>
 
+#include "core/frame_handoff.h"
 #include "core/frame_pool.h"
 #include "core/spsc_ring.h"
 
@@ -120,6 +122,78 @@ TEST(FramePool, CrossThreadReleaseNeverLeaks) {
   pool.reclaim([](std::uint32_t) {});
   EXPECT_EQ(bad.load(), 0u);
   EXPECT_EQ(pool.lent_count(), 0u);
+}
+
+// The camera → vision hand-over: the consumer gets the newest frame offered, an untaken frame
+// goes back to its pool the moment a newer one displaces it, and nothing is held afterwards.
+TEST(FrameHandoff, NewestWinsAndADisplacedFrameGoesBackAtOnce) {
+  FramePool pool(4, 8);
+  FrameHandoff handoff;
+  FrameRef out;
+  EXPECT_FALSE(handoff.take(out));
+  EXPECT_FALSE(handoff.offer(claim_and_lend(pool, 1)));
+  EXPECT_EQ(pool.held_count(), 1u);
+  EXPECT_TRUE(handoff.offer(claim_and_lend(pool, 2))) << "frame 1 was never taken";
+  EXPECT_EQ(pool.held_count(), 1u) << "frame 1 must be back, not parked in the hand-over";
+  ASSERT_TRUE(handoff.take(out));
+  EXPECT_EQ(out.info().sequence, 2u);
+  EXPECT_FALSE(handoff.take(out)) << "nothing new since";
+  EXPECT_EQ(out.info().sequence, 2u) << "a failed take leaves the frame in hand alone";
+  EXPECT_FALSE(handoff.offer(claim_and_lend(pool, 3))) << "frame 2 was taken: nothing displaced";
+  EXPECT_EQ(pool.held_count(), 2u);  // 2 in hand, 3 waiting
+  out.reset();
+  handoff.release_all();
+  EXPECT_EQ(pool.held_count(), 0u);
+}
+
+// Two threads: a fast producer, a slow consumer. Every frame is either taken (in increasing
+// order, none twice) or reported displaced; the pool never runs dry; nothing leaks (TSan-clean).
+TEST(FrameHandoff, SlowConsumerSeesIncreasingFramesAndEveryFrameIsAccountedFor) {
+  constexpr std::uint64_t kFrames = 20000;
+  FramePool pool(3, 8);  // one being written, one waiting, one being processed
+  FrameHandoff handoff;
+  std::atomic<bool> done{false};
+  std::uint64_t displaced = 0;
+  std::uint64_t dry_at = 0;
+  std::thread producer([&] {
+    for (std::uint64_t seq = 1; seq <= kFrames; ++seq) {
+      pool.reclaim([](std::uint32_t) {});
+      auto idx = pool.try_claim();
+      if (!idx) {
+        dry_at = seq;
+        break;
+      }
+      pool.writable_info(*idx).sequence = seq;
+      displaced += handoff.offer(pool.lend(*idx)) ? 1 : 0;
+    }
+    done.store(true, std::memory_order_release);
+  });
+  std::uint64_t taken = 0;
+  std::uint64_t last = 0;
+  bool ordered = true;
+  FrameRef frame;
+  for (;;) {
+    const bool finished = done.load(std::memory_order_acquire);
+    if (handoff.take(frame)) {
+      ordered = ordered && frame.info().sequence > last;
+      last = frame.info().sequence;
+      ++taken;
+      for (int i = 0; i < 3; ++i) {
+        std::this_thread::yield();  // slower than the producer
+      }
+      frame.reset();
+    } else if (finished) {
+      break;
+    }
+  }
+  producer.join();
+  ASSERT_EQ(dry_at, 0u) << "the pool ran dry at frame " << dry_at;
+  EXPECT_TRUE(ordered);
+  EXPECT_EQ(last, kFrames) << "the last frame offered must be the last one taken";
+  EXPECT_EQ(taken + displaced, kFrames);
+  EXPECT_GT(displaced, 0u) << "the consumer was never behind: the test did not test much";
+  handoff.release_all();
+  EXPECT_EQ(pool.held_count(), 0u);
 }
 
 }  // namespace
