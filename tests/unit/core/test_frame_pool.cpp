@@ -146,13 +146,16 @@ TEST(FrameHandoff, NewestWinsAndADisplacedFrameGoesBackAtOnce) {
   EXPECT_EQ(pool.held_count(), 0u);
 }
 
-// Two threads: a fast producer, a slow consumer. Every frame is either taken (in increasing
-// order, none twice) or reported displaced; the pool never runs dry; nothing leaks (TSan-clean).
+// Two threads: a producer and a consumer that is, now and then, two frames behind on purpose
+// (not by relying on relative speed, which differs under qemu-user or a sanitizer). Every frame
+// is either taken (in increasing order, none twice) or reported displaced; the pool never runs
+// dry; nothing leaks (TSan-clean).
 TEST(FrameHandoff, SlowConsumerSeesIncreasingFramesAndEveryFrameIsAccountedFor) {
   constexpr std::uint64_t kFrames = 20000;
   FramePool pool(3, 8);  // one being written, one waiting, one being processed
   FrameHandoff handoff;
   std::atomic<bool> done{false};
+  std::atomic<std::uint64_t> offered{0};
   std::uint64_t displaced = 0;
   std::uint64_t dry_at = 0;
   std::thread producer([&] {
@@ -165,6 +168,7 @@ TEST(FrameHandoff, SlowConsumerSeesIncreasingFramesAndEveryFrameIsAccountedFor) 
       }
       pool.writable_info(*idx).sequence = seq;
       displaced += handoff.offer(pool.lend(*idx)) ? 1 : 0;
+      offered.store(seq, std::memory_order_release);
     }
     done.store(true, std::memory_order_release);
   });
@@ -178,8 +182,11 @@ TEST(FrameHandoff, SlowConsumerSeesIncreasingFramesAndEveryFrameIsAccountedFor) 
       ordered = ordered && frame.info().sequence > last;
       last = frame.info().sequence;
       ++taken;
-      for (int i = 0; i < 3; ++i) {
-        std::this_thread::yield();  // slower than the producer
+      if (taken % 64 == 0) {  // fall behind: two newer frames arrive while this one is held
+        while (offered.load(std::memory_order_acquire) < last + 2 &&
+               !done.load(std::memory_order_acquire)) {
+          std::this_thread::yield();
+        }
       }
       frame.reset();
     } else if (finished) {
