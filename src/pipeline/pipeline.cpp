@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <ctime>
 #include <optional>
+#include <span>
 
 #include "core/alloc_counter.h"
 #include "core/clock.h"
@@ -386,25 +387,32 @@ PoseMessage& Pipeline::vision_scratch() noexcept {
   return vision_scratch_;
 }
 
-void Pipeline::imu_main() noexcept {
+template <typename Sample, std::size_t N, typename Poll, typename Ring>
+void Pipeline::forward_batches(Poll&& poll, Ring& ring, BatchCounters counters,
+                               HeartbeatBoard::Slot slot) noexcept {
   std::optional<AllocationScope> scope;
-  ThreadFigures& fig = report_.imu;
-  std::array<est::ImuSample, ImuSource::kMaxBatch> batch{};
+  std::array<Sample, N> batch{};
   while (!stop_frontend_.load(std::memory_order_acquire)) {
-    const std::size_t n = imu_->poll(batch, kPollTimeoutMs);
+    const std::size_t n = poll(std::span<Sample>(batch));
     for (std::size_t i = 0; i < n; ++i) {
-      ++report_.imu_samples;
-      if (!imu_ring_.try_push(batch[i])) {
-        ++report_.imu_dropped;
+      ++counters.received;
+      if (!ring.try_push(batch[i])) {
+        ++counters.dropped;
       }
     }
-    heartbeats_.beat(hb_imu_, monotonic_ns());
-    ++fig.cycles;
+    heartbeats_.beat(slot, monotonic_ns());
+    ++counters.fig.cycles;
     if (!scope) {
-      scope.emplace();
+      scope.emplace();  // the first cycle is start-up
     }
   }
-  fig.allocations = scope ? scope->allocations() : 0;
+  counters.fig.allocations = scope ? scope->allocations() : 0;
+}
+
+void Pipeline::imu_main() noexcept {
+  forward_batches<est::ImuSample, ImuSource::kMaxBatch>(
+      [this](std::span<est::ImuSample> batch) { return imu_->poll(batch, kPollTimeoutMs); },
+      imu_ring_, {report_.imu, report_.imu_samples, report_.imu_dropped}, hb_imu_);
 }
 
 void Pipeline::depth_main() noexcept {
@@ -452,25 +460,12 @@ void Pipeline::depth_main() noexcept {
 }
 
 void Pipeline::can_main() noexcept {
-  std::optional<AllocationScope> scope;
-  ThreadFigures& fig = report_.can;
-  std::array<est::RangeSample, RangeSource::kMaxBatch> batch{};
-  while (!stop_frontend_.load(std::memory_order_acquire)) {
-    (void)health_box_.refresh();
-    const std::size_t n = range_->poll(batch, health_box_.latest(), kPollTimeoutMs);
-    for (std::size_t i = 0; i < n; ++i) {
-      ++report_.range_samples;
-      if (!range_ring_.try_push(batch[i])) {
-        ++report_.range_dropped;
-      }
-    }
-    heartbeats_.beat(hb_can_, monotonic_ns());
-    ++fig.cycles;
-    if (!scope) {
-      scope.emplace();
-    }
-  }
-  fig.allocations = scope ? scope->allocations() : 0;
+  forward_batches<est::RangeSample, RangeSource::kMaxBatch>(
+      [this](std::span<est::RangeSample> batch) {
+        (void)health_box_.refresh();
+        return range_->poll(batch, health_box_.latest(), kPollTimeoutMs);
+      },
+      range_ring_, {report_.can, report_.range_samples, report_.range_dropped}, hb_can_);
 }
 
 void Pipeline::pilot_main() noexcept {

@@ -156,6 +156,16 @@ class Pipeline {
   void capture_main() noexcept;
   void vision_main() noexcept;
   void imu_main() noexcept;
+  // Where a batch-polling front end (IMU, CAN range) counts what it received and what a full
+  // ring turned away.
+  struct BatchCounters {
+    ThreadFigures& fig;
+    std::uint64_t& received;
+    std::uint64_t& dropped;
+  };
+  template <typename Sample, std::size_t N, typename Poll, typename Ring>
+  void forward_batches(Poll&& poll, Ring& ring, BatchCounters counters,
+                       HeartbeatBoard::Slot slot) noexcept;
   void depth_main() noexcept;
   void can_main() noexcept;
   void pilot_main() noexcept;
