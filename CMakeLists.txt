@@ -6,6 +6,7 @@ project(deckhand VERSION 0.1.0 LANGUAGES C CXX
 option(DECKHAND_STATIC "Link the deckhand binary fully statically (off only for sanitizer builds)" ON)
 option(DECKHAND_TESTS "Build the test suite" ON)
 option(DECKHAND_BENCH "Build the Google Benchmark programs in bench/" OFF)
+option(DECKHAND_UNITY_TESTS "Compile each test program as one translation unit" ON)
 set(DECKHAND_SANITIZE "" CACHE STRING "Sanitizer build: '', 'address' (ASan+UBSan) or 'thread' (TSan)")
 
 set(CMAKE_CXX_STANDARD 20)

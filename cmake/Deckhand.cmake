@@ -66,6 +66,10 @@ function(deckhand_add_test)
   endif()
   add_executable(${T_NAME} ${T_SOURCES})
   target_link_libraries(${T_NAME} PRIVATE ${T_LIBS} GTest::gmock GTest::gtest_main)
+  # GoogleTest, GoogleMock and Eigen headers are most of a test file's compile time; parsed
+  # once per program instead of once per file (DECKHAND_UNITY_TESTS, on by default).
+  set_target_properties(${T_NAME} PROPERTIES UNITY_BUILD ${DECKHAND_UNITY_TESTS}
+                        UNITY_BUILD_BATCH_SIZE 0)
   if(T_OPENCV)
     target_link_libraries(${T_NAME} PRIVATE ${OpenCV_LIBS})
     target_include_directories(${T_NAME} SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

@@ -37,8 +37,13 @@ format_check() {
     xargs clang-format --dry-run -Werror
 }
 
-# CI builds the cross and sanitizer flavours without full debug info: same code (-O2, same
-# flags otherwise), a third less compile and link time. DECKHAND_FULL_DEBUGINFO=1 keeps -g.
+# CI compile time (measured on planar_pnp.cpp, the heaviest file; docs/conventions.md):
+# full -g costs 60 % over -g1 at -O2, so every flavour is built with line tables only (-g1) or
+# none (cross); GCC's code does not depend on -g. ASan+UBSan at -O1 compiles in half the time
+# of -O2 (83 s → 41 s) and is what the ASan documentation recommends. Every flavour but release
+# (whose compile database clang-tidy reads file by file) compiles its libraries as unity
+# batches of 8 files; test programs are one unity file each everywhere (DECKHAND_UNITY_TESTS).
+# DECKHAND_FULL_DEBUGINFO=1 keeps the presets' own flags and no unity libraries.
 # What each flavour builds and tests in CI (2 cores, 90 minutes; DECKHAND_FULL=1 = everything
 # everywhere). release: all, incl. system tests in qemu and the slow accuracy tests. asan: every
 # test but slow/system (and only the programs those run: no tools, benchmarks or slow-only test
@@ -79,12 +84,18 @@ regex_of() { local IFS='|'; echo "^($*)\$"; }
 build_preset() {
   local extra=()
   if [ -z "${DECKHAND_FULL_DEBUGINFO:-}" ]; then
+    local opt
+    case "$1" in
+      debug) ;;
+      release|tsan) opt="-O2 -g1" ;;
+      asan) opt="-O1 -g1" ;;
+      *) opt="-O2" ;;
+    esac
+    [ -n "${opt:-}" ] && extra=("-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=$opt -DNDEBUG"
+                                "-DCMAKE_C_FLAGS_RELWITHDEBINFO=$opt -DNDEBUG")
     case "$1" in
       release|debug) ;;
-      asan|tsan) extra=("-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -g1 -DNDEBUG"
-                        "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O2 -g1 -DNDEBUG") ;;
-      *) extra=("-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -DNDEBUG"
-                "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O2 -DNDEBUG") ;;
+      *) extra+=(-DCMAKE_UNITY_BUILD=ON -DCMAKE_UNITY_BUILD_BATCH_SIZE=8) ;;
     esac
   fi
   local targets

@@ -11,7 +11,7 @@ using serial::IoResult;
 using serial::SerialPort;
 using serial::SerialStatus;
 
-DeviceClockConfig clock_config(const ImuConfig& c) {
+DeviceClockConfig gx1_clock(const ImuConfig& c) {
   DeviceClockConfig d;
   d.nominal_tick_s = c.tick_period_us > 0 ? c.tick_period_us * 1e-6 : gx1::kDefaultTickPeriod_s;
   d.tick_bits = 16;
@@ -21,13 +21,9 @@ DeviceClockConfig clock_config(const ImuConfig& c) {
   return d;
 }
 
-ImuStatus from_io(const IoResult& r) {
-  return r.status == SerialStatus::kDisconnected ? ImuStatus::kDisconnected : ImuStatus::kPortError;
-}
-
 }  // namespace
 
-Gx1Driver::Gx1Driver(const ImuConfig& config) : config_(config), clock_(clock_config(config)) {}
+Gx1Driver::Gx1Driver(const ImuConfig& config) : config_(config), clock_(gx1_clock(config)) {}
 
 ImuStatus Gx1Driver::transact(SerialPort& port, std::span<const std::uint8_t> cmd,
                               std::uint8_t reply, gx1::Packet& out) {
@@ -37,7 +33,7 @@ ImuStatus Gx1Driver::transact(SerialPort& port, std::span<const std::uint8_t> cm
     IoResult w = port.write(cmd, static_cast<int>(config_.reply_timeout_ms));
     if (!w.ok()) {
       if (w.status != SerialStatus::kTimeout) {
-        return from_io(w);
+        return status_of(w);
       }
       continue;
     }
@@ -50,7 +46,7 @@ ImuStatus Gx1Driver::transact(SerialPort& port, std::span<const std::uint8_t> cm
         continue;
       }
       if (!r.ok()) {
-        return from_io(r);
+        return status_of(r);
       }
       const std::int64_t t_read = monotonic_ns();
       std::size_t reply_end = 0;
@@ -92,7 +88,7 @@ StartupReport Gx1Driver::start(SerialPort& port) {
   const auto stop = gx1::stop_continuous();
   IoResult w = port.write(stop, static_cast<int>(config_.reply_timeout_ms));
   if (!w.ok()) {
-    rep.status = from_io(w);
+    rep.status = status_of(w);
     rep.failed_step = "stop continuous mode";
     return rep;
   }
@@ -104,7 +100,7 @@ StartupReport Gx1Driver::start(SerialPort& port) {
       break;
     }
     if (!r.ok()) {
-      rep.status = from_io(r);
+      rep.status = status_of(r);
       rep.failed_step = "drain after stop";
       return rep;
     }

@@ -70,6 +70,12 @@ class ImuDriver {
   virtual ImuStats stats() const noexcept = 0;
 };
 
+// What a failed port read or write means for the IMU: unplugged, or some other port error.
+inline ImuStatus status_of(const serial::IoResult& r) noexcept {
+  return r.status == serial::SerialStatus::kDisconnected ? ImuStatus::kDisconnected
+                                                         : ImuStatus::kPortError;
+}
+
 // The driver for config.protocol (kGx1 or kMip); nullptr for kNone.
 std::unique_ptr<ImuDriver> make_imu_driver(const ImuConfig& config);
 

@@ -15,7 +15,7 @@ using serial::SerialStatus;
 // 75 65 80 len + accel 14 + gyro 14 + quaternion 18 + Euler 14 + timestamp 6 + checksum 2.
 constexpr std::size_t kDataPacketBytes = 4 + 14 + 14 + 18 + 14 + 6 + 2;
 
-DeviceClockConfig clock_config(const ImuConfig& c) {
+DeviceClockConfig mip_clock(const ImuConfig& c) {
   DeviceClockConfig d;
   d.nominal_tick_s = c.tick_period_us > 0 ? c.tick_period_us * 1e-6 : mip::kDefaultTickPeriod_s;
   d.tick_bits = 32;
@@ -25,13 +25,9 @@ DeviceClockConfig clock_config(const ImuConfig& c) {
   return d;
 }
 
-ImuStatus from_io(const IoResult& r) {
-  return r.status == SerialStatus::kDisconnected ? ImuStatus::kDisconnected : ImuStatus::kPortError;
-}
-
 }  // namespace
 
-MipDriver::MipDriver(const ImuConfig& config) : config_(config), clock_(clock_config(config)) {}
+MipDriver::MipDriver(const ImuConfig& config) : config_(config), clock_(mip_clock(config)) {}
 
 ImuStatus MipDriver::transact(SerialPort& port, std::span<const std::uint8_t> cmd, std::uint8_t set,
                               std::uint8_t command, int& nack, std::uint16_t* rate) {
@@ -41,7 +37,7 @@ ImuStatus MipDriver::transact(SerialPort& port, std::span<const std::uint8_t> cm
     IoResult w = port.write(cmd, static_cast<int>(config_.reply_timeout_ms));
     if (!w.ok()) {
       if (w.status != SerialStatus::kTimeout) {
-        return from_io(w);
+        return status_of(w);
       }
       continue;
     }
@@ -54,7 +50,7 @@ ImuStatus MipDriver::transact(SerialPort& port, std::span<const std::uint8_t> cm
         continue;
       }
       if (!r.ok()) {
-        return from_io(r);
+        return status_of(r);
       }
       const std::int64_t t_read = monotonic_ns();
       std::size_t reply_end = 0;

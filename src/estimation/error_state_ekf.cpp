@@ -11,9 +11,6 @@ namespace deckhand::est {
 
 namespace {
 
-constexpr std::uint32_t kYawModuloPiFlags =
-    kFlagYawAmbiguous | kFlagYawFromContinuity | kFlagYawFromImu;
-
 void set_block(Mat<15, 15>& m, int r, int c, const Mat3& b) {
   for (int i = 0; i < 3; ++i) {
     for (int j = 0; j < 3; ++j) {

@@ -11,8 +11,6 @@ namespace deckhand::est {
 
 namespace {
 
-constexpr std::uint32_t kYawModuloPiFlags =
-    kFlagYawAmbiguous | kFlagYawFromContinuity | kFlagYawFromImu;
 // The complementary filter keeps no covariance; these are its typical errors in hover,
 // published so readers see a figure rather than zero.
 constexpr double kNominalTiltSigmaRad = 0.02;

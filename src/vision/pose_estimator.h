@@ -37,6 +37,10 @@ enum VisionFlag : std::uint32_t {
   kFlagReconstructed = 1u << 9,       // occluded features reconstructed from the model
   kFlagNotBimodal = 1u << 10,         // histogram threshold fell back
 };
+// A pose with any of these has a yaw that was (or could be) 180° off: filters must not read a
+// half-turn innovation as a real one.
+inline constexpr std::uint32_t kYawModuloPiFlags =
+    kFlagYawAmbiguous | kFlagYawFromContinuity | kFlagYawFromImu;
 
 struct VisionMeasurement {
   static constexpr std::size_t kMaxExtra = 48;

@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "tests/integration/daemon/daemon_fixture.h"
+#include "tests/support/files.h"
 #include "tests/unit/tof/deck_dump.h"
 
 extern char** environ;
@@ -38,12 +39,7 @@ struct DaemonRun {
   std::string out;
 };
 
-std::string slurp(const std::string& path) {
-  std::ifstream f(path);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
+using deckhand::test::slurp;
 
 // Starts deckhand with `args`, collects notifications until it exits; with `term_after_ready`
 // sends SIGTERM once READY=1 arrived.

@@ -12,6 +12,7 @@
 #include "evaluate.h"
 #include "replay/replay_runner.h"
 #include "scenarios.h"
+#include "tests/support/files.h"
 
 namespace deckhand::hmarker {
 namespace {
@@ -29,12 +30,7 @@ Pose truth_at(int i) {
   return p;
 }
 
-std::string slurp(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
+using deckhand::test::slurp;
 
 std::vector<std::string> split(const std::string& text, char sep) {
   std::vector<std::string> v;

@@ -20,6 +20,7 @@
 #include "drivers/ppm/sbus_emitter.h"
 #include "firmware/ppm-encoder/ppm_link.h"
 #include "ppm_decode.h"
+#include "tests/support/files.h"
 
 namespace deckhand {
 namespace {
@@ -37,12 +38,7 @@ std::string temp_path(const char* name) {
   return std::string(::testing::TempDir()) + "/deckhand_" + name + "_" + std::to_string(::getpid());
 }
 
-std::string slurp(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using deckhand::test::slurp;
 
 std::vector<test::LevelChange> parse_timeline(const std::string& csv) {
   std::vector<test::LevelChange> out;

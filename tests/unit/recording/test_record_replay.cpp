@@ -10,6 +10,7 @@
 
 #include "recording/recorder.h"
 #include "replay/replay_runner.h"
+#include "tests/support/files.h"
 #include "tests/unit/moire/moire_scenes.h"
 
 namespace deckhand::recording {
@@ -17,12 +18,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string slurp(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
+using deckhand::test::slurp;
 
 std::string rec_path(const RecorderSettings& s) {
   return s.out_dir + "/" + s.name;

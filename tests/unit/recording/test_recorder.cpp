@@ -17,6 +17,7 @@
 #include "recording/recorder.h"
 #include "replay/raw_dump.h"
 #include "replay/sidecars.h"
+#include "tests/support/files.h"
 
 namespace deckhand::recording {
 namespace {
@@ -30,12 +31,7 @@ std::string test_dir(const std::string& name) {
   return d;
 }
 
-std::string slurp(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
+using deckhand::test::slurp;
 
 std::vector<std::uint8_t> pattern(std::size_t n, int k) {
   std::vector<std::uint8_t> v(n);

@@ -24,13 +24,7 @@ struct HBench {
   }
 };
 
-Pose aimed_pose(double altitude_m, double roll_deg, double pitch_deg, double yaw_deg) {
-  Pose p = pose_from_xyz_rpy_deg(0, 0, -altitude_m, roll_deg, pitch_deg, yaw_deg);
-  const Vec3 axis = camera_pose_in_target(p, CameraMount::spec_default()).R.col(2);
-  const double s = altitude_m / axis.z();
-  p.p = Vec3(-s * axis.x(), -s * axis.y(), -altitude_m);
-  return p;
-}
+using test::aimed_pose;
 
 // An edge of the H measured on the image: along the edge from a to b (in T), profiles normal
 // to it are sampled through the camera model; each profile's 50 % crossing between the paint

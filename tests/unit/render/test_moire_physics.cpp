@@ -19,16 +19,7 @@ using test::level_pose;
 using test::Plane;
 using test::ViewGeometry;
 
-// A pose at `altitude_m` with the given attitude, placed so that the optical axis meets the
-// target centre (tilting without moving would swing the target out of view).
-Pose aimed_pose(double altitude_m, double roll_deg, double pitch_deg, double yaw_deg,
-                Vec2 aim = Vec2::Zero()) {
-  Pose p = pose_from_xyz_rpy_deg(0, 0, -altitude_m, roll_deg, pitch_deg, yaw_deg);
-  const Vec3 axis = camera_pose_in_target(p, CameraMount::spec_default()).R.col(2);
-  const double s = altitude_m / axis.z();
-  p.p = Vec3(aim.x() - s * axis.x(), aim.y() - s * axis.y(), -altitude_m);
-  return p;
-}
+using test::aimed_pose;
 
 struct MoireBench {
   CameraFile cam = test::measuring_camera("cam-moire", PixelFormat::kRgb24);

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "replay/replay_runner.h"
+#include "tests/support/files.h"
 #include "tests/unit/tof/deck_dump.h"
 
 namespace deckhand::replay {
@@ -20,12 +21,7 @@ namespace fs = std::filesystem;
 const std::string kDir = std::string(DECKHAND_BINARY_DIR) + "/replay_depth_fixture";
 constexpr int kFrames = 28;
 
-std::string slurp(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
+using deckhand::test::slurp;
 
 std::vector<std::vector<std::string>> rows_of(const std::string& csv) {
   std::vector<std::vector<std::string>> rows;

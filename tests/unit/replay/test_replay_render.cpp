@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "replay/replay_runner.h"
+#include "tests/support/files.h"
 #include "tests/unit/moire/moire_scenes.h"
 
 namespace deckhand::replay {
@@ -33,12 +34,7 @@ std::uint64_t fnv1a(const std::string& bytes) {
   return h;
 }
 
-std::string slurp(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
+using deckhand::test::slurp;
 
 Pose truth_at(int i) {
   return pose_from(0.01 * i - 0.03, 0.004 * i, -0.55 + 0.01 * i, 2.0 + 0.5 * i, -1.5, 80.0 + 2 * i);

@@ -11,14 +11,14 @@
 namespace deckhand::sim {
 namespace {
 
-constexpr double kG = 9.80665;
+constexpr double kStandardG = 9.80665;
 
 // Hovering level (heading 0.7 rad) on the thrust that holds its weight: at rest in the air.
 Vehicle resting(const VehicleParams& p) {
   VehicleState s;
   s.p_TB = Vec3(0.0, 0.0, -1.0);
   s.q_TB = Eigen::Quaterniond(rotation_from_euler({0.0, 0.0, 0.7}));
-  s.rotor_n.fill(0.25 * p.mass_kg * kG);
+  s.rotor_n.fill(0.25 * p.mass_kg * kStandardG);
   return Vehicle(p, s);
 }
 
@@ -48,7 +48,7 @@ TEST(ImuModel, WhiteNoiseHasTheDensityTimesRootRate) {
   }
   // At rest the accelerometer reads g, pointing up (the thrust that holds the weight).
   const Vec3 f = asum / n;
-  EXPECT_NEAR(f.norm(), kG, 0.01);
+  EXPECT_NEAR(f.norm(), kStandardG, 0.01);
   const Vec3 up_B = v.state().q_TB.toRotationMatrix().transpose() * Vec3(0.0, 0.0, -1.0);
   EXPECT_GT(f.normalized().dot(up_B), 0.9999);
 }
