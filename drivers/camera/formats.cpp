@@ -82,8 +82,13 @@ void FormatOffer::add(std::uint32_t code, const char* description) noexcept {
   }
   OfferedFormat& f = formats[count++];
   f.fourcc = code;
-  std::strncpy(f.description.data(), description, f.description.size() - 1);
-  f.description.back() = '\0';
+  // Truncated to fit and always terminated; reads at most the 31 bytes it can keep. A loop, not
+  // strncpy: GCC's -Wstringop-truncation flags strncpy once it is inlined into a caller whose
+  // source is a 32-byte v4l2_fmtdesc.description (unity builds).
+  f.description.fill('\0');
+  for (std::size_t i = 0; i + 1 < f.description.size() && description[i] != '\0'; ++i) {
+    f.description[i] = description[i];
+  }
 }
 
 bool acceptable(const FormatOffer& offer, std::uint32_t wanted) noexcept {
