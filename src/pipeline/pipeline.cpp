@@ -176,11 +176,7 @@ Pipeline::Pipeline(const DaemonConfig& config, const PipelineOptions& options,
       log_ppm_(&drain.make_channel("dh-ppm")),
       log_depth_(&drain.make_channel("dh-depth")),
       log_can_(&drain.make_channel("dh-can")),
-      state_(config.ekf, log_estimator_),
-      modes_(config.flight, config.realtime.bench_mode, log_estimator_),
-      controller_(config.control),
-      pilot_(config.pilot, config.ppm),
-      last_sticks_(StickCommand::neutral(config.control.hover_collective)) {
+      core_(config, log_estimator_) {
   hb_capture_ = heartbeats_.add("dh-capture", kAllowanceNs);
   hb_vision_ = heartbeats_.add("dh-vision", kVisionAllowanceNs);
   hb_imu_ = heartbeats_.add("dh-imu", kAllowanceNs);
@@ -224,7 +220,7 @@ void Pipeline::start() {
     return;
   }
   started_ = true;
-  newest_imu_ns_ = monotonic_ns();
+  core_.start(monotonic_ns());
   // Consumers before producers, so nothing queues up before its reader runs.
   log_thread_ = RtThread(config_.thread(ThreadRole::kLog), [this] { log_main(); });
   ppm_thread_ = RtThread(config_.thread(ThreadRole::kPpm), [this] { ppm_main(); });
@@ -486,90 +482,40 @@ void Pipeline::pilot_main() noexcept {
   fig.allocations = scope ? scope->allocations() : 0;
 }
 
-bool Pipeline::flying(FlightMode mode) const noexcept {
-  return mode == FlightMode::kHover || mode == FlightMode::kDescend || mode == FlightMode::kLand ||
-         mode == FlightMode::kTargetLost || mode == FlightMode::kFailsafe;
-}
-
-control::Setpoint Pipeline::setpoint_for(FlightMode mode, std::int64_t now_ns) noexcept {
-  const double dt =
-      last_setpoint_ns_ > 0 ? static_cast<double>(now_ns - last_setpoint_ns_) * 1e-9 : 0.0;
-  last_setpoint_ns_ = now_ns;
-  const FlightConfig& f = config_.flight;
-  control::Setpoint sp;
-  sp.yaw_rad = 0.0;
-  switch (mode) {
-    case FlightMode::kHover:
-      descent_z_m_ = -f.hover_height_m;
-      sp.p_T = Vec3(0.0, 0.0, descent_z_m_);
-      break;
-    case FlightMode::kDescend:
-      descent_z_m_ = std::min(descent_z_m_ + f.descent_speed_m_s * dt, -f.land_height_m);
-      sp.p_T = Vec3(0.0, 0.0, descent_z_m_);
-      sp.vz_m_s = descent_z_m_ < -f.land_height_m ? f.descent_speed_m_s : 0.0;
-      break;
-    case FlightMode::kLand:
-      descent_z_m_ = std::min(descent_z_m_ + f.land_speed_m_s * dt, 0.0);
-      sp.p_T = Vec3(0.0, 0.0, descent_z_m_);
-      sp.vz_m_s = f.land_speed_m_s;
-      break;
-    case FlightMode::kTargetLost:  // coast: the set-point stays where it was
-      sp.p_T = Vec3(0.0, 0.0, descent_z_m_);
-      break;
-    case FlightMode::kFailsafe:
-      sp.hold_position = false;
-      if (f.failsafe == FailsafeAction::kClimb) {
-        descent_z_m_ =
-            std::max(descent_z_m_ - f.climb_speed_m_s * dt, -(f.hover_height_m + f.climb_height_m));
-      }
-      sp.p_T = Vec3(0.0, 0.0, descent_z_m_);
-      break;
-    default: break;
-  }
-  return sp;
-}
-
 void Pipeline::estimator_cycle(std::int64_t now_ns) noexcept {
   while (const est::ImuSample* s = imu_ring_.front()) {
-    newest_imu_ns_ = std::max(newest_imu_ns_, s->t_ns);
-    state_.add_imu(*s);
+    core_.add_imu(*s);
     imu_ring_.pop();
   }
   while (PoseMessage* p = pose_ring_.front()) {
-    const VisionMeasurement& m = p->measurement;
-    if (m.ok()) {
-      newest_capture_ns_ = m.t_capture_ns;
+    if (core_.add_vision(p->measurement)) {
       newest_pose_ns_ = p->t_pose_ns;
       new_pose_ = true;
     }
-    state_.add_vision(m);  // fused at its capture time (delayed fusion), or held until the IMU
-    pose_ring_.pop();      // catches up
+    pose_ring_.pop();
   }
   while (const est::DeckPlaneSample* d = deck_ring_.front()) {
-    state_.add_deck_plane(*d);
+    core_.add_deck_plane(*d);
     deck_ring_.pop();
   }
   while (const est::RangeSample* r = range_ring_.front()) {
-    state_.add_range(*r);
+    core_.add_range(*r);
     range_ring_.pop();
   }
-  const est::NavState& nav = state_.nav();
 
-  flight::FlightInputs in;
-  in.t_ns = now_ns;
+  const flight::PilotFrame* pilot = nullptr;
   if (pilot_source_) {
     (void)pilot_box_.refresh();
-    pilot_.apply(pilot_box_.latest(), now_ns, last_sticks_, was_flying_, in);
-  } else {
-    in.arm_request = options_.auto_engage;
-    // Engaging acts on the switch's rising edge once armed, so it goes up one step after arming.
-    in.engage_request = options_.auto_engage && modes_.mode() != FlightMode::kDisarmed;
-    in.land_request = options_.auto_land;
+    pilot = &pilot_box_.latest();
   }
-  in.realtime_ok = realtime_ok_;
-  in.imu_age_ns = std::max<std::int64_t>(0, now_ns - newest_imu_ns_);
-  modes_.step(in, nav);
-  const FlightMode mode = modes_.mode();
+  OperatorRequests ops;
+  ops.arm = options_.auto_engage;
+  // Engaging acts on the switch's rising edge once armed, so it goes up one step after arming.
+  ops.engage = options_.auto_engage && core_.mode() != FlightMode::kDisarmed;
+  ops.land = options_.auto_land;
+  const CoreCommand step = core_.step(now_ns, pilot, ops, realtime_ok_);
+  const est::NavState& nav = core_.nav();
+  const FlightMode mode = step.mode;
   if (range_) {
     LinkHealth& h = health_box_.writable();
     h.initialising = !nav.valid();
@@ -580,29 +526,17 @@ void Pipeline::estimator_cycle(std::int64_t now_ns) noexcept {
   }
 
   TimedCommand& cmd = commands_.writable();
-  cmd.valid = false;
-  cmd.command = Sticks{};
-  if (flying(mode)) {
-    if (!was_flying_) {
-      controller_.reset(nav, last_sticks_);  // bumpless from the hover collective
-      last_setpoint_ns_ = 0;
-      descent_z_m_ = -config_.flight.hover_height_m;
-    }
-    last_sticks_ = controller_.step(nav, setpoint_for(mode, now_ns));
-    cmd.valid = true;
-    cmd.command =
-        Sticks{last_sticks_.collective, last_sticks_.roll, last_sticks_.pitch, last_sticks_.yaw};
-    ++report_.commands_valid;
-  }
-  was_flying_ = flying(mode);
-  cmd.t_capture_ns = newest_capture_ns_;
+  cmd.valid = step.valid;
+  cmd.command = step.sticks;
+  report_.commands_valid += step.valid ? 1 : 0;
+  cmd.t_capture_ns = core_.newest_capture_ns();
   cmd.t_ns = monotonic_ns();
   const std::int64_t t_published = cmd.t_ns;
   commands_.publish_written();
   ++report_.control_steps;
   if (new_pose_) {
     report_.pose_to_control.add(t_published - newest_pose_ns_);
-    report_.capture_to_control.add(t_published - newest_capture_ns_);
+    report_.capture_to_control.add(t_published - core_.newest_capture_ns());
     new_pose_ = false;
   }
 
@@ -640,11 +574,11 @@ void Pipeline::estimator_main() noexcept {
     }
   }
   fig.allocations = scope ? scope->allocations() : 0;
-  report_.inputs = state_.input_counters();
-  report_.fusion = state_.nav().counters;
-  report_.final_mode = modes_.mode();
-  report_.transitions = modes_.transitions();
-  report_.pilot = pilot_.stats();
+  report_.inputs = core_.estimator().input_counters();
+  report_.fusion = core_.nav().counters;
+  report_.final_mode = core_.mode();
+  report_.transitions = core_.modes().transitions();
+  report_.pilot = core_.pilot().stats();
   report_.estimator_loop = loop.stats();
 }
 

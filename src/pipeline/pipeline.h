@@ -11,8 +11,9 @@
 //                health back through Mailbox<LinkHealth> from dh-estimator
 //   dh-pilot     (optional, set_pilot) PilotSource → Mailbox<PilotFrame> → dh-estimator, where
 //                PilotInterpreter turns it into the flight modes' arm/engage/land/override
-//   dh-estimator PeriodicLoop at ekf.imu_rate_hz: IMU → StateEstimator (vision fused at its
-//                capture time), flight modes, LandingController → Mailbox<TimedCommand>
+//   dh-estimator PeriodicLoop at ekf.imu_rate_hz: the rings → FlightCore (StateEstimator with
+//                vision fused at its capture time, flight modes, LandingController)
+//                → Mailbox<TimedCommand>
 //   dh-ppm       PeriodicLoop at the sink's frame period: Mailbox<TimedCommand> → CommandSink
 //   dh-log       LogDrain, periodic latency lines, Mailbox<TelemetrySnapshot> → TelemetrySink
 //
@@ -28,7 +29,6 @@
 #include <string>
 
 #include "config/daemon_config.h"
-#include "control/landing_controller.h"
 #include "core/frame_handoff.h"
 #include "core/latency_histogram.h"
 #include "core/log.h"
@@ -36,8 +36,7 @@
 #include "core/periodic_loop.h"
 #include "core/rt_thread.h"
 #include "core/spsc_ring.h"
-#include "estimation/state_estimator.h"
-#include "flight/flight_modes.h"
+#include "pipeline/flight_core.h"
 #include "pipeline/heartbeat.h"
 #include "pipeline/stages.h"
 #include "vision/tof/deck_tracker.h"
@@ -173,8 +172,6 @@ class Pipeline {
   void ppm_main() noexcept;
   void log_main();
   void estimator_cycle(std::int64_t now_ns) noexcept;
-  control::Setpoint setpoint_for(flight::FlightMode mode, std::int64_t now_ns) noexcept;
-  bool flying(flight::FlightMode mode) const noexcept;
   PoseMessage& vision_scratch() noexcept;
 
   DaemonConfig config_;
@@ -215,19 +212,10 @@ class Pipeline {
   LogChannel* log_can_;
 
   // Estimator-thread state.
-  est::StateEstimator state_;
-  flight::FlightModeMachine modes_;
-  control::LandingController controller_;
-  flight::PilotInterpreter pilot_;
-  bool was_flying_ = false;
-  std::int64_t newest_capture_ns_ = 0;
-  std::int64_t newest_imu_ns_ = 0;  // start() sets it: a silent IMU is lost from the start
+  FlightCore core_;
   std::int64_t newest_pose_ns_ = 0;
   bool new_pose_ = false;
-  StickCommand last_sticks_;
   std::uint64_t telemetry_seq_ = 0;
-  double descent_z_m_ = 0.0;  // set-point height while descending (z down, negative above)
-  std::int64_t last_setpoint_ns_ = 0;
   std::int64_t last_report_ns_ = 0;
   bool realtime_ok_ = false;
   PoseMessage vision_scratch_;  // vision-thread scratch: the measurement is too big to copy twice

@@ -5,7 +5,9 @@ namespace {
 
 constexpr double kDegToRad = deg_to_rad(1.0);
 
-Vec3 vec3_or(TableReader& t, const char* key, const Vec3& fallback, double min, double max) {
+}  // namespace
+
+Vec3 read_vec3_or(TableReader& t, const char* key, const Vec3& fallback, double min, double max) {
   if (!t.has(key)) {
     return fallback;
   }
@@ -13,13 +15,11 @@ Vec3 vec3_or(TableReader& t, const char* key, const Vec3& fallback, double min, 
   return {v[0], v[1], v[2]};
 }
 
-}  // namespace
-
 VehicleParams read_vehicle(TableReader& root) {
   VehicleParams p;
   p.name = root.string_or("name", p.name);
   p.mass_kg = root.number_or("mass_kg", p.mass_kg, 0.01, 100.0);
-  p.inertia_kg_m2 = vec3_or(root, "inertia_kg_m2", p.inertia_kg_m2, 1e-6, 100.0);
+  p.inertia_kg_m2 = read_vec3_or(root, "inertia_kg_m2", p.inertia_kg_m2, 1e-6, 100.0);
   p.arm_m = root.number_or("arm_m", p.arm_m, 0.01, 5.0);
   p.rotor_inertia_kg_m2 = root.number_or("rotor_inertia_kg_m2", p.rotor_inertia_kg_m2, 0.0, 1.0);
   p.max_thrust_n = root.number_or("max_thrust_n", p.max_thrust_n, 0.1, 10000.0);
@@ -32,7 +32,7 @@ VehicleParams read_vehicle(TableReader& root) {
       root.number_or("yaw_torque_per_thrust_m", p.yaw_torque_per_thrust_m, 1e-4, 1.0);
   p.motor_time_constant_s =
       root.number_or("motor_time_constant_s", p.motor_time_constant_s, 1e-4, 2.0);
-  p.drag_per_s = vec3_or(root, "drag_per_s", p.drag_per_s, 0.0, 100.0);
+  p.drag_per_s = read_vec3_or(root, "drag_per_s", p.drag_per_s, 0.0, 100.0);
   p.rotor_radius_m = root.number_or("rotor_radius_m", p.rotor_radius_m, 0.005, 5.0);
   if (auto s = root.optional_table("stabilisation")) {
     const std::string mode = s->choice_or("mode", "rate", {"rate", "angle"});

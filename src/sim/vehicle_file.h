@@ -11,6 +11,8 @@
 namespace deckhand::sim {
 
 VehicleParams read_vehicle(TableReader& root);
+// `key = [x, y, z]` with each value in [min, max], or `fallback` when absent (scenario files too).
+Vec3 read_vec3_or(TableReader& t, const char* key, const Vec3& fallback, double min, double max);
 VehicleParams load_vehicle_file(const std::string& path);
 
 }  // namespace deckhand::sim

@@ -1,0 +1,80 @@
+#pragma once
+// What dh-estimator decides each cycle, with the time passed in instead of read: the state
+// estimator fed with IMU, vision, deck-plane and range samples, the flight modes, the set-point
+// and the landing controller. No threads, no clock, no allocation after construction. The
+// daemon's Pipeline calls it from its estimator loop; the simulator (sim/sim_loop.h) calls it on
+// a simulated clock — so what flies in simulation is what flies on the vehicle.
+#include <cstdint>
+
+#include "config/daemon_config.h"
+#include "control/landing_controller.h"
+#include "core/log.h"
+#include "estimation/state_estimator.h"
+#include "flight/flight_modes.h"
+#include "flight/pilot_input.h"
+#include "pipeline/stages.h"
+
+namespace deckhand::pipeline {
+
+// Arm, engage and land when there is no pilot receiver (bench, dry run, simulation).
+struct OperatorRequests {
+  bool arm = false;
+  bool engage = false;
+  bool land = false;
+};
+
+// One cycle's outcome.
+struct CoreCommand {
+  bool valid = false;  // false: deckhand is not flying (the PPM sink sends its failsafe)
+  Sticks sticks;
+  flight::FlightMode mode = flight::FlightMode::kDisarmed;
+};
+
+class FlightCore {
+ public:
+  FlightCore(const DaemonConfig& config, LogChannel* log);
+
+  // Before the first step: an IMU that never speaks counts as silent from `now_ns` on.
+  void start(std::int64_t now_ns) noexcept { newest_imu_ns_ = now_ns; }
+
+  void add_imu(const est::ImuSample& s) noexcept;
+  // Fused at its capture time (delayed fusion), or held until the IMU catches up. True when it
+  // carried a pose (newest_capture_ns() moved on).
+  bool add_vision(const VisionMeasurement& m) noexcept;
+  void add_deck_plane(const est::DeckPlaneSample& d) noexcept { state_.add_deck_plane(d); }
+  void add_range(const est::RangeSample& r) noexcept { state_.add_range(r); }
+
+  // `pilot`: the receiver's newest frame, or nullptr without a receiver (then `ops` decides).
+  // `realtime_ok`: the daemon got its real-time scheduling (the modes refuse to arm without it
+  // unless the config is for bench use).
+  CoreCommand step(std::int64_t now_ns, const flight::PilotFrame* pilot, OperatorRequests ops,
+                   bool realtime_ok) noexcept;
+
+  const est::NavState& nav() const noexcept { return state_.nav(); }
+  flight::FlightMode mode() const noexcept { return modes_.mode(); }
+  const est::StateEstimator& estimator() const noexcept { return state_; }
+  const flight::FlightModeMachine& modes() const noexcept { return modes_; }
+  const flight::PilotInterpreter& pilot() const noexcept { return pilot_; }
+  // Capture time of the newest pose behind the commands (0: none yet).
+  std::int64_t newest_capture_ns() const noexcept { return newest_capture_ns_; }
+
+  // The modes in which deckhand holds the sticks.
+  static bool flying(flight::FlightMode mode) noexcept;
+
+ private:
+  control::Setpoint setpoint_for(flight::FlightMode mode, std::int64_t now_ns) noexcept;
+
+  FlightConfig flight_config_;
+  est::StateEstimator state_;
+  flight::FlightModeMachine modes_;
+  control::LandingController controller_;
+  flight::PilotInterpreter pilot_;
+  StickCommand last_sticks_;
+  bool was_flying_ = false;
+  std::int64_t newest_imu_ns_ = 0;
+  std::int64_t newest_capture_ns_ = 0;
+  double descent_z_m_ = 0.0;  // set-point height while descending (z down, negative above)
+  std::int64_t last_setpoint_ns_ = 0;
+};
+
+}  // namespace deckhand::pipeline

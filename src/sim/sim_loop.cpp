@@ -1,0 +1,258 @@
+#include "sim/sim_loop.h"
+
+#include <array>
+#include <cmath>
+#include <stdexcept>
+
+#include "core/clock.h"
+#include "pipeline/flight_core.h"
+#include "rc/stick_mapper.h"
+#include "render/renderer.h"
+
+namespace deckhand::sim {
+namespace {
+
+// The simulated CLOCK_MONOTONIC starts at 1 s: the daemon treats 0 as "never".
+constexpr std::int64_t kClockStartNs = kNsPerS;
+
+std::int64_t ns_of(double s) {
+  return std::llround(s * 1e9);
+}
+
+// Events at a fixed rate, the k-th at round(k / rate): no drift from a rounded period.
+class Schedule {
+ public:
+  explicit Schedule(double rate_hz) : rate_hz_(rate_hz) {}
+  bool due(std::int64_t t_ns) const { return t_ns >= next_ns_; }
+  void advance() { next_ns_ = ns_of(static_cast<double>(++k_) / rate_hz_); }
+
+ private:
+  double rate_hz_;
+  std::int64_t k_ = 0;
+  std::int64_t next_ns_ = 0;
+};
+
+// Vision results waiting for their delivery time (capture + latency), oldest first.
+class DeliveryQueue {
+ public:
+  static constexpr std::size_t kCapacity = 16;
+  bool push(const VisionMeasurement& m, std::int64_t deliver_ns) {
+    if (count_ == kCapacity) {
+      return false;
+    }
+    Slot& s = slots_[(head_ + count_) % kCapacity];
+    s.m = m;
+    s.deliver_ns = deliver_ns;
+    ++count_;
+    return true;
+  }
+  const VisionMeasurement* due(std::int64_t now_ns) const {
+    return count_ > 0 && slots_[head_].deliver_ns <= now_ns ? &slots_[head_].m : nullptr;
+  }
+  void pop() {
+    head_ = (head_ + 1) % kCapacity;
+    --count_;
+  }
+
+ private:
+  struct Slot {
+    VisionMeasurement m;
+    std::int64_t deliver_ns = 0;
+  };
+  std::array<Slot, kCapacity> slots_{};
+  std::size_t head_ = 0, count_ = 0;
+};
+
+Pose pose_of(const VehicleState& s) {
+  return Pose{s.q_TB.toRotationMatrix(), s.p_TB};
+}
+
+// The body pose `dt` later at the present linear and angular velocity (motion blur's end).
+Pose extrapolate(const VehicleState& s, double dt) {
+  const Vec3 w = s.omega_B * dt;
+  const double angle = w.norm();
+  Mat3 dR = Mat3::Identity();
+  if (angle > 0.0) {
+    dR = Eigen::AngleAxisd(angle, w / angle).toRotationMatrix();
+  }
+  return Pose{s.q_TB.toRotationMatrix() * dR, s.p_TB + s.v_T * dt};
+}
+
+void validate(const SimSettings& s) {
+  auto positive = [](double v, const char* what) {
+    if (!(v > 0.0) || !std::isfinite(v)) {
+      throw std::invalid_argument(std::string("simulation: ") + what + " must be > 0");
+    }
+  };
+  positive(s.imu_rate_hz, "imu_rate_hz");
+  positive(s.camera_fps, "camera_fps");
+  positive(s.physics_step_s, "physics_step_s");
+  positive(s.duration_s, "duration_s");
+  positive(s.daemon.ekf.imu_rate_hz, "ekf.imu_rate_hz");
+  positive(s.daemon.ppm.frame_period_us, "ppm.frame_period_us");
+  if (s.camera_latency_s < 0.0 || s.exposure_s < 0.0) {
+    throw std::invalid_argument("simulation: camera latency and exposure must be >= 0");
+  }
+}
+
+}  // namespace
+
+SimResult run_sim(const SimSettings& s) {
+  validate(s);
+  SimResult out;
+  pipeline::FlightCore core(s.daemon, nullptr);
+  Vehicle vehicle(s.vehicle, s.initial);
+  ImuModel imu(s.imu, s.imu_rate_hz, s.seed);
+  DeckMotion deck(s.deck);
+  render::Renderer renderer(s.camera, s.target);
+  std::vector<std::uint8_t> frame(renderer.frame_bytes());
+  std::unique_ptr<PoseEstimator> vision = replay::make_estimator(s.camera, s.target, s.estimator);
+  StickMapper mapper(s.daemon.ppm);
+  TrainerLink link(s.daemon.ppm, s.trainer);
+  DeliveryQueue deliveries;
+
+  Schedule imu_due(s.imu_rate_hz), camera_due(s.camera_fps), core_due(s.daemon.ekf.imu_rate_hz),
+      ppm_due(1e6 / s.daemon.ppm.frame_period_us);
+  const std::int64_t step_ns = ns_of(s.physics_step_s);
+  const std::int64_t end_ns = ns_of(s.duration_s);
+  const std::int64_t latency_ns = ns_of(s.camera_latency_s);
+  bool occluded = false, stalled = false, imu_out = false;
+  std::size_t next_event = 0;
+  pipeline::CoreCommand command;
+  std::uint64_t frame_no = 0;
+  const PixelFormat format = s.camera.model.pixel_format();
+  const int width = s.camera.model.width(), height = s.camera.model.height();
+  out.records.reserve(static_cast<std::size_t>(s.duration_s * s.daemon.ekf.imu_rate_hz) + 2);
+  core.start(kClockStartNs);
+
+  for (std::int64_t t = 0; t <= end_ns; t += step_ns) {
+    const double t_s = static_cast<double>(t) * 1e-9;
+    const std::int64_t now = kClockStartNs + t;
+    while (next_event < s.events.size() && s.events[next_event].t_s <= t_s) {
+      switch (s.events[next_event].kind) {
+        case SimEventKind::kOcclusionStart: occluded = true; break;
+        case SimEventKind::kOcclusionEnd: occluded = false; break;
+        case SimEventKind::kCameraStallStart: stalled = true; break;
+        case SimEventKind::kCameraStallEnd: stalled = false; break;
+        case SimEventKind::kImuDropoutStart: imu_out = true; break;
+        case SimEventKind::kImuDropoutEnd: imu_out = false; break;
+      }
+      ++next_event;
+    }
+    const DeckState ds = deck.at(t_s);
+    const Pose deck_from_world = ds.world_from_deck().inverse();
+    const VehicleState& vs = vehicle.state();
+
+    if (imu_due.due(t)) {
+      imu_due.advance();
+      if (!imu_out) {
+        const ImuReading r = imu.sample(vehicle, t_s);
+        est::ImuSample sample;
+        sample.t_ns = now;
+        sample.gyro_rad_s = r.gyro_B_rad_s;
+        sample.accel_m_s2 = r.accel_B_m_s2;
+        core.add_imu(sample);
+        ++out.counters.imu_samples;
+      }
+    }
+    if (camera_due.due(t)) {
+      camera_due.advance();
+      if (!stalled) {
+        // The exposure is centred on now: blur from half an exposure before to half after.
+        render::RenderRequest req;
+        req.target_from_body = deck_from_world * pose_of(vs);
+        if (s.exposure_s > 0.0) {
+          req.target_from_body_end = deck_from_world * extrapolate(vs, 0.5 * s.exposure_s);
+        }
+        req.seed = s.seed * 1'000'003ULL + frame_no;
+        req.scene_seed = s.seed;
+        req.noise = s.camera_noise;
+        req.exposure_gain = occluded ? 0.0 : 1.0;  // a covered lens: frames without the target
+        renderer.render_into(req, frame);
+        const VisionMeasurement m =
+            vision->process(make_view(frame, format, width, height), frame_no, now);
+        ++frame_no;
+        ++out.counters.frames;
+        out.counters.poses += m.ok() ? 1 : 0;
+        (void)deliveries.push(m, now + latency_ns);
+      }
+    }
+    while (const VisionMeasurement* m = deliveries.due(now)) {
+      core.add_vision(*m);
+      deliveries.pop();
+    }
+    if (core_due.due(t)) {
+      core_due.advance();
+      pipeline::OperatorRequests ops;
+      ops.arm = t_s >= s.engage_at_s;
+      ops.engage = ops.arm && core.mode() != flight::FlightMode::kDisarmed;
+      ops.land = s.land_at_s >= 0.0 && t_s >= s.land_at_s;
+      command = core.step(now, nullptr, ops, true);
+      ++out.counters.core_steps;
+
+      SimRecord rec;
+      rec.t_s = t_s;
+      const Pose tb = deck_from_world * pose_of(vs);
+      rec.p_true = tb.p;
+      rec.att_true = euler_from_rotation(tb.R);
+      rec.v_true = deck_from_world.R * vs.v_T;
+      const est::NavState& nav = core.nav();
+      rec.p_est = nav.p_TB;
+      rec.att_est = nav.attitude;
+      rec.nav_status = static_cast<std::uint8_t>(nav.status);
+      rec.mode = command.mode;
+      rec.command_valid = command.valid;
+      rec.sticks = link.sticks_at(now);
+      rec.trainer_active = link.trainer_active();
+      rec.deck_heave_m = ds.heave_m;
+      rec.deck_att = ds.attitude;
+      out.records.push_back(rec);
+    }
+    if (ppm_due.due(t)) {
+      ppm_due.advance();
+      ChannelFrame f;
+      if (command.valid) {
+        TransmitterInputs in;
+        in.collective = command.sticks.collective;
+        in.roll = command.sticks.roll;
+        in.pitch = command.sticks.pitch;
+        in.yaw = command.sticks.yaw;
+        in.armed = true;
+        mapper.map(in, f);
+        link.push(f, now);
+        ++out.counters.ppm_frames;
+      } else if (s.daemon.ppm.failsafe_mode == PpmFailsafeMode::kHold) {
+        link.push(mapper.failsafe_frame(), now);
+        ++out.counters.ppm_frames;
+      }  // kStop: no pulse train, the transmitter hands back to the pilot
+    }
+
+    const std::uint64_t touchdowns = vehicle.touchdowns();
+    const double ground_z = deck.surface_z(t_s, vs.p_TB.x(), vs.p_TB.y());
+    vehicle.step(link.sticks_at(now), s.physics_step_s, s.wind_T, ground_z);
+    if (vehicle.touchdowns() > touchdowns && out.touchdown_t_s < 0.0) {
+      const VehicleState& after = vehicle.state();
+      out.touchdown_t_s = t_s;
+      out.touchdown_speed_m_s =
+          vehicle.touchdown_speed_m_s() - deck.surface_rate(t_s, after.p_TB.x(), after.p_TB.y());
+      out.touchdown_p = (deck_from_world * pose_of(after)).p;
+      out.touchdown_deck_att = ds.attitude;
+    }
+  }
+  out.counters.touchdowns = vehicle.touchdowns();
+  return out;
+}
+
+double lateral_rms_m(const SimResult& r, double from_s, double to_s) {
+  double sum = 0.0;
+  std::size_t n = 0;
+  for (const SimRecord& rec : r.records) {
+    if (rec.t_s >= from_s && rec.t_s <= to_s) {
+      sum += rec.p_true.x() * rec.p_true.x() + rec.p_true.y() * rec.p_true.y();
+      ++n;
+    }
+  }
+  return n > 0 ? std::sqrt(sum / static_cast<double>(n)) : 0.0;
+}
+
+}  // namespace deckhand::sim

@@ -1,0 +1,124 @@
+#include "sim/sim_metrics.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+namespace deckhand::sim {
+namespace {
+
+constexpr double kSettledM = 0.02;
+
+double lateral(const Vec3& p) {
+  return std::hypot(p.x(), p.y());
+}
+
+}  // namespace
+
+SimMetrics compute_metrics(const SimResult& r, double from_s, double hover_height_m) {
+  SimMetrics m;
+  m.from_s = from_s;
+  m.to_s = r.records.empty() ? 0.0 : r.records.back().t_s;
+  double lat2 = 0.0, h2 = 0.0, yaw2 = 0.0, est2 = 0.0;
+  std::size_t n = 0;
+  for (const SimRecord& rec : r.records) {
+    if (m.first_hover_s < 0.0 && rec.mode == flight::FlightMode::kHover) {
+      m.first_hover_s = rec.t_s;
+    }
+    if (m.first_failsafe_s < 0.0 && rec.mode == flight::FlightMode::kFailsafe) {
+      m.first_failsafe_s = rec.t_s;
+    }
+    if (m.first_lost_s < 0.0 && rec.mode == flight::FlightMode::kTargetLost) {
+      m.first_lost_s = rec.t_s;
+    }
+    const double e = lateral(rec.p_true);
+    if (e >= kSettledM) {
+      m.settle_s = -1.0;
+    } else if (m.settle_s < 0.0) {
+      m.settle_s = rec.t_s;
+    }
+    if (rec.t_s < from_s) {
+      continue;
+    }
+    ++n;
+    lat2 += e * e;
+    m.lateral_max_m = std::max(m.lateral_max_m, e);
+    const double dz = rec.p_true.z() + hover_height_m;
+    h2 += dz * dz;
+    const double dy = wrap_pi(rec.att_true.yaw_rad);
+    yaw2 += dy * dy;
+    const double de = lateral(rec.p_est - rec.p_true);
+    est2 += de * de;
+  }
+  if (n > 0) {
+    const double k = 1.0 / static_cast<double>(n);
+    m.lateral_rms_m = std::sqrt(lat2 * k);
+    m.height_rms_m = std::sqrt(h2 * k);
+    m.yaw_rms_rad = std::sqrt(yaw2 * k);
+    m.estimate_rms_m = std::sqrt(est2 * k);
+  }
+  if (!r.records.empty()) {
+    m.final_mode = r.records.back().mode;
+  }
+  return m;
+}
+
+std::string format_metrics(const SimMetrics& m, const SimResult& r) {
+  std::string out;
+  char line[160];
+  auto add = [&](const char* name, double v, const char* unit) {
+    std::snprintf(line, sizeof line, "%-22s %.4f %s\n", name, v, unit);
+    out += line;
+  };
+  std::snprintf(line, sizeof line, "window                 %.2f .. %.2f s\n", m.from_s, m.to_s);
+  out += line;
+  add("lateral_rms", m.lateral_rms_m * 100.0, "cm");
+  add("lateral_max", m.lateral_max_m * 100.0, "cm");
+  add("height_rms", m.height_rms_m * 100.0, "cm");
+  add("yaw_rms", rad_to_deg(m.yaw_rms_rad), "deg");
+  add("estimate_rms", m.estimate_rms_m * 100.0, "cm");
+  add("settle", m.settle_s, "s (lateral < 2 cm to the end; -1: never)");
+  add("first_hover", m.first_hover_s, "s");
+  add("first_target_lost", m.first_lost_s, "s");
+  add("first_failsafe", m.first_failsafe_s, "s");
+  std::snprintf(line, sizeof line, "final_mode             %s\n", flight::to_string(m.final_mode));
+  out += line;
+  if (r.touchdown_t_s >= 0.0) {
+    add("touchdown_t", r.touchdown_t_s, "s");
+    add("touchdown_offset", lateral(r.touchdown_p) * 100.0, "cm");
+    add("touchdown_speed", r.touchdown_speed_m_s, "m/s relative to the deck");
+    add("touchdown_deck_tilt",
+        rad_to_deg(std::max(std::abs(r.touchdown_deck_att.roll_rad),
+                            std::abs(r.touchdown_deck_att.pitch_rad))),
+        "deg");
+  }
+  std::snprintf(line, sizeof line, "frames                 %llu (poses %llu)\n",
+                static_cast<unsigned long long>(r.counters.frames),
+                static_cast<unsigned long long>(r.counters.poses));
+  out += line;
+  return out;
+}
+
+std::string records_csv(const SimResult& r) {
+  std::string out =
+      "t_s,x_m,y_m,z_m,roll_rad,pitch_rad,yaw_rad,vx_m_s,vy_m_s,vz_m_s,x_est_m,y_est_m,z_est_m,"
+      "roll_est_rad,pitch_est_rad,yaw_est_rad,nav_status,mode,command_valid,trainer_active,"
+      "collective,roll_stick,pitch_stick,yaw_stick,deck_heave_m,deck_roll_rad,deck_pitch_rad\n";
+  char line[512];
+  for (const SimRecord& q : r.records) {
+    std::snprintf(line, sizeof line,
+                  "%.3f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,"
+                  "%u,%s,%d,%d,%.5f,%.5f,%.5f,%.5f,%.6f,%.6f,%.6f\n",
+                  q.t_s, q.p_true.x(), q.p_true.y(), q.p_true.z(), q.att_true.roll_rad,
+                  q.att_true.pitch_rad, q.att_true.yaw_rad, q.v_true.x(), q.v_true.y(),
+                  q.v_true.z(), q.p_est.x(), q.p_est.y(), q.p_est.z(), q.att_est.roll_rad,
+                  q.att_est.pitch_rad, q.att_est.yaw_rad, static_cast<unsigned>(q.nav_status),
+                  flight::to_string(q.mode), q.command_valid ? 1 : 0, q.trainer_active ? 1 : 0,
+                  q.sticks.collective, q.sticks.roll, q.sticks.pitch, q.sticks.yaw, q.deck_heave_m,
+                  q.deck_att.roll_rad, q.deck_att.pitch_rad);
+    out += line;
+  }
+  return out;
+}
+
+}  // namespace deckhand::sim
