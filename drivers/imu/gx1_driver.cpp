@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "core/clock.h"
+#include "imu/stream_sample.h"
 
 namespace deckhand::imu {
 namespace {
@@ -11,19 +12,10 @@ using serial::IoResult;
 using serial::SerialPort;
 using serial::SerialStatus;
 
-DeviceClockConfig gx1_clock(const ImuConfig& c) {
-  DeviceClockConfig d;
-  d.nominal_tick_s = c.tick_period_us > 0 ? c.tick_period_us * 1e-6 : gx1::kDefaultTickPeriod_s;
-  d.tick_bits = 16;
-  const std::int64_t char_ns = 10 * kNsPerS / c.baud;  // 8N1
-  d.fixed_latency_ns = static_cast<std::int64_t>(gx1::reply_length(c.gx1_command)) * char_ns +
-                       static_cast<std::int64_t>(c.device_latency_us * 1e3);
-  return d;
-}
-
 }  // namespace
 
-Gx1Driver::Gx1Driver(const ImuConfig& config) : config_(config), clock_(gx1_clock(config)) {}
+Gx1Driver::Gx1Driver(const ImuConfig& config)
+    : config_(config), clock_(gx1::stream_clock(config)) {}
 
 ImuStatus Gx1Driver::transact(SerialPort& port, std::span<const std::uint8_t> cmd,
                               std::uint8_t reply, gx1::Packet& out) {
@@ -175,17 +167,14 @@ std::size_t Gx1Driver::poll(SerialPort& port, int timeout_ms, SampleBuffer& out,
   std::size_t n = 0;
   stats_.bytes += io.bytes;
   parser_.feed(std::span(buf.data(), io.bytes), [&](const gx1::Packet& p, std::size_t end) {
-    ImuSample s;
-    if (n == out.size() || !gx1::to_sample(p, gains_, s)) {
+    const auto arrival = [&] {
+      return arrival_.estimate(t_read, end, io.bytes, gx1::reply_length(p.command), char_ns);
+    };
+    if (n == out.size() || !gx1::stream_sample(p, gains_, clock_, arrival, out[n])) {
       ++stats_.rejected_packets;
       return;
     }
-    s.t_arrival_ns =
-        arrival_.estimate(t_read, end, io.bytes, gx1::reply_length(p.command), char_ns);
-    const DeviceClock::Mapped m = clock_.update(p.ticks(), s.t_arrival_ns);
-    s.t_ns = m.t_ns;
-    s.device_ticks = m.ticks;
-    out[n++] = s;
+    ++n;
     ++stats_.samples;
   });
   return n;

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "core/clock.h"
+#include "imu/stream_sample.h"
 
 namespace deckhand::imu {
 namespace {
@@ -12,22 +13,10 @@ using serial::IoResult;
 using serial::SerialPort;
 using serial::SerialStatus;
 
-// 75 65 80 len + accel 14 + gyro 14 + quaternion 18 + Euler 14 + timestamp 6 + checksum 2.
-constexpr std::size_t kDataPacketBytes = 4 + 14 + 14 + 18 + 14 + 6 + 2;
-
-DeviceClockConfig mip_clock(const ImuConfig& c) {
-  DeviceClockConfig d;
-  d.nominal_tick_s = c.tick_period_us > 0 ? c.tick_period_us * 1e-6 : mip::kDefaultTickPeriod_s;
-  d.tick_bits = 32;
-  const std::int64_t char_ns = 10 * kNsPerS / c.baud;
-  d.fixed_latency_ns = static_cast<std::int64_t>(kDataPacketBytes) * char_ns +
-                       static_cast<std::int64_t>(c.device_latency_us * 1e3);
-  return d;
-}
-
 }  // namespace
 
-MipDriver::MipDriver(const ImuConfig& config) : config_(config), clock_(mip_clock(config)) {}
+MipDriver::MipDriver(const ImuConfig& config)
+    : config_(config), clock_(mip::stream_clock(config)) {}
 
 ImuStatus MipDriver::transact(SerialPort& port, std::span<const std::uint8_t> cmd, std::uint8_t set,
                               std::uint8_t command, int& nack, std::uint16_t* rate) {
@@ -122,9 +111,9 @@ StartupReport MipDriver::start(SerialPort& port) {
   const auto decimation = static_cast<std::uint16_t>(
       std::clamp(std::lround(static_cast<double>(base) / config_.rate_hz), 1L, 65535L));
   rep.decimation = decimation;
-  std::array<mip::FormatEntry, std::size(kFields)> format{};
+  std::array<mip::FormatEntry, mip::kStreamFields.size()> format{};
   for (std::size_t i = 0; i < format.size(); ++i) {
-    format[i] = {kFields[i], decimation};
+    format[i] = {mip::kStreamFields[i], decimation};
   }
   if (!run(mip::encode_imu_message_format(format, cmd), mip::kSet3dm, mip::kCmdImuMessageFormat,
            "IMU message format", nullptr) ||
@@ -160,21 +149,15 @@ std::size_t MipDriver::poll(SerialPort& port, int timeout_ms, SampleBuffer& out,
     if (p.descriptor_set != mip::kSetImuData) {
       return;  // a late reply: not a sample, not an error
     }
-    mip::DecodedData d;
-    if (n == out.size() || !mip::decode_imu_data(p, d, decode_stats_)) {
+    const auto arrival = [&] {
+      return arrival_.estimate(t_read, end, io.bytes, p.bytes.size(), char_ns);
+    };
+    if (n == out.size() ||
+        !mip::stream_sample(p, decode_stats_, clock_, char_ns, arrival, out[n])) {
       ++stats_.rejected_packets;
       return;
     }
-    ImuSample& s = d.sample;
-    s.t_arrival_ns = arrival_.estimate(t_read, end, io.bytes, p.bytes.size(), char_ns);
-    if (d.has_ticks) {
-      const DeviceClock::Mapped m = clock_.update(d.ticks, s.t_arrival_ns);
-      s.t_ns = m.t_ns;
-      s.device_ticks = m.ticks;
-    } else {
-      s.t_ns = s.t_arrival_ns - static_cast<std::int64_t>(p.bytes.size()) * char_ns;
-    }
-    out[n++] = s;
+    ++n;
     ++stats_.samples;
   });
   return n;

@@ -1,7 +1,7 @@
 #pragma once
 // MIP (3DM-GX3/GX4/GX5) over a serial port. Start-up: ping → set idle → get IMU base rate →
-// IMU message format (accel, gyro, quaternion, Euler, internal timestamp, decimated to the
-// configured rate) → resume. Thread-bound.
+// IMU message format (mip::kStreamFields in imu/stream_sample.h — accel, gyro, quaternion, Euler,
+// internal timestamp — decimated to the configured rate) → resume. Thread-bound.
 #include "drivers/imu/imu_driver.h"
 #include "imu/mip_protocol.h"
 
@@ -14,11 +14,6 @@ class MipDriver final : public ImuDriver {
   std::size_t poll(serial::SerialPort& port, int timeout_ms, SampleBuffer& out,
                    serial::IoResult& io) noexcept override;
   ImuStats stats() const noexcept override;
-
-  // The fields asked for, in order.
-  static constexpr std::uint8_t kFields[] = {mip::kFieldScaledAccel, mip::kFieldScaledGyro,
-                                             mip::kFieldQuaternion, mip::kFieldEuler,
-                                             mip::kFieldInternalTimestamp};
 
  private:
   // Sends a command and waits for its ACK/NACK; `reply` gets the reply packet's fields that

@@ -3,14 +3,12 @@
 //
 // Turns OpenCV's calibration output (cv::FileStorage YAML or XML) into a deckhand camera file
 // (SPEC §2, §7), read by our own parser so the static binary needs no OpenCV.
-#include <cerrno>
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
 #include <memory>
-#include <stdexcept>
 #include <string>
 
+#include "cli/atomic_file.h"
 #include "cli/camera_import.h"
 #include "cli/command_registry.h"
 #include "config/toml_reader.h"
@@ -52,16 +50,7 @@ int run_import(const ImportOptions& o) {
     std::fputs(text.c_str(), stdout);
     return kExitOk;
   }
-  const std::string tmp = o.out + ".partial";
-  std::FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (f == nullptr) {
-    throw std::runtime_error(tmp + ": cannot create: " + std::strerror(errno));
-  }
-  const bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
-  if (std::fclose(f) != 0 || !ok || std::rename(tmp.c_str(), o.out.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error(o.out + ": cannot write: " + std::strerror(errno));
-  }
+  write_file_atomically(o.out, text);
   std::fprintf(stderr, "deckhand camera import: %s (%dx%d, fx %.3f fy %.3f) -> %s\n",
                o.input.c_str(), cal.width, cal.height, cal.intrinsics.fx, cal.intrinsics.fy,
                o.out.c_str());

@@ -1,16 +1,16 @@
-// deckhand sim --scenario FILE [--csv FILE] [--duration S]
+// deckhand sim --scenario FILE [--csv FILE] [--duration S] [--plot DIR]
 //
 // The closed loop (issue 9, docs/simulation.md): the daemon's flight core flies the simulated
 // quadrotor through the simulated trainer path, seeing the renderer's frames through the real
 // vision estimator. Deterministic: the same scenario gives the same bytes.
-#include <cerrno>
 #include <cstdio>
-#include <cstring>
+#include <filesystem>
 #include <memory>
-#include <stdexcept>
 #include <string>
 
+#include "cli/atomic_file.h"
 #include "cli/command_registry.h"
+#include "replay/plot.h"
 #include "sim/scenario_file.h"
 #include "sim/sim_metrics.h"
 
@@ -18,22 +18,30 @@ namespace deckhand::cli {
 namespace {
 
 struct SimOptions {
-  std::string scenario, csv;
+  std::string scenario, csv, plot_dir;
   double duration_s = 0.0;  // 0: the scenario's
 };
 
-void write_sim_csv(const std::string& path, const std::string& text) {
-  std::FILE* f = std::fopen(path.c_str(), "wb");
-  if (f == nullptr) {
-    throw std::runtime_error(path + ": cannot create: " + std::strerror(errno));
+// What --plot needs, checked before the run: a long flight should not end in "no matplotlib".
+int sim_check_plot_tools() {
+  std::string why;
+  if (!replay::find_plot_script(replay::kPlotSimScript, &why)) {
+    std::fprintf(stderr, "deckhand sim: --plot: %s\n", why.c_str());
+    return kExitBadInput;
   }
-  const bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
-  if (std::fclose(f) != 0 || !ok) {
-    throw std::runtime_error(path + ": cannot write: " + std::strerror(errno));
+  if (const auto err = replay::check_plot_python()) {
+    std::fprintf(stderr, "deckhand sim: --plot: %s\n", err->c_str());
+    return kExitFailure;
   }
+  return kExitOk;
 }
 
 int run_sim_command(const SimOptions& o) {
+  if (!o.plot_dir.empty()) {
+    if (const int rc = sim_check_plot_tools(); rc != kExitOk) {
+      return rc;
+    }
+  }
   sim::Scenario sc = sim::load_scenario_file(o.scenario);
   if (o.duration_s > 0.0) {
     sc.settings.duration_s = o.duration_s;
@@ -44,9 +52,24 @@ int run_sim_command(const SimOptions& o) {
   std::printf("scenario               %s (%.1f s simulated)\n", sc.name.c_str(),
               sc.settings.duration_s);
   std::fputs(sim::format_metrics(m, r).c_str(), stdout);
-  if (!o.csv.empty()) {
-    write_sim_csv(o.csv, sim::records_csv(r));
-    std::printf("csv                    %s\n", o.csv.c_str());
+  // The script reads the CSV, so --plot alone still writes one, beside the plots.
+  std::string csv = o.csv;
+  if (csv.empty() && !o.plot_dir.empty()) {
+    std::filesystem::create_directories(o.plot_dir);
+    csv = (std::filesystem::path(o.plot_dir) / "sim.csv").string();
+  }
+  if (!csv.empty()) {
+    write_file_atomically(csv, sim::records_csv(r));
+    std::printf("csv                    %s\n", csv.c_str());
+  }
+  if (!o.plot_dir.empty()) {
+    std::fflush(stdout);
+    if (const auto err = replay::run_plot_script(replay::kPlotSimScript, {csv, o.plot_dir})) {
+      std::fprintf(stderr, "deckhand sim: --plot: %s\n", err->c_str());
+      return kExitFailure;
+    }
+    std::printf("plots                  %s (position.png, attitude.png, commands.png, modes.png)\n",
+                o.plot_dir.c_str());
   }
   return kExitOk;
 }
@@ -65,6 +88,9 @@ const CommandRegistration sim_registration{
                       "Write one row per flight-core cycle (truth, estimate, mode, sticks, deck)");
       sub->add_option("--duration", o->duration_s,
                       "Simulated seconds (default: the scenario's duration_s)");
+      sub->add_option("--plot", o->plot_dir,
+                      "Write position, attitude, commands and modes PNG plots to DIR "
+                      "(python3-matplotlib; the CSV goes to DIR/sim.csv unless --csv is given)");
       return [o] { return run_sim_command(*o); };
     }};
 

@@ -3,18 +3,16 @@
 // Printable SVG (millimetres) for building a reference target: MT-1's two ruling
 // transparencies and its drilling/assembly drawing, or the H marker at any scale.
 // docs/building-a-target.md is the how-to.
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
 #include <memory>
-#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "artwork/artwork.h"
+#include "cli/atomic_file.h"
 #include "cli/command_registry.h"
 #include "config/toml_reader.h"
 
@@ -25,19 +23,6 @@ struct ArtworkOptions {
   std::string target, out_dir = ".";
   double scale = 1.0;
 };
-
-void write_file(const std::filesystem::path& path, const std::string& text) {
-  const std::string tmp = path.string() + ".partial";
-  std::FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (f == nullptr) {
-    throw std::runtime_error(tmp + ": cannot create: " + std::strerror(errno));
-  }
-  const bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
-  if (std::fclose(f) != 0 || !ok || std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error(path.string() + ": cannot write: " + std::strerror(errno));
-  }
-}
 
 int run_artwork(const ArtworkOptions& o) {
   const TargetFile t = load_target_file(o.target);
@@ -66,7 +51,7 @@ int run_artwork(const ArtworkOptions& o) {
   }
   for (const auto& [name, text] : files) {
     const auto path = std::filesystem::path(o.out_dir) / name;
-    write_file(path, text);
+    write_file_atomically(path.string(), text);
     std::printf("%s\n", path.string().c_str());
   }
   return kExitOk;

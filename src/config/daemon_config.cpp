@@ -153,6 +153,9 @@ DaemonConfig read_daemon_config(TableReader& root) {
   if (auto t = root.optional_table("flight")) {
     c.flight = read_flight_config(*t);
   }
+  if (auto t = root.optional_table("deck_motion")) {
+    c.deck_motion = read_deck_motion_config(*t);
+  }
   if (auto t = root.optional_table("telemetry")) {
     c.telemetry = read_telemetry_config(*t);
   }

@@ -12,6 +12,7 @@
 #include "core/log.h"
 #include "core/rt_thread.h"
 #include "dronecan/can_config.h"
+#include "estimation/deck_config.h"
 #include "estimation/ekf_config.h"
 #include "flight/flight_config.h"
 #include "flight/pilot_config.h"
@@ -70,7 +71,8 @@ struct DaemonConfig {
   EkfConfig ekf;
   ControlConfig control;
   FlightConfig flight;
-  flight::PilotConfig pilot;  // [pilot]: the pilot's receiver (off unless enabled)
+  DeckMotionConfig deck_motion;  // [deck_motion]: a moving deck (off: the target is still)
+  flight::PilotConfig pilot;     // [pilot]: the pilot's receiver (off unless enabled)
   TelemetryConfig telemetry;
   // [ppm]: the trainer-port link (config/ppm_config.h)
   PpmConfig ppm = default_ppm_config();

@@ -38,6 +38,12 @@ struct ControlConfig {
   // x–θ and y–φ: lead from position error [m] to acceleration [m/s²] ...
   LeadGains position{1.2, 0.6, 8.0};
   double max_horizontal_accel_m_s2 = 2.5;
+  // Optional integral on the position error [(m/s²)/(m·s)]: off on a level target, where the
+  // estimated attitude is vision's and level means level; on a moving deck the level frame
+  // rests on the IMU's own attitude, whose offset of a few tenths of a degree the lead alone
+  // would answer with a standing error of g·offset/K (≈ 5 cm at 0.35°).
+  double xy_ki_per_s3 = 0.0;
+  double xy_integral_limit_m_s2 = 0.5;
   // ... and (rate mode) lead from attitude error [rad] to body rate [rad/s].
   LeadGains attitude{8.0, 15.0, 60.0};
 
@@ -97,6 +103,9 @@ inline ControlConfig read_control_config(TableReader& t) {
   if (auto xy = t.optional_table("xy")) {
     c.max_horizontal_accel_m_s2 =
         xy->number_or("max_accel_m_s2", c.max_horizontal_accel_m_s2, 0.1, 20.0);
+    c.xy_ki_per_s3 = xy->number_or("ki_per_s3", c.xy_ki_per_s3, 0.0, 100.0);
+    c.xy_integral_limit_m_s2 =
+        xy->number_or("integral_limit_m_s2", c.xy_integral_limit_m_s2, 0.0, 5.0);
     c.position = detail::read_lead(*xy, c.position, "gain_per_s2");
   }
   if (auto at = t.optional_table("attitude")) {

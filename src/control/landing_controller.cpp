@@ -32,6 +32,7 @@ void LandingController::reset(const est::NavState& nav, const StickCommand& curr
   z_filter_primed_ = true;
   lead_x_.reset(0.0);
   lead_y_.reset(0.0);
+  xy_integral_T_.setZero();
   lead_theta_.reset(0.0);
   lead_phi_.reset(0.0);
   pid_z_.reset();
@@ -52,7 +53,16 @@ StickCommand LandingController::step(const est::NavState& nav, const Setpoint& s
   if (sp.hold_position) {
     const double ex = sp.p_T(0) - nav.p_TB(0), ey = sp.p_T(1) - nav.p_TB(1);
     const double ex_h = cy * ex + sy * ey, ey_h = -sy * ex + cy * ey;
-    const double ax = lead_x_.step(ex_h), ay = lead_y_.step(ey_h);
+    if (c.xy_ki_per_s3 > 0.0) {
+      xy_integral_T_ += c.xy_ki_per_s3 / c.loop_rate_hz * Vec2(ex, ey);
+      const double n = xy_integral_T_.norm();
+      if (n > c.xy_integral_limit_m_s2) {
+        xy_integral_T_ *= c.xy_integral_limit_m_s2 / n;
+      }
+    }
+    const Vec2& i_T = xy_integral_T_;  // frozen while the position is not held
+    const double ax = lead_x_.step(ex_h) + cy * i_T.x() + sy * i_T.y();
+    const double ay = lead_y_.step(ey_h) - sy * i_T.x() + cy * i_T.y();
     diag_.accel_cmd_H(0) = ax;
     diag_.accel_cmd_H(1) = ay;
     pitch_ref = std::clamp(-ax / g_, -c.max_tilt_rad, c.max_tilt_rad);

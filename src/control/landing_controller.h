@@ -50,6 +50,7 @@ class LandingController {
   ControlConfig config_;
   double g_ = 9.80665;
   LeadCompensator lead_x_, lead_y_, lead_theta_, lead_phi_;
+  Vec2 xy_integral_T_ = Vec2::Zero();  // [m/s²], target axes (independent of the heading)
   Pid pid_z_, pid_yaw_;
   // Set-point pre-filter 1/(τs+1), τ = kp/ki: cancels the PID's zero at −ki/kp, which on a
   // double integrator would otherwise always overshoot a step.

@@ -13,6 +13,10 @@ struct ImuSample {
   std::int64_t t_ns = 0;  // sample time, CLOCK_MONOTONIC
   Vec3 gyro_rad_s = Vec3::Zero();
   Vec3 accel_m_s2 = Vec3::Zero();  // specific force: reads (0, 0, -g) level at rest
+  // The device's own attitude solution when it has one (GX1 0x31, MIP Euler): roll and pitch
+  // are gravity-referenced, which a moving deck's tilt is measured against (deck_observer.h).
+  bool has_attitude = false;
+  EulerZyx attitude;
 };
 
 // A rangefinder distance along the body z axis to the target plane (DroneCAN

@@ -22,12 +22,15 @@ struct FlightConfig {
   double land_speed_m_s = 0.1;        // LAND: final descent, estimator and range only
   double touchdown_height_m = 0.06;   // LAND → DISARMED when this low ...
   double touchdown_speed_m_s = 0.05;  // ... and slower than this ...
-  double touchdown_time_s = 0.5;      // ... for this long
-  double lock_time_s = 0.5;           // ACQUIRE → HOVER after tracking this long ...
-  double lock_sigma_m = 0.05;         // ... with every position σ below this
-  double acquire_timeout_s = 15.0;    // ACQUIRE → STANDBY (no target)
-  double lost_after_s = 0.3;          // no vision this long in HOVER/DESCEND → TARGET_LOST
-  double coast_time_s = 1.0;          // TARGET_LOST coasts on the estimator this long
+  double touchdown_time_s = 0.5;      // ... for this long; or, when the estimate is off (the last
+  // of the descent is blind), on contact: still, the set-point below the vehicle, and the height
+  // loop asking this much less than the hover collective (it is pressing on the deck)
+  double touchdown_collective_drop = 0.15;
+  double lock_time_s = 0.5;         // ACQUIRE → HOVER after tracking this long ...
+  double lock_sigma_m = 0.05;       // ... with every position σ below this
+  double acquire_timeout_s = 15.0;  // ACQUIRE → STANDBY (no target)
+  double lost_after_s = 0.3;        // no vision this long in HOVER/DESCEND → TARGET_LOST
+  double coast_time_s = 1.0;        // TARGET_LOST coasts on the estimator this long
   // DESCEND → LAND instead of TARGET_LOST when vision is lost below this height while a deck
   // plane from the range camera was accepted within lost_after_s (0: never).
   double deck_takeover_height_m = 1.0;
@@ -61,6 +64,8 @@ inline FlightConfig read_flight_config(TableReader& t) {
   c.touchdown_height_m = t.number_or("touchdown_height_m", c.touchdown_height_m, 0.0, 1.0);
   c.touchdown_speed_m_s = t.number_or("touchdown_speed_m_s", c.touchdown_speed_m_s, 0.001, 1.0);
   c.touchdown_time_s = t.number_or("touchdown_time_s", c.touchdown_time_s, 0.0, 10.0);
+  c.touchdown_collective_drop =
+      t.number_or("touchdown_collective_drop", c.touchdown_collective_drop, 0.01, 0.9);
   c.lock_time_s = t.number_or("lock_time_s", c.lock_time_s, 0.0, 10.0);
   c.lock_sigma_m = t.number_or("lock_sigma_m", c.lock_sigma_m, 1e-4, 1.0);
   c.acquire_timeout_s = t.number_or("acquire_timeout_s", c.acquire_timeout_s, 0.1, 600.0);

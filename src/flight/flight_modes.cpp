@@ -196,7 +196,12 @@ std::uint32_t FlightModeMachine::derive(const FlightInputs& in, const est::NavSt
   if (!tracking && nav.valid() && -nav.p_TB(2) <= config_.deck_takeover_height_m &&
       nav.since_deck_s() <= config_.lost_after_s)
     ev |= bit(E::kDeckTakeover);
-  if (in_mode_s >= config_.coast_time_s) {
+  // A reacquisition begun inside the coast time gets lock_time_s to confirm before the
+  // failsafe: the estimate is fusing vision again, so the vehicle is no longer coasting blind,
+  // and a 1 s occlusion should end in HOVER, not in a climb.
+  const bool reacquiring =
+      mode_ == M::kTargetLost && tracking && in_mode_s < config_.coast_time_s + config_.lock_time_s;
+  if (in_mode_s >= config_.coast_time_s && !reacquiring) {
     ev |= bit(config_.failsafe == FailsafeAction::kPilot ? E::kCoastTimeoutPilot
                                                          : E::kCoastTimeoutHold);
   }

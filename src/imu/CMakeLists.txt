@@ -1,2 +1,2 @@
-deckhand_library(deckhand_imu gx1_protocol.cpp mip_protocol.cpp device_clock.cpp)
+deckhand_library(deckhand_imu gx1_protocol.cpp mip_protocol.cpp device_clock.cpp stream_sample.cpp)
 target_link_libraries(deckhand_imu PUBLIC deckhand_core deckhand_geometry deckhand_config)

@@ -161,7 +161,7 @@ ReplayImuSource::ReplayImuSource(std::shared_ptr<ReplayClock> clock, const std::
   warning_ = f.error;
   samples_.reserve(f.samples.size());
   for (const replay::ImuSample& s : f.samples) {
-    samples_.push_back(est::ImuSample{s.t_ns, s.gyro_rad_s, s.accel_m_s2});
+    samples_.push_back(est::ImuSample{s.t_ns, s.gyro_rad_s, s.accel_m_s2, false, {}});
   }
 }
 
@@ -184,7 +184,7 @@ std::size_t ReplayImuSource::poll(std::span<est::ImuSample> out, int timeout_ms)
     }
     sleep_until(due);
     if (simulated_) {
-      out[n] = est::ImuSample{due, Vec3::Zero(), Vec3(0.0, 0.0, -kGravity)};
+      out[n] = est::ImuSample{due, Vec3::Zero(), Vec3(0.0, 0.0, -kGravity), false, {}};
     } else {
       out[n] = samples_[index_];
       out[n].t_ns = due;

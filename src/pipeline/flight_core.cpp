@@ -1,14 +1,23 @@
 #include "pipeline/flight_core.h"
 
 #include <algorithm>
+#include <cmath>
 
 namespace deckhand::pipeline {
 
 using flight::FlightMode;
 
+namespace {
+constexpr double kPressBelowDeckM = 0.3;  // how far below the estimated deck LAND keeps going
+constexpr double kDescendPastLandHeightM = 0.03;
+}  // namespace
+
 FlightCore::FlightCore(const DaemonConfig& config, LogChannel* log)
     : flight_config_(config.flight),
+      deck_config_(config.deck_motion),
+      hover_collective_(config.control.hover_collective),
       state_(config.ekf, log),
+      deck_(config.deck_motion),
       modes_(config.flight, config.realtime.bench_mode, log),
       controller_(config.control),
       pilot_(config.pilot, config.ppm),
@@ -16,11 +25,23 @@ FlightCore::FlightCore(const DaemonConfig& config, LogChannel* log)
 
 void FlightCore::add_imu(const est::ImuSample& s) noexcept {
   newest_imu_ns_ = std::max(newest_imu_ns_, s.t_ns);
+  if (s.has_attitude) {
+    deck_.add_attitude(s.t_ns, s.attitude);
+  }
   state_.add_imu(s);
 }
 
 bool FlightCore::add_vision(const VisionMeasurement& m) noexcept {
-  state_.add_vision(m);
+  if (!deck_config_.moving || !m.ok()) {
+    state_.add_vision(m);
+  } else {
+    VisionMeasurement level;
+    if (!deck_.level(m, level)) {
+      ++vision_unlevelled_;
+      return false;
+    }
+    state_.add_vision(level);
+  }
   if (!m.ok()) {
     return false;
   }
@@ -40,35 +61,88 @@ control::Setpoint FlightCore::setpoint_for(FlightMode mode, std::int64_t now_ns)
   const FlightConfig& f = flight_config_;
   control::Setpoint sp;
   sp.yaw_rad = 0.0;
+  const double step_m = f.approach_speed_m_s * dt;
+  if (mode != FlightMode::kTargetLost && mode != FlightMode::kFailsafe) {
+    const double off = setpoint_xy_.norm();
+    setpoint_xy_ = off <= step_m ? Vec2::Zero() : Vec2(setpoint_xy_ * (1.0 - step_m / off));
+  }
   switch (mode) {
-    case FlightMode::kHover:
-      descent_z_m_ = -f.hover_height_m;
-      sp.p_T = Vec3(0.0, 0.0, descent_z_m_);
+    case FlightMode::kHover:  // back down to the hover height after a climb, as fast as across
+      descent_z_m_ = descent_z_m_ < -f.hover_height_m
+                         ? std::min(descent_z_m_ + step_m, -f.hover_height_m)
+                         : -f.hover_height_m;
       break;
-    case FlightMode::kDescend:
-      descent_z_m_ = std::min(descent_z_m_ + f.descent_speed_m_s * dt, -f.land_height_m);
-      sp.p_T = Vec3(0.0, 0.0, descent_z_m_);
-      sp.vz_m_s = descent_z_m_ < -f.land_height_m ? f.descent_speed_m_s : 0.0;
+    case FlightMode::kDescend: {
+      // A little past the land height: a set-point stopping exactly on it leaves the vehicle
+      // creeping toward the threshold for seconds before LAND.
+      const double floor_z = -(f.land_height_m - kDescendPastLandHeightM);
+      descent_z_m_ = std::min(descent_z_m_ + f.descent_speed_m_s * dt, floor_z);
+      sp.vz_m_s = descent_z_m_ < floor_z ? f.descent_speed_m_s : 0.0;
       break;
+    }
     case FlightMode::kLand:
-      descent_z_m_ = std::min(descent_z_m_ + f.land_speed_m_s * dt, 0.0);
-      sp.p_T = Vec3(0.0, 0.0, descent_z_m_);
-      sp.vz_m_s = f.land_speed_m_s;
+      // On a moving deck the final descent waits, at the height it reached, for a lull that
+      // will outlast it; once begun it is not stopped (hovering low over a deck that pitches up
+      // is worse than arriving).
+      if (!final_descent_ && (!deck_config_.moving || lull_ahead(now_ns, -descent_z_m_))) {
+        final_descent_ = true;
+      }
+      if (final_descent_) {
+        // On past the deck the estimate believes in: the last decimetres are blind, and a
+        // set-point that stops at the estimated surface would hover on a wrong estimate instead
+        // of pressing on (which is what the land detector recognises).
+        descent_z_m_ = std::min(descent_z_m_ + f.land_speed_m_s * dt, kPressBelowDeckM);
+        sp.vz_m_s = f.land_speed_m_s;
+      }
       break;
-    case FlightMode::kTargetLost:  // coast: the set-point stays where it was
-      sp.p_T = Vec3(0.0, 0.0, descent_z_m_);
-      break;
+    case FlightMode::kTargetLost: break;  // coast: the set-point stays where it was
     case FlightMode::kFailsafe:
       sp.hold_position = false;
+      // Reacquired, the approach starts from where the vehicle is, not from the centre.
+      setpoint_xy_ = state_.nav().p_TB.head<2>();
       if (f.failsafe == FailsafeAction::kClimb) {
         descent_z_m_ =
             std::max(descent_z_m_ - f.climb_speed_m_s * dt, -(f.hover_height_m + f.climb_height_m));
       }
-      sp.p_T = Vec3(0.0, 0.0, descent_z_m_);
       break;
     default: break;
   }
+  sp.p_T = Vec3(setpoint_xy_.x(), setpoint_xy_.y(), descent_z_m_);
   return sp;
+}
+
+bool FlightCore::lull_ahead(std::int64_t now_ns, double height_m) const noexcept {
+  const double descent_s =
+      std::max(0.0, height_m) / flight_config_.land_speed_m_s + deck_config_.lull_margin_s;
+  return deck_.predicted_max_tilt_rad(now_ns, descent_s) <= deck_config_.touchdown_max_tilt_rad;
+}
+
+// The land detector: LAND ends when the vehicle has been still for touchdown_time_s, either
+// where the estimate puts the deck or — the estimate having coasted through the blind last
+// decimetres, on a deck that heaves — pressing on something the set-point says is further down.
+bool FlightCore::touched_down(const est::NavState& nav, std::int64_t now_ns) noexcept {
+  const FlightConfig& f = flight_config_;
+  if (modes_.mode() != FlightMode::kLand || !final_descent_ || !nav.valid()) {
+    touchdown_since_ns_ = -1;
+    return false;
+  }
+  const bool still = std::abs(nav.v_T.z()) <= f.touchdown_speed_m_s;
+  const bool low = -nav.p_TB.z() <= f.touchdown_height_m;
+  // Pressing: the height loop this far under hover collective cannot hold a flying vehicle up,
+  // even in ground effect, so one that is not going down is resting on something. Only
+  // descent counts against it — a coasting estimate that drifts up while the thrust is that
+  // low is the estimate's error, not a climb.
+  const bool pressing =
+      last_sticks_.collective <= hover_collective_ - f.touchdown_collective_drop &&
+      descent_z_m_ >= nav.p_TB.z() + f.touchdown_height_m && nav.v_T.z() <= f.touchdown_speed_m_s;
+  if (!((still && low) || pressing)) {
+    touchdown_since_ns_ = -1;
+    return false;
+  }
+  if (touchdown_since_ns_ < 0) {
+    touchdown_since_ns_ = now_ns;
+  }
+  return static_cast<double>(now_ns - touchdown_since_ns_) * 1e-9 >= f.touchdown_time_s;
 }
 
 CoreCommand FlightCore::step(std::int64_t now_ns, const flight::PilotFrame* pilot,
@@ -84,6 +158,7 @@ CoreCommand FlightCore::step(std::int64_t now_ns, const flight::PilotFrame* pilo
     in.land_request = ops.land;
   }
   in.realtime_ok = realtime_ok;
+  in.touchdown = in.touchdown || touched_down(nav, now_ns);
   in.imu_age_ns = std::max<std::int64_t>(0, now_ns - newest_imu_ns_);
   modes_.step(in, nav);
 
@@ -94,6 +169,8 @@ CoreCommand FlightCore::step(std::int64_t now_ns, const flight::PilotFrame* pilo
       controller_.reset(nav, last_sticks_);  // bumpless from the hover collective
       last_setpoint_ns_ = 0;
       descent_z_m_ = -flight_config_.hover_height_m;
+      setpoint_xy_ = nav.p_TB.head<2>();
+      final_descent_ = false;
     }
     last_sticks_ = controller_.step(nav, setpoint_for(out.mode, now_ns));
     out.valid = true;

@@ -9,6 +9,7 @@
 #include "config/daemon_config.h"
 #include "control/landing_controller.h"
 #include "core/log.h"
+#include "estimation/deck_observer.h"
 #include "estimation/state_estimator.h"
 #include "flight/flight_modes.h"
 #include "flight/pilot_input.h"
@@ -39,7 +40,9 @@ class FlightCore {
 
   void add_imu(const est::ImuSample& s) noexcept;
   // Fused at its capture time (delayed fusion), or held until the IMU catches up. True when it
-  // carried a pose (newest_capture_ns() moved on).
+  // carried a pose (newest_capture_ns() moved on). On a moving deck ([deck_motion] moving) the
+  // pose is first re-expressed in the level deck frame; one the IMU's attitude cannot level is
+  // not fused (counted in vision_unlevelled()).
   bool add_vision(const VisionMeasurement& m) noexcept;
   void add_deck_plane(const est::DeckPlaneSample& d) noexcept { state_.add_deck_plane(d); }
   void add_range(const est::RangeSample& r) noexcept { state_.add_range(r); }
@@ -55,6 +58,10 @@ class FlightCore {
   const est::StateEstimator& estimator() const noexcept { return state_; }
   const flight::FlightModeMachine& modes() const noexcept { return modes_; }
   const flight::PilotInterpreter& pilot() const noexcept { return pilot_; }
+  const est::DeckObserver& deck() const noexcept { return deck_; }
+  std::uint64_t vision_unlevelled() const noexcept { return vision_unlevelled_; }
+  // LAND on a moving deck: whether the final descent has been started (a lull was predicted).
+  bool final_descent() const noexcept { return final_descent_; }
   // Capture time of the newest pose behind the commands (0: none yet).
   std::int64_t newest_capture_ns() const noexcept { return newest_capture_ns_; }
 
@@ -64,8 +71,14 @@ class FlightCore {
  private:
   control::Setpoint setpoint_for(flight::FlightMode mode, std::int64_t now_ns) noexcept;
 
+  bool lull_ahead(std::int64_t now_ns, double height_m) const noexcept;
+  bool touched_down(const est::NavState& nav, std::int64_t now_ns) noexcept;
+
   FlightConfig flight_config_;
+  DeckMotionConfig deck_config_;
+  double hover_collective_;
   est::StateEstimator state_;
+  est::DeckObserver deck_;
   flight::FlightModeMachine modes_;
   control::LandingController controller_;
   flight::PilotInterpreter pilot_;
@@ -74,6 +87,13 @@ class FlightCore {
   std::int64_t newest_imu_ns_ = 0;
   std::int64_t newest_capture_ns_ = 0;
   double descent_z_m_ = 0.0;  // set-point height while descending (z down, negative above)
+  // The lateral set-point: walks to the target centre at flight.approach_speed_m_s, from
+  // wherever the vehicle was when deckhand took over or the target came back into view, so a
+  // reacquisition far off-centre is a steady approach, not a full-tilt step.
+  Vec2 setpoint_xy_ = Vec2::Zero();
+  std::uint64_t vision_unlevelled_ = 0;
+  bool final_descent_ = false;
+  std::int64_t touchdown_since_ns_ = -1;
   std::int64_t last_setpoint_ns_ = 0;
 };
 

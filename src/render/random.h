@@ -4,6 +4,7 @@
 //
 // Value types; reentrant; an instance is thread-bound to whoever owns it.
 #include <array>
+#include <bit>
 #include <cstdint>
 
 namespace deckhand::render {
@@ -119,7 +120,10 @@ class GaussianSampler {
     const bool negative = (bits & 0x100u) != 0;
     const double x = static_cast<double>(bits >> 9) * 0x1.0p-23 * kX[layer];
     if (x < kX[layer + 1]) {
-      return negative ? -x : x;
+      // The sign is a coin flip, so `negative ? -x : x` was a branch mispredicted every other
+      // sample; flipping the sign bit is the same negation without it.
+      const std::uint64_t sign = static_cast<std::uint64_t>(bits & 0x100u) << 55;
+      return std::bit_cast<double>(std::bit_cast<std::uint64_t>(x) ^ sign);
     }
     return slow_path(layer, x, negative);
   }

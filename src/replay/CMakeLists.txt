@@ -12,6 +12,6 @@ deckhand_library(deckhand_replay
 )
 target_link_libraries(deckhand_replay PUBLIC deckhand_vision_tof deckhand_vision_moire deckhand_vision_hmarker deckhand_vision deckhand_config
                       deckhand_geometry deckhand_targets deckhand_core)
-# --plot: the script's place in this source tree, the last place plot.cpp looks.
+# --plot: the scripts' place in this source tree, the last place plot.cpp looks.
 target_compile_definitions(deckhand_replay PRIVATE
-  DECKHAND_PLOT_SCRIPT_DEFAULT="${PROJECT_SOURCE_DIR}/tools/plot-poses.py")
+  DECKHAND_TOOLS_DIR_DEFAULT="${PROJECT_SOURCE_DIR}/tools")

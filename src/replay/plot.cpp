@@ -9,7 +9,6 @@
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
-#include <vector>
 
 extern char** environ;
 
@@ -33,7 +32,7 @@ std::string exe_dir() {
   return slash == std::string::npos ? std::string{} : p.substr(0, slash);
 }
 
-// Reads what the child wrote to the pipe (its stderr), last line first-class.
+// The child's last line: a script's error message is the last thing it prints.
 std::string last_line(std::string text) {
   while (!text.empty() && (text.back() == '\n' || text.back() == '\r')) {
     text.pop_back();
@@ -42,65 +41,39 @@ std::string last_line(std::string text) {
   return nl == std::string::npos ? text : text.substr(nl + 1);
 }
 
-}  // namespace
-
-std::optional<std::string> find_plot_script(std::string* why) {
-  std::vector<std::string> tried;
-  if (const char* env = std::getenv("DECKHAND_PLOT_SCRIPT"); env != nullptr && *env != 0) {
-    if (is_file(env)) {
-      return std::string(env);
-    }
-    tried.emplace_back(std::string(env) + " ($DECKHAND_PLOT_SCRIPT)");
-  } else {
-    const std::string dir = exe_dir();
-    if (!dir.empty()) {
-      tried.push_back(dir + "/plot-poses.py");
-      tried.push_back(dir + "/../share/deckhand/plot-poses.py");
-    }
-    tried.emplace_back(DECKHAND_PLOT_SCRIPT_DEFAULT);
-    for (const auto& p : tried) {
-      if (is_file(p)) {
-        return p;
-      }
-    }
+std::string python_path() {
+  if (const char* env = std::getenv("DECKHAND_PYTHON"); env != nullptr && *env != 0) {
+    return env;
   }
-  if (why != nullptr) {
-    *why = "plot script tools/plot-poses.py not found (tried";
-    for (const auto& p : tried) {
-      *why += " " + p;
-    }
-    *why += "; set DECKHAND_PLOT_SCRIPT)";
-  }
-  return std::nullopt;
+  return is_file("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
 }
 
-std::optional<std::string> plot_poses(const std::string& poses_csv, const std::string& truth_csv,
-                                      const std::string& out_dir) {
-  std::string why;
-  const auto script = find_plot_script(&why);
-  if (!script) {
-    return why;
-  }
-  std::string python = "python3";
-  if (const char* env = std::getenv("DECKHAND_PYTHON"); env != nullptr && *env != 0) {
-    python = env;
-  } else if (is_file("/usr/bin/python3")) {
-    python = "/usr/bin/python3";
-  }
-  std::vector<std::string> args = {python, *script, "--poses", poses_csv, "--out", out_dir};
-  if (!truth_csv.empty()) {
-    args.insert(args.end(), {"--truth", truth_csv});
-  }
+std::string cannot_run(const std::string& python, const std::string& detail) {
+  return "cannot run " + python + detail +
+         " (install python3 and python3-matplotlib, or set DECKHAND_PYTHON)";
+}
+
+struct ChildResult {
+  std::optional<std::string> spawn_error;  // the child never ran: the interpreter is missing
+  int status = 0;                          // waitpid's
+  std::string output;                      // stdout and stderr together
+};
+
+ChildResult run_python(const std::string& python, const std::vector<std::string>& args) {
+  ChildResult res;
+  std::vector<std::string> all = {python};
+  all.insert(all.end(), args.begin(), args.end());
   std::vector<char*> argv;
-  argv.reserve(args.size() + 1);
-  for (auto& a : args) {
+  argv.reserve(all.size() + 1);
+  for (auto& a : all) {
     argv.push_back(a.data());
   }
   argv.push_back(nullptr);
 
   int pipe_fd[2];
   if (::pipe2(pipe_fd, O_CLOEXEC) != 0) {
-    return std::string("pipe: ") + std::strerror(errno);
+    res.spawn_error = std::string("pipe: ") + std::strerror(errno);
+    return res;
   }
   posix_spawn_file_actions_t fa;
   posix_spawn_file_actions_init(&fa);
@@ -112,35 +85,112 @@ std::optional<std::string> plot_poses(const std::string& poses_csv, const std::s
   ::close(pipe_fd[1]);
   if (rc != 0) {
     ::close(pipe_fd[0]);
-    return "cannot run " + python + ": " + std::strerror(rc) +
-           " (install python3 and python3-matplotlib, or set DECKHAND_PYTHON)";
+    res.spawn_error = cannot_run(python, std::string(": ") + std::strerror(rc));
+    return res;
   }
-  std::string output;
   char buf[1024];
   for (;;) {
     const ssize_t n = ::read(pipe_fd[0], buf, sizeof buf);
     if (n > 0) {
-      output.append(buf, static_cast<std::size_t>(n));
+      res.output.append(buf, static_cast<std::size_t>(n));
     } else if (n == 0 || errno != EINTR) {
       break;
     }
   }
   ::close(pipe_fd[0]);
-  int status = 0;
-  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  while (::waitpid(pid, &res.status, 0) < 0 && errno == EINTR) {
   }
-  if (WIFEXITED(status) && WEXITSTATUS(status) == 0) {
+  // The shell's "command not found": where the spawn itself cannot report a failed exec.
+  if (WIFEXITED(res.status) && WEXITSTATUS(res.status) == 127) {
+    res.spawn_error = cannot_run(python, "");
+  }
+  return res;
+}
+
+bool exited_ok(const ChildResult& r) {
+  return !r.spawn_error && WIFEXITED(r.status) && WEXITSTATUS(r.status) == 0;
+}
+
+}  // namespace
+
+std::optional<std::string> find_plot_script(const PlotScript& script, std::string* why) {
+  std::vector<std::string> tried;
+  if (const char* env = std::getenv(script.env_var); env != nullptr && *env != 0) {
+    if (is_file(env)) {
+      return std::string(env);
+    }
+    tried.emplace_back(std::string(env) + " ($" + script.env_var + ")");
+  } else {
+    const std::string dir = exe_dir();
+    if (!dir.empty()) {
+      tried.push_back(dir + "/" + script.name);
+      tried.push_back(dir + "/../share/deckhand/" + script.name);
+    }
+    tried.emplace_back(std::string(DECKHAND_TOOLS_DIR_DEFAULT) + "/" + script.name);
+    for (const auto& p : tried) {
+      if (is_file(p)) {
+        return p;
+      }
+    }
+  }
+  if (why != nullptr) {
+    *why = std::string("plot script tools/") + script.name + " not found (tried";
+    for (const auto& p : tried) {
+      *why += " " + p;
+    }
+    *why += std::string("; set ") + script.env_var + ")";
+  }
+  return std::nullopt;
+}
+
+std::optional<std::string> find_plot_script(std::string* why) {
+  return find_plot_script(kPlotPosesScript, why);
+}
+
+std::optional<std::string> check_plot_python() {
+  const std::string python = python_path();
+  const ChildResult r = run_python(python, {"-c", "import matplotlib"});
+  if (r.spawn_error) {
+    return r.spawn_error;
+  }
+  if (!exited_ok(r)) {
+    return "matplotlib is missing for " + python + " (apt-get install python3-matplotlib, or " +
+           "set DECKHAND_PYTHON)";
+  }
+  return std::nullopt;
+}
+
+std::optional<std::string> run_plot_script(const PlotScript& script,
+                                           const std::vector<std::string>& args) {
+  std::string why;
+  const auto path = find_plot_script(script, &why);
+  if (!path) {
+    return why;
+  }
+  std::vector<std::string> all = {*path};
+  all.insert(all.end(), args.begin(), args.end());
+  const ChildResult r = run_python(python_path(), all);
+  if (r.spawn_error) {
+    return r.spawn_error;
+  }
+  if (exited_ok(r)) {
     return std::nullopt;
   }
-  if (WIFEXITED(status) && WEXITSTATUS(status) == 127) {
-    return "cannot run " + python + " (install python3 and python3-matplotlib, or set " +
-           "DECKHAND_PYTHON)";
-  }
-  std::string msg = last_line(output);
+  std::string msg = last_line(r.output);
   if (msg.empty()) {
-    msg = WIFEXITED(status) ? "exit " + std::to_string(WEXITSTATUS(status)) : "killed by a signal";
+    msg = WIFEXITED(r.status) ? "exit " + std::to_string(WEXITSTATUS(r.status))
+                              : "killed by a signal";
   }
-  return *script + ": " + msg;
+  return *path + ": " + msg;
+}
+
+std::optional<std::string> plot_poses(const std::string& poses_csv, const std::string& truth_csv,
+                                      const std::string& out_dir) {
+  std::vector<std::string> args = {"--poses", poses_csv, "--out", out_dir};
+  if (!truth_csv.empty()) {
+    args.insert(args.end(), {"--truth", truth_csv});
+  }
+  return run_plot_script(kPlotPosesScript, args);
 }
 
 }  // namespace deckhand::replay

@@ -32,8 +32,8 @@ ImuReading ImuModel::sample(const Vehicle& v, double t_s) noexcept {
   ImuReading r;
   r.gyro_B_rad_s =
       v.state().omega_B + gyro_bias_ + e_.gyro_noise_rad_s_rthz * sqrt_rate * gaussian3();
-  r.accel_B_m_s2 =
-      v.specific_force_B() + accel_bias_ + e_.accel_noise_m_s2_rthz * sqrt_rate * gaussian3();
+  r.accel_B_m_s2 = v.specific_force_B() + v.impact_dv_B() * rate_hz_ + accel_bias_ +
+                   e_.accel_noise_m_s2_rthz * sqrt_rate * gaussian3();
   if (e_.vibration_m_s2 > 0.0) {
     // Two-blade rotors: the fundamental at twice the mean rotor speed; amplitude ∝ speed².
     const VehicleParams& p = v.params();
@@ -51,6 +51,12 @@ ImuReading ImuModel::sample(const Vehicle& v, double t_s) noexcept {
                  render::det::sin(vibration_phase_));
   }
   r.attitude_NB = euler_from_rotation(v.state().q_TB.toRotationMatrix());
+  r.attitude_NB.roll_rad += e_.ahrs_tilt_bias_rad.x();
+  r.attitude_NB.pitch_rad += e_.ahrs_tilt_bias_rad.y();
+  if (e_.ahrs_tilt_noise_rad > 0.0) {  // drawn only when asked: the other streams stay as they were
+    r.attitude_NB.roll_rad += e_.ahrs_tilt_noise_rad * gauss_.next();
+    r.attitude_NB.pitch_rad += e_.ahrs_tilt_noise_rad * gauss_.next();
+  }
   return r;
 }
 

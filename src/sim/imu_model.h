@@ -24,12 +24,16 @@ struct ImuErrors {
   // Rotor vibration on the accelerometer: amplitude [m/s²] at the rotors' mean speed (the
   // frequency follows the rotor speed, the amplitude its square).
   double vibration_m_s2 = 0.0;
+  // The device's own attitude solution (what a moving deck's tilt is measured against): a
+  // roll/pitch offset (mounting, the filter's own bias) and white noise per sample.
+  Vec2 ahrs_tilt_bias_rad = Vec2::Zero();
+  double ahrs_tilt_noise_rad = 0.0;
 };
 
 struct ImuReading {
   Vec3 gyro_B_rad_s = Vec3::Zero();
   Vec3 accel_B_m_s2 = Vec3::Zero();
-  EulerZyx attitude_NB;  // the device's own attitude estimate (GX1 0x31): the truth here
+  EulerZyx attitude_NB;  // the device's own attitude estimate (GX1 0x31, MIP Euler)
 };
 
 class ImuModel {

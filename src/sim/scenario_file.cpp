@@ -107,6 +107,20 @@ Scenario read_scenario(TableReader& root, const std::string& dir) {
     e.gyro_bias_rad_s = read_vec3_or(*m, "gyro_bias_rad_s", e.gyro_bias_rad_s, -1.0, 1.0);
     e.accel_bias_m_s2 = read_vec3_or(*m, "accel_bias_m_s2", e.accel_bias_m_s2, -5.0, 5.0);
     e.vibration_m_s2 = m->number_or("vibration_m_s2", e.vibration_m_s2, 0, 50);
+    if (m->has("ahrs_tilt_bias_deg")) {
+      const std::vector<double> b = m->numbers("ahrs_tilt_bias_deg", 2, 2, -10.0, 10.0);
+      e.ahrs_tilt_bias_rad = Vec2(b[0], b[1]) * kScenarioDegToRad;
+    }
+    e.ahrs_tilt_noise_rad = m->number_or("ahrs_tilt_noise_deg", 0.0, 0.0, 10.0) * kScenarioDegToRad;
+    // The unit on the wire (its protocol and baud are the daemon's [imu], in [daemon.imu]).
+    s.gx1_gains.accel_gain_scale =
+        m->number_or("gx1_accel_gain_scale", s.gx1_gains.accel_gain_scale, 100.0, 65535.0);
+    s.gx1_gains.gyro_gain_scale =
+        m->number_or("gx1_gyro_gain_scale", s.gx1_gains.gyro_gain_scale, 100.0, 65535.0);
+    s.mip_accel_range_m_s2 =
+        m->number_or("mip_accel_range_m_s2", s.mip_accel_range_m_s2, 0.0, 2000.0);
+    s.mip_gyro_range_rad_s =
+        m->number_or("mip_gyro_range_rad_s", s.mip_gyro_range_rad_s, 0.0, 100.0);
     m->finish();
   }
   if (auto t = root.optional_table("trainer")) {

@@ -1,5 +1,6 @@
 #include "sim/sim_loop.h"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <stdexcept>
@@ -32,34 +33,34 @@ class Schedule {
   std::int64_t next_ns_ = 0;
 };
 
-// Vision results waiting for their delivery time (capture + latency), oldest first.
-class DeliveryQueue {
+// Values in flight until their due time, oldest first: vision results until capture + latency,
+// IMU samples until their last byte has arrived (what the daemon's reader sees). Bounded: a
+// full queue refuses (the producer's rate over the latency is far below the capacity).
+template <typename T, std::size_t N>
+class TimedQueue {
  public:
-  static constexpr std::size_t kCapacity = 16;
-  bool push(const VisionMeasurement& m, std::int64_t deliver_ns) {
-    if (count_ == kCapacity) {
+  bool push(const T& value, std::int64_t due_ns) {
+    if (count_ == N) {
       return false;
     }
-    Slot& s = slots_[(head_ + count_) % kCapacity];
-    s.m = m;
-    s.deliver_ns = deliver_ns;
+    slots_[(head_ + count_) % N] = Slot{value, due_ns};
     ++count_;
     return true;
   }
-  const VisionMeasurement* due(std::int64_t now_ns) const {
-    return count_ > 0 && slots_[head_].deliver_ns <= now_ns ? &slots_[head_].m : nullptr;
+  const T* due(std::int64_t now_ns) const {
+    return count_ > 0 && slots_[head_].due_ns <= now_ns ? &slots_[head_].value : nullptr;
   }
   void pop() {
-    head_ = (head_ + 1) % kCapacity;
+    head_ = (head_ + 1) % N;
     --count_;
   }
 
  private:
   struct Slot {
-    VisionMeasurement m;
-    std::int64_t deliver_ns = 0;
+    T value;
+    std::int64_t due_ns = 0;
   };
-  std::array<Slot, kCapacity> slots_{};
+  std::array<Slot, N> slots_{};
   std::size_t head_ = 0, count_ = 0;
 };
 
@@ -103,20 +104,27 @@ SimResult run_sim(const SimSettings& s) {
   pipeline::FlightCore core(s.daemon, nullptr);
   Vehicle vehicle(s.vehicle, s.initial);
   ImuModel imu(s.imu, s.imu_rate_hz, s.seed);
+  ImuWireDevice device;
+  device.link = s.daemon.imu;
+  device.gx1_gains = s.gx1_gains;
+  device.mip_accel_range_m_s2 = s.mip_accel_range_m_s2;
+  device.mip_gyro_range_rad_s = s.mip_gyro_range_rad_s;
+  ImuWire wire(device, s.imu_rate_hz);
+  TimedQueue<est::ImuSample, 8> imu_in_flight;
   DeckMotion deck(s.deck);
   render::Renderer renderer(s.camera, s.target);
   std::vector<std::uint8_t> frame(renderer.frame_bytes());
   std::unique_ptr<PoseEstimator> vision = replay::make_estimator(s.camera, s.target, s.estimator);
   StickMapper mapper(s.daemon.ppm);
   TrainerLink link(s.daemon.ppm, s.trainer);
-  DeliveryQueue deliveries;
+  TimedQueue<VisionMeasurement, 16> deliveries;
 
   Schedule imu_due(s.imu_rate_hz), camera_due(s.camera_fps), core_due(s.daemon.ekf.imu_rate_hz),
       ppm_due(1e6 / s.daemon.ppm.frame_period_us);
   const std::int64_t step_ns = ns_of(s.physics_step_s);
   const std::int64_t end_ns = ns_of(s.duration_s);
   const std::int64_t latency_ns = ns_of(s.camera_latency_s);
-  bool occluded = false, stalled = false, imu_out = false;
+  bool occluded = false, stalled = false, imu_out = false, flown = false;
   std::size_t next_event = 0;
   pipeline::CoreCommand command;
   std::uint64_t frame_no = 0;
@@ -146,14 +154,18 @@ SimResult run_sim(const SimSettings& s) {
     if (imu_due.due(t)) {
       imu_due.advance();
       if (!imu_out) {
-        const ImuReading r = imu.sample(vehicle, t_s);
         est::ImuSample sample;
-        sample.t_ns = now;
-        sample.gyro_rad_s = r.gyro_B_rad_s;
-        sample.accel_m_s2 = r.accel_B_m_s2;
-        core.add_imu(sample);
-        ++out.counters.imu_samples;
+        const ImuReading reading = imu.sample(vehicle, t_s);
+        vehicle.clear_impact();
+        if (wire.deliver(reading, now, sample)) {
+          (void)imu_in_flight.push(sample, wire.last().t_arrival_ns);
+        }
       }
+    }
+    while (const est::ImuSample* sample = imu_in_flight.due(now)) {
+      core.add_imu(*sample);
+      imu_in_flight.pop();
+      ++out.counters.imu_samples;
     }
     if (camera_due.due(t)) {
       camera_due.advance();
@@ -167,8 +179,11 @@ SimResult run_sim(const SimSettings& s) {
         req.seed = s.seed * 1'000'003ULL + frame_no;
         req.scene_seed = s.seed;
         req.noise = s.camera_noise;
-        req.exposure_gain = occluded ? 0.0 : 1.0;  // a covered lens: frames without the target
-        renderer.render_into(req, frame);
+        if (occluded) {
+          std::fill(frame.begin(), frame.end(), std::uint8_t{0});  // a covered lens
+        } else {
+          renderer.render_into(req, frame);
+        }
         const VisionMeasurement m =
             vision->process(make_view(frame, format, width, height), frame_no, now);
         ++frame_no;
@@ -189,11 +204,17 @@ SimResult run_sim(const SimSettings& s) {
       ops.land = s.land_at_s >= 0.0 && t_s >= s.land_at_s;
       command = core.step(now, nullptr, ops, true);
       ++out.counters.core_steps;
+      flown = flown || pipeline::FlightCore::flying(command.mode);
+      if (flown && command.mode == flight::FlightMode::kDisarmed) {
+        StickCommand idle = StickCommand::neutral(0.0);  // landed: the pilot closes the throttle
+        link.set_pilot_sticks(idle);
+      }
 
       SimRecord rec;
       rec.t_s = t_s;
       const Pose tb = deck_from_world * pose_of(vs);
       rec.p_true = tb.p;
+      rec.p_level = ds.world_from_deck().R * tb.p;
       rec.att_true = euler_from_rotation(tb.R);
       rec.v_true = deck_from_world.R * vs.v_T;
       const est::NavState& nav = core.nav();
@@ -240,6 +261,17 @@ SimResult run_sim(const SimSettings& s) {
     }
   }
   out.counters.touchdowns = vehicle.touchdowns();
+  out.counters.imu_bytes = wire.stats().bytes;
+  out.level_frame = s.daemon.deck_motion.moving;
+  if (!s.events.empty() && s.events.front().t_s <= s.duration_s) {
+    out.first_event_s = s.events.front().t_s;
+  }
+  for (const SimEvent& e : s.events) {
+    if (e.kind == SimEventKind::kOcclusionStart || e.kind == SimEventKind::kCameraStallStart ||
+        e.kind == SimEventKind::kImuDropoutStart) {
+      out.event_starts_s.push_back(e.t_s);
+    }
+  }
   return out;
 }
 
@@ -248,7 +280,7 @@ double lateral_rms_m(const SimResult& r, double from_s, double to_s) {
   std::size_t n = 0;
   for (const SimRecord& rec : r.records) {
     if (rec.t_s >= from_s && rec.t_s <= to_s) {
-      sum += rec.p_true.x() * rec.p_true.x() + rec.p_true.y() * rec.p_true.y();
+      sum += rec.p_level.x() * rec.p_level.x() + rec.p_level.y() * rec.p_level.y();
       ++n;
     }
   }

@@ -18,6 +18,7 @@
 #include "replay/estimator_factory.h"
 #include "sim/deck_motion.h"
 #include "sim/imu_model.h"
+#include "sim/imu_wire.h"
 #include "sim/trainer_link.h"
 #include "sim/vehicle.h"
 #include "targets/target_file.h"
@@ -48,6 +49,11 @@ struct SimSettings {
   VehicleState initial;  // in the deck frame at rest
   ImuErrors imu;
   double imu_rate_hz = 200.0;
+  // The device on the wire: its protocol, baud and clock come from daemon.imu (the daemon's
+  // own [imu], so device and driver agree); these are the unit's own constants.
+  imu::gx1::Gains gx1_gains;
+  double mip_accel_range_m_s2 = 0.0;  // 0: unlimited
+  double mip_gyro_range_rad_s = 0.0;
   double camera_fps = 30.0;
   double camera_latency_s = 0.05;  // capture (mid-exposure) to delivery to the flight core
   double exposure_s = 0.004;       // motion blur over the exposure
@@ -66,7 +72,8 @@ struct SimSettings {
 // One flight-core cycle: truth, estimate, command.
 struct SimRecord {
   double t_s = 0.0;
-  Vec3 p_true = Vec3::Zero();  // vehicle in the deck frame T [m]
+  Vec3 p_true = Vec3::Zero();   // vehicle in the deck frame T [m]
+  Vec3 p_level = Vec3::Zero();  // ... in the level frame at the deck centre (deck heading)
   EulerZyx att_true;
   Vec3 v_true = Vec3::Zero();
   Vec3 p_est = Vec3::Zero();
@@ -81,9 +88,10 @@ struct SimRecord {
 };
 
 struct SimCounters {
-  std::uint64_t frames = 0;  // exposures rendered
-  std::uint64_t poses = 0;   // with a pose
-  std::uint64_t imu_samples = 0;
+  std::uint64_t frames = 0;       // exposures rendered
+  std::uint64_t poses = 0;        // with a pose
+  std::uint64_t imu_samples = 0;  // delivered to the flight core
+  std::uint64_t imu_bytes = 0;    // on the simulated serial line (0 for protocol "none")
   std::uint64_t core_steps = 0;
   std::uint64_t ppm_frames = 0;
   std::uint64_t touchdowns = 0;
@@ -92,7 +100,10 @@ struct SimCounters {
 struct SimResult {
   std::vector<SimRecord> records;
   SimCounters counters;
-  double touchdown_speed_m_s = 0.0;  // relative to the deck, at the first touchdown
+  double first_event_s = -1.0;         // the first scenario event's time (< 0: none)
+  std::vector<double> event_starts_s;  // each occlusion, stall or dropout's start
+  bool level_frame = false;            // the flight core flew in the level deck frame
+  double touchdown_speed_m_s = 0.0;    // relative to the deck, at the first touchdown
   double touchdown_t_s = -1.0;
   Vec3 touchdown_p = Vec3::Zero();
   EulerZyx touchdown_deck_att;
@@ -101,7 +112,7 @@ struct SimResult {
 // Runs one scenario to its end. Throws std::invalid_argument for settings it cannot run.
 SimResult run_sim(const SimSettings& s);
 
-// RMS of the lateral (x, y) truth error from the target centre over [from_s, to_s].
+// RMS of the lateral (x, y) truth error from the deck centre (level frame) over [from_s, to_s].
 double lateral_rms_m(const SimResult& r, double from_s, double to_s);
 
 }  // namespace deckhand::sim

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "pipeline/flight_core.h"
+
 namespace deckhand::sim {
 namespace {
 
@@ -21,7 +23,25 @@ SimMetrics compute_metrics(const SimResult& r, double from_s, double hover_heigh
   m.to_s = r.records.empty() ? 0.0 : r.records.back().t_s;
   double lat2 = 0.0, h2 = 0.0, yaw2 = 0.0, est2 = 0.0;
   std::size_t n = 0;
+  m.first_event_s = r.first_event_s;
+  bool flown = false, trainer_was_active = false;
   for (const SimRecord& rec : r.records) {
+    const bool lost =
+        rec.mode == flight::FlightMode::kTargetLost || rec.mode == flight::FlightMode::kFailsafe;
+    if (lost) {
+      m.lost_lateral_max_m = std::max(m.lost_lateral_max_m, lateral(rec.p_level));
+    }
+    if (m.first_lost_s >= 0.0 && m.reacquired_s < 0.0 && rec.mode == flight::FlightMode::kHover) {
+      m.reacquired_s = rec.t_s;
+    }
+    flown = flown || pipeline::FlightCore::flying(rec.mode);
+    if (flown && m.first_handback_s < 0.0 && rec.mode == flight::FlightMode::kStandby) {
+      m.first_handback_s = rec.t_s;
+    }
+    trainer_was_active = trainer_was_active || rec.trainer_active;
+    if (trainer_was_active && m.trainer_released_s < 0.0 && !rec.trainer_active) {
+      m.trainer_released_s = rec.t_s;
+    }
     if (m.first_hover_s < 0.0 && rec.mode == flight::FlightMode::kHover) {
       m.first_hover_s = rec.t_s;
     }
@@ -31,7 +51,7 @@ SimMetrics compute_metrics(const SimResult& r, double from_s, double hover_heigh
     if (m.first_lost_s < 0.0 && rec.mode == flight::FlightMode::kTargetLost) {
       m.first_lost_s = rec.t_s;
     }
-    const double e = lateral(rec.p_true);
+    const double e = lateral(rec.p_level);
     if (e >= kSettledM) {
       m.settle_s = -1.0;
     } else if (m.settle_s < 0.0) {
@@ -43,11 +63,11 @@ SimMetrics compute_metrics(const SimResult& r, double from_s, double hover_heigh
     ++n;
     lat2 += e * e;
     m.lateral_max_m = std::max(m.lateral_max_m, e);
-    const double dz = rec.p_true.z() + hover_height_m;
+    const double dz = rec.p_level.z() + hover_height_m;
     h2 += dz * dz;
     const double dy = wrap_pi(rec.att_true.yaw_rad);
     yaw2 += dy * dy;
-    const double de = lateral(rec.p_est - rec.p_true);
+    const double de = lateral(rec.p_est - (r.level_frame ? rec.p_level : rec.p_true));
     est2 += de * de;
   }
   if (n > 0) {
@@ -59,6 +79,18 @@ SimMetrics compute_metrics(const SimResult& r, double from_s, double hover_heigh
   }
   if (!r.records.empty()) {
     m.final_mode = r.records.back().mode;
+  }
+  // From the start of the event that led to it: the latest one before the failsafe.
+  double first_failsafe = -1.0;
+  for (double t : {m.first_failsafe_s, m.first_handback_s}) {
+    if (t >= 0.0 && (first_failsafe < 0.0 || t < first_failsafe)) {
+      first_failsafe = t;
+    }
+  }
+  for (double start : r.event_starts_s) {
+    if (first_failsafe >= start) {
+      m.time_to_failsafe_s = first_failsafe - start;
+    }
   }
   return m;
 }
@@ -81,6 +113,14 @@ std::string format_metrics(const SimMetrics& m, const SimResult& r) {
   add("first_hover", m.first_hover_s, "s");
   add("first_target_lost", m.first_lost_s, "s");
   add("first_failsafe", m.first_failsafe_s, "s");
+  if (m.first_event_s >= 0.0) {
+    add("first_event", m.first_event_s, "s");
+    add("time_to_failsafe", m.time_to_failsafe_s, "s (from the event before FAILSAFE/hand-back)");
+    add("reacquired", m.reacquired_s, "s (first HOVER after TARGET_LOST)");
+    add("lost_lateral_max", m.lost_lateral_max_m * 100.0, "cm (while lost or in failsafe)");
+    add("first_handback", m.first_handback_s, "s");
+    add("trainer_released", m.trainer_released_s, "s");
+  }
   std::snprintf(line, sizeof line, "final_mode             %s\n", flight::to_string(m.final_mode));
   out += line;
   if (r.touchdown_t_s >= 0.0) {
@@ -103,19 +143,21 @@ std::string records_csv(const SimResult& r) {
   std::string out =
       "t_s,x_m,y_m,z_m,roll_rad,pitch_rad,yaw_rad,vx_m_s,vy_m_s,vz_m_s,x_est_m,y_est_m,z_est_m,"
       "roll_est_rad,pitch_est_rad,yaw_est_rad,nav_status,mode,command_valid,trainer_active,"
-      "collective,roll_stick,pitch_stick,yaw_stick,deck_heave_m,deck_roll_rad,deck_pitch_rad\n";
+      "collective,roll_stick,pitch_stick,yaw_stick,deck_heave_m,deck_roll_rad,deck_pitch_rad,"
+      "x_level_m,y_level_m,z_level_m\n";
   char line[512];
   for (const SimRecord& q : r.records) {
     std::snprintf(line, sizeof line,
                   "%.3f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,"
-                  "%u,%s,%d,%d,%.5f,%.5f,%.5f,%.5f,%.6f,%.6f,%.6f\n",
+                  "%u,%s,%d,%d,%.5f,%.5f,%.5f,%.5f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f\n",
                   q.t_s, q.p_true.x(), q.p_true.y(), q.p_true.z(), q.att_true.roll_rad,
                   q.att_true.pitch_rad, q.att_true.yaw_rad, q.v_true.x(), q.v_true.y(),
                   q.v_true.z(), q.p_est.x(), q.p_est.y(), q.p_est.z(), q.att_est.roll_rad,
                   q.att_est.pitch_rad, q.att_est.yaw_rad, static_cast<unsigned>(q.nav_status),
                   flight::to_string(q.mode), q.command_valid ? 1 : 0, q.trainer_active ? 1 : 0,
                   q.sticks.collective, q.sticks.roll, q.sticks.pitch, q.sticks.yaw, q.deck_heave_m,
-                  q.deck_att.roll_rad, q.deck_att.pitch_rad);
+                  q.deck_att.roll_rad, q.deck_att.pitch_rad, q.p_level.x(), q.p_level.y(),
+                  q.p_level.z());
     out += line;
   }
   return out;

@@ -10,7 +10,8 @@ namespace deckhand::sim {
 
 struct SimMetrics {
   double from_s = 0.0, to_s = 0.0;  // window of the hover figures
-  double lateral_rms_m = 0.0;       // truth, from the target centre
+  // Truth, in the level frame at the deck centre (= the deck frame on a still, level deck).
+  double lateral_rms_m = 0.0;  // from the deck centre's vertical
   double lateral_max_m = 0.0;
   double height_rms_m = 0.0;  // truth, from the hover height
   double yaw_rms_rad = 0.0;
@@ -20,6 +21,13 @@ struct SimMetrics {
   double first_hover_s = -1.0;     // first cycle in HOVER
   double first_failsafe_s = -1.0;  // first cycle in FAILSAFE
   double first_lost_s = -1.0;      // first cycle in TARGET_LOST
+  // The failsafe scenarios: what the first sensor event led to, and when.
+  double first_event_s = -1.0;       // the scenario's first occlusion, stall or dropout
+  double first_handback_s = -1.0;    // first STANDBY after deckhand had flown
+  double time_to_failsafe_s = -1.0;  // the event that led to it → FAILSAFE or hand-back
+  double reacquired_s = -1.0;        // first HOVER after the first TARGET_LOST
+  double lost_lateral_max_m = 0.0;   // truth, while TARGET_LOST or FAILSAFE
+  double trainer_released_s = -1.0;  // first cycle the transmitter went back to the pilot
   flight::FlightMode final_mode = flight::FlightMode::kDisarmed;
 };
 

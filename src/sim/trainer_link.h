@@ -34,6 +34,8 @@ class TrainerLink {
   void push(const ChannelFrame& frame, std::int64_t t_ns) noexcept;
   // The sticks the vehicle obeys at t_ns (call with non-decreasing times).
   StickCommand sticks_at(std::int64_t t_ns) noexcept;
+  // What the pilot holds from now on (after a landing: the throttle closed).
+  void set_pilot_sticks(const StickCommand& s) noexcept { p_.pilot_sticks = s; }
   // Whether the last sticks_at() came from deckhand (trainer) rather than the pilot.
   bool trainer_active() const noexcept { return trainer_active_; }
   std::uint64_t frames() const noexcept { return frames_; }

@@ -202,6 +202,7 @@ void Vehicle::step(const StickCommand& sticks, double dt, const Vec3& wind_T,
     // Touchdown: the skids stop it; the attitude settles to the surface (level, yaw kept).
     touchdown_speed_ = s_.v_T.z();
     ++touchdowns_;
+    impact_dv_B_ -= s_.q_TB.toRotationMatrix().transpose() * s_.v_T;
     const EulerZyx e = euler_from_rotation(s_.q_TB.toRotationMatrix());
     s_.q_TB = Eigen::Quaterniond(rotation_from_euler({0.0, 0.0, e.yaw_rad}));
     s_.p_TB.z() = ground_z_m;

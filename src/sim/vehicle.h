@@ -84,6 +84,12 @@ class Vehicle {
   // Vertical speed [m/s, down positive] at the last touchdown; 0 before any.
   double touchdown_speed_m_s() const noexcept { return touchdown_speed_; }
   std::uint64_t touchdowns() const noexcept { return touchdowns_; }
+  // The velocity change [m/s, B] of the contacts since the last clear_impact(): the skids stop
+  // the vehicle within a physics step, an impulse that an accelerometer (which reports the
+  // mean over its sample period) sees as a jolt of Δv / period. Without it the IMU could not
+  // tell a touchdown from a hover, and neither could the estimator.
+  const Vec3& impact_dv_B() const noexcept { return impact_dv_B_; }
+  void clear_impact() noexcept { impact_dv_B_.setZero(); }
 
   // The rotor thrusts [N] (front, right, back, left) that the vehicle's mixer asks for to make
   // total thrust `thrust_n` and body torques `torque_nm`, each within [0, max/4].
@@ -101,6 +107,7 @@ class Vehicle {
   Vec3 specific_force_B_;
   double touchdown_speed_ = 0.0;
   std::uint64_t touchdowns_ = 0;
+  Vec3 impact_dv_B_ = Vec3::Zero();
 };
 
 // The rigid body's derivatives (the paper's model in full): linear acceleration in T and angular

@@ -80,6 +80,8 @@ std::size_t SerialImuSource::poll(std::span<est::ImuSample> out, int timeout_ms)
     out[i].t_ns = buffer_[i].t_ns;
     out[i].gyro_rad_s = buffer_[i].gyro_B_rad_s;
     out[i].accel_m_s2 = buffer_[i].accel_B_m_s2;
+    out[i].has_attitude = buffer_[i].has_attitude;
+    out[i].attitude = buffer_[i].attitude_NB;
   }
   return m;
 }

@@ -159,6 +159,34 @@ TEST(StepResponse, ZIntegralRemovesAConstantDisturbance) {
   EXPECT_NEAR(m.p(2), -0.6, 0.005);
 }
 
+// An estimated attitude a little off true level (on a moving deck the level frame rests on the
+// IMU's own attitude solution): the lead alone holds a standing error of g·offset/K; the
+// optional xy integral takes it out.
+double xy_standing_error(double ki_per_s3) {
+  VehicleModel m;
+  ControlConfig c;
+  c.xy_ki_per_s3 = ki_per_s3;
+  m.config = c;
+  LandingController ctl(c);
+  ctl.reset(m.nav(0), StickCommand::neutral(c.hover_collective));
+  const Setpoint sp = hover_at(Vec3(0.0, 0.0, -0.6));
+  const double offset = deg_to_rad(0.35);    // what the estimate reads above the truth
+  for (std::int64_t k = 0; k < 8000; ++k) {  // 40 s
+    est::NavState nav = m.nav(k * 5'000'000);
+    nav.attitude.roll_rad += offset;
+    nav.R_TB = rotation_from_euler(nav.attitude);
+    m.step(ctl.step(nav, sp), 0.005);
+  }
+  return std::hypot(m.p(0), m.p(1));
+}
+
+TEST(StepResponse, XyIntegralRemovesAnAttitudeOffset) {
+  const double expected = 9.80665 * deg_to_rad(0.35) / ControlConfig{}.position.gain;
+  const double lead_only = xy_standing_error(0.0);
+  EXPECT_NEAR(lead_only, expected, 0.2 * expected);  // ≈ 5 cm
+  EXPECT_LT(xy_standing_error(0.3), 0.003);
+}
+
 TEST(Limits, LargeStepRespectsTiltStickAndSlewLimits) {
   ControlConfig c;
   c.max_tilt_rad = deg_to_rad(10.0);

@@ -8,3 +8,7 @@ deckhand_add_test(NAME test_estimation_consistency
   SOURCES test_consistency.cpp
   LIBS deckhand_estimation
   LABELS unit slow)
+# The moving deck's tilt: levelling, interpolation, prediction (src/estimation/deck_observer).
+deckhand_add_test(NAME test_deck_observer
+  SOURCES test_deck_observer.cpp
+  LIBS deckhand_estimation deckhand_alloc_counter)

@@ -87,6 +87,22 @@ est::NavState tracking_nav(std::int64_t t_ns, double height_m) {
 
 constexpr std::int64_t kStep = 5'000'000;  // 200 Hz
 
+// Steps `fm` engaged at 200 Hz for `s` seconds, with or without vision fixes.
+auto vision_gaps(FlightModeMachine& fm, est::NavState& nav) {
+  return [&fm, &nav, t = std::int64_t{0}](double s, bool vision) mutable {
+    FlightInputs in;
+    in.engage_request = true;
+    for (int k = 0; k < static_cast<int>(s * 200); ++k) {
+      t += kStep;
+      in.t_ns = nav.t_ns = t;
+      if (vision) {
+        nav.t_last_vision_ns = t;
+      }
+      fm.step(in, nav);
+    }
+  };
+}
+
 class Scenario : public ::testing::Test {
  protected:
   void run_for(double seconds, const std::function<void(FlightInputs&, est::NavState&)>& f) {
@@ -169,20 +185,8 @@ TEST_F(Scenario, FullLandingSequence) {
 
 TEST_F(Scenario, LostCoastsThenFailsafeThenReacquires) {
   FlightModeMachine fm(config_, true, nullptr, M::kHover);
-  FlightInputs in;
-  in.engage_request = true;
   est::NavState nav = tracking_nav(0, 0.6);
-  std::int64_t t = 0;
-  auto advance = [&](double s, bool vision) {
-    for (int k = 0; k < static_cast<int>(s * 200); ++k) {
-      t += kStep;
-      in.t_ns = nav.t_ns = t;
-      if (vision) {
-        nav.t_last_vision_ns = t;
-      }
-      fm.step(in, nav);
-    }
-  };
+  auto advance = vision_gaps(fm, nav);
   advance(config_.lost_after_s - 0.05, false);
   EXPECT_EQ(fm.mode(), M::kHover);  // a short gap is coasted through silently
   advance(0.1, false);
@@ -194,6 +198,28 @@ TEST_F(Scenario, LostCoastsThenFailsafeThenReacquires) {
   advance(config_.lock_time_s + 0.05, true);
   EXPECT_EQ(fm.mode(), M::kHover);
   EXPECT_STREQ(fm.last_transition().reason, "target reacquired");
+}
+
+// Vision back before the coast time is up: the reacquisition gets lock_time_s to confirm, so a
+// one-second occlusion ends in HOVER, not in the failsafe — but a fix that never locks (here
+// too uncertain) does not hold off the failsafe past coast + lock time.
+TEST_F(Scenario, ReacquisitionBegunWhileCoastingLocksBeforeTheFailsafe) {
+  FlightModeMachine fm(config_, true, nullptr, M::kHover);
+  est::NavState nav = tracking_nav(0, 0.6);
+  auto advance = vision_gaps(fm, nav);
+  advance(config_.lost_after_s + 0.05, false);
+  ASSERT_EQ(fm.mode(), M::kTargetLost);
+  advance(config_.coast_time_s - 0.2, false);  // vision back 0.15 s before the coast time ends
+  advance(config_.lock_time_s + 0.05, true);
+  EXPECT_EQ(fm.mode(), M::kHover);
+  EXPECT_STREQ(fm.last_transition().reason, "target reacquired");
+
+  advance(config_.lost_after_s + 0.05, false);
+  ASSERT_EQ(fm.mode(), M::kTargetLost);
+  nav.sigma_p_m.setConstant(10.0 * config_.lock_sigma_m);  // tracked, never confident
+  advance(config_.coast_time_s - 0.2, false);
+  advance(config_.lock_time_s + 0.3, true);
+  EXPECT_EQ(fm.mode(), M::kFailsafe);
 }
 
 // The IMU going quiet while deckhand flies hands the vehicle back to the pilot at once (there is

@@ -1,5 +1,6 @@
 # The closed-loop simulator's models (issue 9).
 deckhand_add_test(NAME test_sim SOURCES test_vehicle.cpp test_imu_deck.cpp test_trainer_link.cpp
+  test_imu_wire.cpp
   LIBS deckhand_sim deckhand_alloc_counter)
 # The loop: the flight core flying the simulated vehicle by the rendered camera (seconds of
 # rendering per case: slow).
@@ -7,3 +8,12 @@ deckhand_add_test(NAME test_sim_loop SOURCES test_sim_loop.cpp LIBS deckhand_sim
   TIMEOUT 600)
 deckhand_add_cli_test(NAME sim_cli SCRIPT sim_cli.cmake DIR sim_cli LABELS integration slow
                       TIMEOUT 600)
+# --plot through tools/plot-sim.py (needs python3-matplotlib, tools/deps/recording.txt).
+deckhand_add_cli_test(NAME sim_plot SCRIPT sim_plot.cmake DIR sim_plot LABELS integration slow
+                      TIMEOUT 600)
+# The failsafe scenarios (target loss, camera stall, IMU dropout, noisy IMU) from their files.
+deckhand_add_test(NAME test_sim_scenarios SOURCES test_sim_scenarios.cpp LIBS deckhand_sim
+  LABELS unit slow TIMEOUT 600)
+# The moving deck on H-1: hover over the pitching deck, landing in a predicted lull.
+deckhand_add_test(NAME test_sim_deck SOURCES test_sim_deck.cpp LIBS deckhand_sim
+  LABELS unit slow TIMEOUT 900)

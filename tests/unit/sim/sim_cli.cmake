@@ -1,7 +1,7 @@
 # `deckhand sim` as a user runs it: the bundled hover-moire scenario shortened to 3 s → exit 0,
 # the metrics printed (HOVER reached), a CSV with one row per flight-core cycle (200 Hz) that a
 # second run reproduces byte for byte; a scenario with an unknown key → exit 2 and one line
-# naming the file, line and key.
+# naming the file, line and key; a CSV that cannot be written → exit 1 naming it and the reason.
 # Arguments: -DDECKHAND=binary -DEMULATOR (may be empty) -DDIR=work dir -DSRC=source tree
 file(MAKE_DIRECTORY ${DIR})
 set(scenario ${SRC}/config/scenarios/hover-moire.toml)
@@ -24,8 +24,8 @@ if(NOT h1 STREQUAL h2)
 endif()
 file(STRINGS ${DIR}/run1.csv rows)
 list(LENGTH rows n)
-if(NOT n EQUAL 602)  # header + 601 cycles (0 .. 3 s at 200 Hz)
-  message(FATAL_ERROR "${n} CSV lines, expected 602")
+if(NOT n EQUAL 302)  # header + 301 cycles (0 .. 3 s at the scenario's 100 Hz [daemon.ekf] rate)
+  message(FATAL_ERROR "${n} CSV lines, expected 302")
 endif()
 
 file(READ ${scenario} text)
@@ -37,4 +37,13 @@ execute_process(COMMAND ${EMULATOR} ${DECKHAND} sim --scenario ${DIR}/typo.toml
 string(STRIP "${err}" err)
 if(NOT rc EQUAL 2 OR NOT err MATCHES "typo.toml:[0-9]+.*fsp" OR err MATCHES "\n")
   message(FATAL_ERROR "unknown key: exit ${rc}, stderr '${err}'")
+endif()
+
+execute_process(COMMAND ${EMULATOR} ${DECKHAND} sim --scenario ${scenario} --duration 0.5
+                        --csv ${DIR}/no_such_dir/run.csv
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+string(STRIP "${err}" err)
+if(NOT rc EQUAL 1 OR err MATCHES "\n"
+   OR NOT err MATCHES "no_such_dir/run.csv: cannot create [^ ]*run.csv.partial: No such file")
+  message(FATAL_ERROR "unwritable CSV: exit ${rc}, stderr '${err}'")
 endif()

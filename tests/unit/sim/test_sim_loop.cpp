@@ -67,6 +67,8 @@ TEST(ScenarioFile, HoverMoireScenarioReadsAsWritten) {
   EXPECT_DOUBLE_EQ(sc.settings.daemon.flight.hover_height_m, 0.5);
   EXPECT_TRUE(sc.settings.daemon.realtime.bench_mode);
   EXPECT_DOUBLE_EQ(sc.metrics_from_s, 10.0);
+  EXPECT_EQ(sc.settings.daemon.imu.protocol, imu::ImuProtocol::kGx1);  // bytes on the wire
+  EXPECT_DOUBLE_EQ(sc.settings.imu_rate_hz, 100.0);
 }
 
 TEST(ScenarioFile, UnknownKeyIsAnErrorNamingFileAndKey) {
