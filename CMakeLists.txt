@@ -40,7 +40,7 @@ endif()
 # Host-only extras: OpenCV as an independent numerical reference in tests, Google Benchmark.
 set(DECKHAND_HAVE_OPENCV OFF)
 if(NOT CMAKE_CROSSCOMPILING AND DECKHAND_TESTS)
-  find_package(OpenCV QUIET COMPONENTS core imgproc calib3d)
+  find_package(OpenCV QUIET COMPONENTS core imgproc calib3d imgcodecs)
   if(OpenCV_FOUND)
     set(DECKHAND_HAVE_OPENCV ON)
   endif()

@@ -3,6 +3,10 @@
 // frame (goal < 5 ms) when tracking, when acquiring from scratch, and the corners baseline.
 #include <benchmark/benchmark.h>
 
+#include <cmath>
+
+#include "geometry/camera_file.h"
+#include "render/renderer.h"
 #include "scenarios.h"
 #include "vision/hmarker/edlines.h"
 #include "vision/hmarker/histogram_threshold.h"
@@ -101,6 +105,69 @@ void BM_CornersBaseline(benchmark::State& state) {
   run_estimator(state, s);
 }
 BENCHMARK(BM_CornersBaseline)->Arg(0)->Arg(2)->Unit(benchmark::kMillisecond);
+
+// Marker-free H-1 decks with clutter: nothing verifies, so every stage runs, the small-marker
+// search (upsampled patches of H-shaped blobs) included — the cost of a frame while lost.
+void BM_EstimatorMarkerFree(benchmark::State& state) {
+  static const std::vector<std::vector<std::uint8_t>> imgs = [] {
+    test::Scenes scenes{DECKHAND_SOURCE_DIR};
+    std::vector<std::vector<std::uint8_t>> v;
+    for (const auto& fr : test::make_sequence(test::Condition::kMarkerFree, 12, 78, scenes.target,
+                                              scenes.camera.model)) {
+      v.push_back(scenes.render(fr));
+    }
+    return v;
+  }();
+  HMarkerSettings s;
+  s.detector.small.enabled = state.range(0) != 0;
+  HMarkerEstimator est(frames().scenes.camera, frames().scenes.target, s);
+  std::size_t i = 0, found = 0;
+  for (auto _ : state) {
+    const auto m = est.process(make_view(imgs[i % imgs.size()], PixelFormat::kGrey, 752, 480), i,
+                               static_cast<std::int64_t>(i) * 50'000'000);
+    found += m.ok();
+    ++i;
+  }
+  state.counters["found"] = double(found) / double(i);
+}
+BENCHMARK(BM_EstimatorMarkerFree)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
+// The 5 cm printed helipad of the real photographs under its Pi camera (640×480) at 1.1–1.9 m:
+// an H of 15–30 px, found only by the small-marker search. Arg 1: tracking, 0: acquiring.
+void BM_SmallMarker(benchmark::State& state) {
+  static const CameraFile cam = load_camera_file(std::string(DECKHAND_SOURCE_DIR) +
+                                                 "/config/cameras/helipad-yolo-picam.toml");
+  static const TargetFile tf = load_target_file(std::string(DECKHAND_SOURCE_DIR) +
+                                                "/config/targets/helipad-yolo-octagon.toml");
+  static const std::vector<std::vector<std::uint8_t>> imgs = [] {
+    render::Renderer r(cam, tf);
+    std::vector<std::vector<std::uint8_t>> v;
+    for (int i = 0; i < 24; ++i) {
+      render::RenderRequest q;
+      const double h = 1.5 + 0.4 * std::sin(0.26 * i);
+      q.target_from_body.R = rotation_from_euler({0.05 * std::sin(0.3 * i), 0.04, 0.02 * i});
+      q.target_from_body.p = q.target_from_body.R * Vec3(0.1 * std::sin(0.2 * i), 0.05, -h);
+      q.seed = 100 + static_cast<std::uint64_t>(i);
+      q.h.paint_dn = 200;
+      q.h.deck_dn = 55;
+      q.h.clutter_count = 6;
+      v.push_back(r.render(q));
+    }
+    return v;
+  }();
+  HMarkerSettings s;
+  s.detector.tracking = state.range(0) != 0;
+  HMarkerEstimator est(cam, std::get<HMarkerTarget>(tf.target), s);
+  std::size_t i = 0, found = 0;
+  for (auto _ : state) {
+    const auto m = est.process(make_view(imgs[i % imgs.size()], PixelFormat::kGrey, 640, 480), i,
+                               static_cast<std::int64_t>(i) * 50'000'000);
+    found += m.ok();
+    ++i;
+  }
+  state.counters["found"] = double(found) / double(i);
+}
+BENCHMARK(BM_SmallMarker)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace deckhand::hmarker

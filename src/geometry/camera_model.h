@@ -59,6 +59,9 @@ class CameraModel {
     height_ = height;
   }
   void set_pixel_format(PixelFormat f) noexcept { format_ = f; }
+  // Replaces the pixel grid (a crop or a resampled patch of the same lens: the distortion,
+  // which acts on normalised coordinates, is unchanged).
+  void set_intrinsics(const Intrinsics& k) noexcept { k_ = k; }
 
  private:
   std::string name_;

@@ -36,6 +36,7 @@ enum VisionFlag : std::uint32_t {
   kFlagLightMissing = 1u << 8,        // fewer than all feature lights found
   kFlagReconstructed = 1u << 9,       // occluded features reconstructed from the model
   kFlagNotBimodal = 1u << 10,         // histogram threshold fell back
+  kFlagRingOnly = 1u << 11,           // H not seen: pose from its ring (yaw held, not measured)
 };
 // A pose with any of these has a yaw that was (or could be) 180° off: filters must not read a
 // half-turn innovation as a real one.

@@ -10,9 +10,14 @@ deckhand_library(deckhand_vision_hmarker
   edge_refine.cpp
   cascade.cpp
   corner_baseline.cpp
+  small_marker.cpp
   hmarker_detector.cpp
+  ring_cue.cpp
   hmarker_settings.cpp
   hmarker_estimator.cpp
+  cascade_calibration.cpp
 )
 target_link_libraries(deckhand_vision_hmarker PUBLIC deckhand_vision deckhand_geometry
                       deckhand_targets deckhand_core)
+# Cascade calibration on renders: a library of its own (it needs the renderer; this one must not).
+add_subdirectory(calibration)

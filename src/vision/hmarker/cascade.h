@@ -10,8 +10,9 @@
 //   layer 4  connectivity/perpendicularity chains — done by the identifier on the ROI's
 //            segments (h_identify.h), which also numbers the vertices.
 // The curves are a/(h + b) + c, the form of eqs. 3–5. The defaults are Lin et al.'s fits; other
-// constants come from the estimator's config ([hmarker.cascade] or cascade_file). The
-// calibration command that would re-derive them on renders is not built yet (docs/hmarker.md).
+// constants come from the estimator's config ([hmarker.cascade] or cascade_file), e.g. a file
+// that `deckhand hmarker calibrate` measured on renders for a camera and target
+// (cascade_calibration.h; docs/hmarker.md, "Calibration").
 // Without an altitude estimate the cascade runs for each altitude hypothesis of the operating
 // envelope.
 //

@@ -3,6 +3,8 @@
 #include <Eigen/Cholesky>
 #include <cmath>
 
+#include "vision/hmarker/irls.h"
+
 namespace deckhand::hmarker {
 
 namespace {
@@ -132,9 +134,7 @@ double EdgeRefiner::iterate(PlanarPose& pose, bool tukey, Mat6* info, double* si
   const Vec3& t = pose.t_CT;
   const double r3t = r3.dot(t);
   const Vec3 r3xt = r3.cross(t);
-  Mat6 JtJ = Mat6::Zero();
-  Vec6 Jtr = Vec6::Zero();
-  double wr2 = 0, wsum = 0;
+  WeightedNormalEquations<6> ne;
   for (EdgeSample& s : samples_) {
     const Vec3 d(s.xn.x(), s.xn.y(), 1.0);
     const double r3d = r3.dot(d);
@@ -171,38 +171,24 @@ double EdgeRefiner::iterate(PlanarPose& pose, bool tukey, Mat6* info, double* si
     }
     res *= double(s.scale);
     J *= double(s.scale);
-    const double a = std::abs(res);
-    double w;
-    if (tukey) {
-      const double u = a / params_.tukey_px;
-      w = u < 1 ? (1 - u * u) * (1 - u * u) : 0.0;
-    } else {
-      w = a <= params_.huber_px ? 1.0 : params_.huber_px / a;
-    }
-    s.weight = static_cast<float>(w);
+    s.weight = static_cast<float>(ne.add(J, res, tukey, params_.huber_px, params_.tukey_px));
     s.residual_px = static_cast<float>(res);
-    if (w > 0) {
-      JtJ.selfadjointView<Eigen::Lower>().rankUpdate(J, w);
-      Jtr += w * res * J;
-      wr2 += w * res * res;
-      wsum += w;
-    }
   }
-  JtJ = JtJ.selfadjointView<Eigen::Lower>();
+  ne.done();
   if (info) {
-    *info = JtJ;
+    *info = ne.JtJ;
   }
   if (sigma) {
-    *sigma = wsum > 0 ? std::sqrt(wr2 / wsum) : 0;
+    *sigma = ne.sigma();
   }
-  if (wsum < 12) {
+  if (ne.wsum < 12) {
     return -1;
   }
-  Mat6 A = JtJ;
+  Mat6 A = ne.JtJ;
   for (int k = 0; k < 6; ++k) {
     A(k, k) += 1e-9 * std::max(A(k, k), 1e-9);
   }
-  const Vec6 delta = A.ldlt().solve(-Jtr);
+  const Vec6 delta = A.ldlt().solve(-ne.Jtr);
   if (!delta.allFinite()) {
     return -1;
   }

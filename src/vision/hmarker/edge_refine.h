@@ -77,6 +77,11 @@ class EdgeRefiner {
   RefineResult refine(const EdLinesDetector& planes, const PlanarPose& initial);
 
   const EdgeRefineParams& params() const noexcept { return params_; }
+  // The pixel grid of the next refine() (a resampled patch of the same lens).
+  void set_pixel_grid(const Intrinsics& k, int width, int height) noexcept {
+    camera_.set_intrinsics(k);
+    camera_.set_size(width, height);
+  }
   const BoundedVector<EdgeSample>& samples() const noexcept { return samples_; }
 
  private:

@@ -75,6 +75,12 @@ class EdLinesDetector {
                      bool fine = false);
 
   const EdLinesParams& params() const noexcept { return params_; }
+  // Edge thresholds for the next detect(): an image upsampled k× has k× weaker gradients per
+  // pixel (the small-marker search, small_marker.h). The validation tables do not depend on them.
+  void set_thresholds(int gradient, int anchor) noexcept {
+    params_.gradient_threshold = gradient;
+    params_.anchor_threshold = anchor;
+  }
   const EdLinesStats& stats() const noexcept { return stats_; }
   int min_length_px(bool fine = false) const noexcept {
     return fine ? fine_.min_length : full_.min_length;

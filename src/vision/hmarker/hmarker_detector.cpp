@@ -50,7 +50,21 @@ HMarkerDetector::HMarkerDetector(const CameraModel& camera, const HModel& model,
       roi_segments_(HIdentifier::kMaxSegments),
       features_(params.edlines.max_segments),
       clusters_(64),
-      candidates_(static_cast<std::size_t>(std::max(params.identify.max_hypotheses, 1)) + 4) {}
+      candidates_(static_cast<std::size_t>(std::max(params.identify.max_hypotheses, 1)) + 4) {
+  if (params.small.enabled) {
+    small_ = std::make_unique<SmallMarkerSearch>(camera, model, params);
+  }
+}
+
+void HMarkerDetector::set_pixel_grid(const Intrinsics& k, int width, int height,
+                                     int gradient_threshold, int anchor_threshold,
+                                     double max_sigma_px) noexcept {
+  camera_.set_intrinsics(k);
+  camera_.set_size(width, height);
+  refiner_.set_pixel_grid(k, width, height);
+  edlines_.set_thresholds(gradient_threshold, anchor_threshold);
+  params_.verify.max_sigma_px = max_sigma_px;
+}
 
 void HMarkerDetector::find_segments(const ImageView& grey, PixelRect roi) {
   edlines_.detect(grey, roi, segments_);
@@ -78,6 +92,24 @@ void HMarkerDetector::find_segments(const ImageView& grey, PixelRect roi) {
     q.source = static_cast<std::int32_t>(i);
     ideal_.push_back(q);
   }
+}
+
+PixelRect HMarkerDetector::predicted_h_box(const PlanarPose& pose) const {
+  double x0 = 1e9, y0 = 1e9, x1 = -1e9, y1 = -1e9;
+  for (const Vec2& v : model_.vertex) {
+    const auto u = camera_.project(pose.R_CT * Vec3(v.x(), v.y(), 0) + pose.t_CT);
+    if (!u) {
+      return {};
+    }
+    x0 = std::min(x0, u->x());
+    y0 = std::min(y0, u->y());
+    x1 = std::max(x1, u->x());
+    y1 = std::max(y1, u->y());
+  }
+  return PixelRect{static_cast<int>(std::floor(x0 + 0.5)), static_cast<int>(std::floor(y0 + 0.5)),
+                   static_cast<int>(std::floor(x1 + 0.5)) + 1,
+                   static_cast<int>(std::floor(y1 + 0.5)) + 1}
+      .clipped(camera_.width(), camera_.height());
 }
 
 PixelRect HMarkerDetector::predicted_roi(const PlanarPose& pose) const {
@@ -198,7 +230,7 @@ bool HMarkerDetector::finish(const ImageView& grey, const PnpResult& pnp, const 
     const double sa = a.ok ? a.inliers_h + a.inliers_ring : -1;
     const double sb = b.ok ? b.inliers_h + b.inliers_ring : -1;
     const bool tie =
-        std::abs(sa - sb) <= 0.02 * std::max(sa, sb) &&
+        std::abs(sa - sb) <= params_.branch_tie_share * std::max(sa, sb) &&
         Eigen::AngleAxisd(a.pose.R_CT.transpose() * b.pose.R_CT).angle() > deg_to_rad(0.3);
     if (tie && prior.valid) {
       const double ca = (prior.pose.R_CT.transpose() * a.pose.R_CT).trace();
@@ -326,6 +358,16 @@ const Detection& HMarkerDetector::detect(const ImageView& grey, const DetectPrio
   const Intrinsics& k = camera_.intrinsics();
   Mat3 K;
   K << k.fx, 0, k.cx, 0, k.fy, k.cy, 0, 0, 1;
+  if (params_.tracking && prior.valid && small_) {
+    // A small H is tracked in its own upsampled patch: at frame scale it would fail first.
+    const PixelRect hbox = predicted_h_box(prior.pose);
+    if (!hbox.empty() && std::max(hbox.width(), hbox.height()) < params_.small.track_below_px &&
+        small_->search_region(grey, hbox, prior, r, 0.3)) {
+      r.path = DetectPath::kTracking;
+      r.zoom = small_->stats().zoom;
+      return r;
+    }
+  }
   if (params_.tracking && prior.valid) {
     const PixelRect roi = predicted_roi(prior.pose);
     if (!roi.empty()) {
@@ -425,6 +467,11 @@ const Detection& HMarkerDetector::detect(const ImageView& grey, const DetectPrio
     best.identified = r.identified;
     r = best;
     r.path = path;
+    return r;
+  }
+  if (small_ && small_->search(grey, prior, r)) {
+    r.path = DetectPath::kSmall;
+    r.zoom = small_->stats().zoom;
   }
   return r;
 }

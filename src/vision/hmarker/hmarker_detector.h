@@ -13,6 +13,7 @@
 // allocates nothing.
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <optional>
 
 #include "geometry/camera_model.h"
@@ -25,6 +26,7 @@
 #include "vision/hmarker/h_model.h"
 #include "vision/hmarker/histogram_threshold.h"
 #include "vision/hmarker/planar_pnp.h"
+#include "vision/hmarker/small_marker.h"
 
 namespace deckhand::hmarker {
 
@@ -47,12 +49,17 @@ struct DetectorParams {
   double roi_margin = 0.35;  // tracking ROI: predicted marker box grown by this share
   double min_altitude_m = 0.4, max_altitude_m = 6.0;
   int max_candidates = 6;  // cascade ROIs examined per frame
+  // The two IPPE branches tie (continuity, then gravity decide) when their inlier counts
+  // differ by at most this share. A small H has few samples, and its branches differ by noise.
+  double branch_tie_share = 0.02;
   // When no cascade ROI yields a verified H, identify among all segments of the frame (the
   // cascade is a fast pre-filter, not a gate; verification keeps false detections out).
   bool full_frame_fallback = true;
+  // When nothing verified at frame scale: H-shaped blobs searched upsampled (small_marker.h).
+  SmallMarkerParams small;
 };
 
-enum class DetectPath : std::uint8_t { kNone, kTracking, kCascade, kFullFrame };
+enum class DetectPath : std::uint8_t { kNone, kTracking, kCascade, kFullFrame, kSmall };
 
 // Why the last examined candidate was rejected (diagnostics; CSV column `reject`).
 enum class Reject : std::uint8_t {
@@ -88,6 +95,7 @@ struct Detection {
   std::uint32_t segments = 0, clusters = 0, roi_candidates = 0, identified = 0;
   std::array<std::uint32_t, 4> cascade_passed{};
   std::array<std::int64_t, 6> stage_ns{};  // threshold, segments, cascade, identify, pnp, refine
+  double zoom = 1;  // upsampling of the patch the H was found in (small-marker search), else 1
 };
 
 struct DetectPrior {
@@ -111,6 +119,15 @@ class HMarkerDetector {
   const BoundedVector<FeaturePoint>& feature_points() const noexcept { return features_; }
   Cascade& cascade() noexcept { return cascade_; }
   EdLinesDetector& edlines() noexcept { return edlines_; }
+  // The small-marker search's figures of the last frame (null when it is disabled).
+  const SmallMarkerStats* small_marker_stats() const noexcept {
+    return small_ ? &small_->stats() : nullptr;
+  }
+  const SmallMarkerSearch& small_marker() const noexcept { return *small_; }
+  // For a patch detector (small_marker.h): the pixel grid, edge thresholds and residual limit
+  // of the next detect(); `width` × `height` at most the constructed size.
+  void set_pixel_grid(const Intrinsics& k, int width, int height, int gradient_threshold,
+                      int anchor_threshold, double max_sigma_px) noexcept;
 
  private:
   void find_segments(const ImageView& grey, PixelRect roi);
@@ -120,6 +137,7 @@ class HMarkerDetector {
               Detection& out);
   double contrast(const ImageView& grey, const PlanarPose& pose) const;
   PixelRect predicted_roi(const PlanarPose& pose) const;
+  PixelRect predicted_h_box(const PlanarPose& pose) const;  // the H's outline only
   void affine_test(Detection& d) const;
 
   CameraModel camera_;
@@ -135,6 +153,7 @@ class HMarkerDetector {
   BoundedVector<FeaturePoint> features_;
   BoundedVector<ClusterCandidate> clusters_;
   BoundedVector<HCandidate> candidates_;
+  std::unique_ptr<SmallMarkerSearch> small_;
   Detection result_;
 };
 

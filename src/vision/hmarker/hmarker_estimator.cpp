@@ -3,19 +3,24 @@
 #include <cmath>
 #include <limits>
 
+#include "core/clock.h"
+
 namespace deckhand::hmarker {
 
 namespace {
 
 constexpr std::string_view kExtraNames[kExCount] = {
-    "path",         "yaw_source",  "threshold_dn", "bimodal",      "segments",       "clusters",
-    "cascade_rois", "inliers_h",   "attempted_h",  "inliers_ring", "attempted_ring", "edges",
-    "sigma_px",     "contrast_dn", "affine_w",     "affine_h",     "affine_a",       "affine_b",
-    "lines_seen",   "range_m",     "reject",       "pnp_choice"};
-constexpr std::string_view kStageNames[6] = {"threshold", "segments", "cascade",
-                                             "identify",  "pnp",      "refine"};
+    "path",           "yaw_source",   "threshold_dn",  "bimodal",     "segments",
+    "clusters",       "cascade_rois", "inliers_h",     "attempted_h", "inliers_ring",
+    "attempted_ring", "edges",        "sigma_px",      "contrast_dn", "affine_w",
+    "affine_h",       "affine_a",     "affine_b",      "lines_seen",  "range_m",
+    "reject",         "pnp_choice",   "ring_coverage", "ring_rms_px", "ring_reject"};
+constexpr std::string_view kStageNames[7] = {"threshold", "segments", "cascade", "identify",
+                                             "pnp",       "refine",   "ring"};
+constexpr double kPathRing = 20;  // CSV column `path` of a ring-only fix (10: corners mode)
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr std::int64_t kHintMaxAgeNs = 500'000'000;
+constexpr std::int64_t kYawRateMaxGapNs = 250'000'000;  // H fixes further apart give no rate
 
 Mat3 rotz(double a) {
   Mat3 R;
@@ -45,6 +50,10 @@ HMarkerEstimator::HMarkerEstimator(const CameraFile& camera, const HMarkerTarget
   }
   // The line detector exists in both modes (its result feeds the diagnostics in lines mode).
   detector_ = std::make_unique<HMarkerDetector>(camera_, model_, settings_.detector);
+  // The corners baseline stays what a plain threshold + contour + PnP pipeline finds: no cue.
+  if (settings_.ring_cue && model_.has_ring() && settings_.mode == HMarkerMode::kLines) {
+    ring_ = std::make_unique<RingCue>(camera_, model_, settings_.ring);
+  }
 }
 
 std::unique_ptr<PoseEstimator> make_h_marker_estimator(const CameraFile& camera,
@@ -59,11 +68,13 @@ std::span<const std::string_view> HMarkerEstimator::extra_column_names() const {
 }
 
 std::span<const std::string_view> HMarkerEstimator::stage_names() const {
-  return {kStageNames, 6};
+  return {kStageNames, 7};
 }
 
 void HMarkerEstimator::reset() {
   have_prev_ = false;
+  have_latest_ = false;
+  have_yaw_rate_ = false;
   imu_at_prev_valid_ = false;
   yaw_anchored_ = false;
 }
@@ -102,20 +113,27 @@ void HMarkerEstimator::fill_covariance(VisionMeasurement& m, const PlanarPose& p
   m.covariance = J * cov_params * J.transpose();
 }
 
+std::optional<Vec3> HMarkerEstimator::gravity_in_camera(std::int64_t t_ns) const {
+  if (!have_hint_ || std::abs(t_ns - hint_t_ns_) > kHintMaxAgeNs) {
+    return std::nullopt;
+  }
+  // Gravity aid for the IPPE / circle choice: a roughly level deck's z axis is the world's down.
+  const Mat3 R_WB = rotation_from_euler({hint_.roll_rad, hint_.pitch_rad, 0.0});
+  const Vec3 down_B = R_WB.transpose() * Vec3::UnitZ();
+  return Vec3(mount_.body_from_camera.R.transpose() * down_B);
+}
+
 bool HMarkerEstimator::measure(const ImageView& grey, VisionMeasurement& m, PlanarPose& pose_CT) {
   DetectPrior prior;
-  const bool recent = have_prev_ && m.t_capture_ns - prev_t_ns_ <=
-                                        static_cast<std::int64_t>(settings_.yaw_continuity_s * 1e9);
+  // The latest fix of either kind: after ring-only frames it is where the marker now is.
+  const bool recent =
+      have_latest_ &&
+      m.t_capture_ns - latest_t_ns_ <= static_cast<std::int64_t>(settings_.yaw_continuity_s * 1e9);
   if (recent) {
     prior.valid = true;
-    prior.pose = prev_pose_CT_;
+    prior.pose = latest_pose_CT_;
   }
-  if (have_hint_ && std::abs(m.t_capture_ns - hint_t_ns_) <= kHintMaxAgeNs) {
-    // Gravity aid for the IPPE choice: a roughly level deck's z axis is the world's down.
-    const Mat3 R_WB = rotation_from_euler({hint_.roll_rad, hint_.pitch_rad, 0.0});
-    const Vec3 down_B = R_WB.transpose() * Vec3::UnitZ();
-    prior.expected_z_T_in_C = mount_.body_from_camera.R.transpose() * down_B;
-  }
+  prior.expected_z_T_in_C = gravity_in_camera(m.t_capture_ns);
   auto& x = m.extra;
   if (settings_.mode == HMarkerMode::kCorners) {
     PnpPriors pri;
@@ -237,7 +255,7 @@ void HMarkerEstimator::resolve_yaw(VisionMeasurement& m, std::int64_t t_ns) {
   } else {
     yaw_anchored_ = false;
   }
-  bool flip;
+  bool flip = false;
   if (predicted) {
     flip = std::abs(wrap_pi(yaw - *predicted)) > kPi / 2;
   } else {
@@ -257,6 +275,7 @@ void HMarkerEstimator::resolve_yaw(VisionMeasurement& m, std::int64_t t_ns) {
     m.flags |= kFlagYawAmbiguous;
   }
   m.extra[kExYawSource] = static_cast<double>(src);
+  prev_flipped_ = flip;
   prev_yaw_rad_ = euler_from_rotation(T_B.R).yaw_rad;
   if (hint_fresh) {
     imu_yaw_at_prev_ = hint_.yaw_rad;
@@ -286,16 +305,137 @@ VisionMeasurement HMarkerEstimator::process(const ImageView& image, std::uint64_
   const ImageView grey = luma_view(image, luma_);
   PlanarPose pose_CT;
   if (!measure(grey, m, pose_CT)) {
+    if (measure_ring(grey, m)) {
+      ++stats_.found;
+      ++stats_.ring_only;
+      m.status = VisionStatus::kOk;
+    }
     return m;
   }
   ++stats_.found;
   m.status = VisionStatus::kOk;
   m.target_from_body = body_from_camera_pose(pose_CT);
+  const double yaw_before = prev_yaw_rad_;
   resolve_yaw(m, t_capture_ns);
+  // Yaw rate between two close H fixes: the ring cue extrapolates the yaw with it.
+  const std::int64_t dt_ns = t_capture_ns - prev_t_ns_;
+  have_yaw_rate_ = have_prev_ && dt_ns > 0 && dt_ns <= kYawRateMaxGapNs;
+  yaw_rate_rad_s_ = have_yaw_rate_
+                        ? wrap_pi(prev_yaw_rad_ - yaw_before) / (static_cast<double>(dt_ns) * 1e-9)
+                        : 0.0;
   have_prev_ = true;
   prev_pose_CT_ = pose_CT;
   prev_t_ns_ = t_capture_ns;
+  prev_yaw_var_ = m.covariance(5, 5);
+  have_latest_ = true;
+  latest_pose_CT_ = pose_CT;
+  latest_t_ns_ = t_capture_ns;
   return m;
+}
+
+PlanarPose HMarkerEstimator::with_yaw(const PlanarPose& pose_CT, double yaw_rad) const {
+  // Roll and pitch (ZYX) depend only on z_T seen from the body, which the ring measures; the
+  // yaw is replaced. The ring's centre (t_CT) is kept.
+  const Pose T_B = body_from_camera_pose(pose_CT);
+  const EulerZyx e = euler_from_rotation(T_B.R);
+  const Mat3 R_TB = rotation_from_euler({e.roll_rad, e.pitch_rad, yaw_rad});
+  PlanarPose out = pose_CT;
+  out.R_CT = (R_TB * mount_.body_from_camera.R).transpose();
+  return out;
+}
+
+bool HMarkerEstimator::measure_ring(const ImageView& grey, VisionMeasurement& m) {
+  // Tracking only: a recent verified H fix, never at acquisition.
+  if (!ring_ || !have_prev_ || !have_latest_) {
+    return false;
+  }
+  const std::int64_t t_ns = m.t_capture_ns;
+  const double age_s = static_cast<double>(t_ns - prev_t_ns_) * 1e-9;
+  if (age_s < 0 || age_s > settings_.ring_cue_max_age_s) {
+    return false;
+  }
+  ++stats_.ring_attempts;
+  const std::int64_t t0 = monotonic_ns();
+  const std::optional<Vec3> g = gravity_in_camera(t_ns);
+  const RingCueResult& r = ring_->find(grey, latest_pose_CT_, g ? &*g : nullptr);
+  m.stage_ns[6] = monotonic_ns() - t0;
+  auto& x = m.extra;
+  x[kExRingCoverage] = r.coverage;
+  x[kExRingRms] = r.rms_px;
+  x[kExRingReject] = static_cast<double>(r.reject);
+  if (!r.ok) {
+    return false;
+  }
+  // Yaw: the last H fix's, plus the IMU's yaw change since when the hint is fresh (as
+  // resolve_yaw bridges gaps), else extrapolated at the rate between the last two H fixes when
+  // they were close (a turning vehicle keeps turning; a circle cannot tell).
+  double yaw = prev_yaw_rad_;
+  const bool hint_fresh = have_hint_ && std::abs(t_ns - hint_t_ns_) <= kHintMaxAgeNs;
+  const bool imu = hint_fresh && imu_at_prev_valid_;
+  if (imu) {
+    yaw = wrap_pi(yaw + wrap_pi(hint_.yaw_rad - imu_yaw_at_prev_));
+  } else if (have_yaw_rate_) {
+    yaw = wrap_pi(yaw + yaw_rate_rad_s_ * age_s);
+  }
+  const PlanarPose pose_CT = with_yaw(r.pose, yaw);
+  m.target_from_body = body_from_camera_pose(pose_CT);
+  m.flags |= kFlagRingOnly | kFlagPartialTarget | kFlagTracking | kFlagAttitudeFromVision |
+             (imu ? kFlagYawFromImu : kFlagYawFromContinuity);
+  if (!yaw_anchored_) {
+    m.flags |= kFlagYawAmbiguous;
+  }
+  x[kExPath] = kPathRing;
+  x[kExYawSource] = static_cast<double>(imu ? YawSource::kImu : YawSource::kContinuity);
+  x[kExInliersRing] = r.inliers_outer + r.inliers_inner;
+  x[kExAttemptedRing] = r.attempted_outer + r.attempted_inner;
+  x[kExSigma] = r.sigma_px;
+  x[kExRange] = pose_CT.t_CT.z();
+  // Covariance: the fit's 5 parameters (tilt about x_T, y_T; centre) and the held yaw, pushed
+  // through the output map numerically. The yaw's variance is the last fix's grown with age
+  // (the vehicle may have turned; a circle cannot tell). A yaw error also swings x/y about
+  // the ring's centre, which the Jacobian carries.
+  const double sigma = std::max(r.sigma_px, 0.05);
+  Eigen::LDLT<Mat5> ldlt(r.information);
+  if (ldlt.info() == Eigen::Success && r.information.diagonal().minCoeff() > 0) {
+    Mat6 cov_in = Mat6::Zero();
+    cov_in.topLeftCorner<5, 5>() = sigma * sigma * ldlt.solve(Mat5::Identity());
+    const double drift = settings_.ring_cue_yaw_drift_rad_s * age_s;
+    cov_in(5, 5) = prev_yaw_var_ + drift * drift;
+    const Vec6 f0 = output_of(m.target_from_body);
+    Mat6 J;
+    for (int k = 0; k < 6; ++k) {
+      constexpr double kStep = 1e-6;
+      PlanarPose p = r.pose;
+      double dyaw = 0;
+      if (k < 5) {
+        Vec6 d = Vec6::Zero();
+        if (k < 2) {
+          d.head<3>() = kStep * r.pose.R_CT.col(k);
+        } else {
+          d(k + 1) = kStep;
+        }
+        p = perturbed(r.pose, d);
+      } else {
+        dyaw = kStep;
+      }
+      Vec6 df = output_of(body_from_camera_pose(with_yaw(p, yaw + dyaw))) - f0;
+      for (int a = 3; a < 6; ++a) {
+        df(a) = wrap_pi(df(a));
+      }
+      J.col(k) = df / kStep;
+    }
+    m.covariance = J * cov_in * J.transpose();
+  }
+  // The ring fix is the next frame's prior, in the detector's labelling of the H (its
+  // continuity compares rotations: a half turn must not creep in); the H state (prev_*: time,
+  // yaw) stays the last H fix's, so the age limit and the yaw's continuity count from the H.
+  have_latest_ = true;
+  latest_pose_CT_ = pose_CT;
+  if (prev_flipped_) {
+    latest_pose_CT_.R_CT = pose_CT.R_CT * rotz(kPi);
+  }
+  latest_t_ns_ = t_ns;
+  return true;
 }
 
 }  // namespace deckhand::hmarker

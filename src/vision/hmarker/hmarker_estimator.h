@@ -11,6 +11,14 @@
 // (−90°, 90°]. Flags say which: kFlagYawFromContinuity / kFlagYawFromImu, and
 // kFlagYawAmbiguous while the chain was never anchored to an absolute reference.
 //
+// Ring cue (ring_cue = true, ring_cue.h): when the H detector finds nothing within
+// ring_cue_max_age_s of the last verified H fix, the ring's ellipse is sought around the latest
+// pose. Its fix reports kOk with kFlagRingOnly: position and roll/pitch from the ring; yaw carried
+// from the last H fix — plus the IMU's yaw change since when a hint is fresh, else extrapolated
+// at the rate between the last two H fixes when they were ≤ 0.25 s apart — its variance grown
+// by ring_cue_yaw_drift per second of age. Never at acquisition: with no recent H fix a
+// ring alone gives nothing (marker-free decks may carry a ring).
+//
 // With attitude_gate = "affine" (Lin et al. eq. 9), a view whose vertex pattern is undeformed
 // (scalings and shears below Δ1, Δ2) reports zero relative roll/pitch (4-DoF) instead of PnP's.
 //
@@ -27,6 +35,7 @@
 #include "vision/hmarker/corner_baseline.h"
 #include "vision/hmarker/hmarker_detector.h"
 #include "vision/hmarker/hmarker_settings.h"
+#include "vision/hmarker/ring_cue.h"
 #include "vision/pose_estimator.h"
 
 namespace deckhand::hmarker {
@@ -57,6 +66,9 @@ enum HExtra : std::size_t {
   kExRange,
   kExReject,
   kExChoice,
+  kExRingCoverage,  // ring cue (when it ran): share of the perimeter supported
+  kExRingRms,       // ... RMS of the edge residuals, pixels
+  kExRingReject,    // ... RingReject
   kExCount
 };
 
@@ -64,6 +76,7 @@ struct HMarkerStats {
   std::uint64_t frames = 0, found = 0;
   std::uint64_t bad_frames = 0;  // wrong size / format / empty: rejected, counted, logged
   std::uint64_t tracking = 0, cascade = 0, full_frame = 0;
+  std::uint64_t ring_attempts = 0, ring_only = 0;  // ring cue tried / fixes from it (in found)
 };
 
 class HMarkerEstimator final : public PoseEstimator {
@@ -85,6 +98,8 @@ class HMarkerEstimator final : public PoseEstimator {
   const HMarkerStats& stats() const noexcept { return stats_; }
   const Detection& last_detection() const noexcept { return detector_->last(); }
   const HMarkerSettings& settings() const noexcept { return settings_; }
+  // The ring cue's last result (null when the cue is off or the target has no ring).
+  const RingCueResult* last_ring() const noexcept { return ring_ ? &ring_->last() : nullptr; }
 
  private:
   bool measure(const ImageView& grey, VisionMeasurement& m, PlanarPose& pose_CT);
@@ -92,6 +107,9 @@ class HMarkerEstimator final : public PoseEstimator {
   void fill_covariance(VisionMeasurement& m, const PlanarPose& pose_CT, const Mat6& info,
                        double sigma_px);
   Pose body_from_camera_pose(const PlanarPose& pose_CT) const;
+  std::optional<Vec3> gravity_in_camera(std::int64_t t_ns) const;
+  bool measure_ring(const ImageView& grey, VisionMeasurement& m);
+  PlanarPose with_yaw(const PlanarPose& pose_CT, double yaw_rad) const;
 
   CameraModel camera_;
   HModel model_;
@@ -99,14 +117,23 @@ class HMarkerEstimator final : public PoseEstimator {
   CameraMount mount_;
   std::unique_ptr<HMarkerDetector> detector_;
   std::unique_ptr<CornerBaseline> baseline_;
+  std::unique_ptr<RingCue> ring_;
   Plane<std::uint8_t> luma_;
   LogChannel* log_ = nullptr;
   HMarkerStats stats_;
 
-  // Tracking and yaw state.
+  // Tracking and yaw state. prev_*: the last verified H fix; latest_*: the last fix of either
+  // kind (H or ring), the tracking prior.
   bool have_prev_ = false;
   PlanarPose prev_pose_CT_;
   std::int64_t prev_t_ns_ = 0;
+  double prev_yaw_var_ = 0;     // yaw variance of the last H fix
+  bool prev_flipped_ = false;   // resolve_yaw turned the last H fix by a half turn
+  bool have_yaw_rate_ = false;  // the last two H fixes were close enough for a yaw rate
+  double yaw_rate_rad_s_ = 0;
+  bool have_latest_ = false;
+  PlanarPose latest_pose_CT_;
+  std::int64_t latest_t_ns_ = 0;
   double prev_yaw_rad_ = 0;
   bool yaw_anchored_ = false;
   // IMU hint.

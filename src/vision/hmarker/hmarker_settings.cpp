@@ -115,6 +115,11 @@ HMarkerSettings read_hmarker_settings(TableReader& t) {
   d.identify.max_aspect = t.number_or("max_aspect", d.identify.max_aspect, 1.0, 10.0);
   d.refine.use_ring = t.boolean_or("use_ring", d.refine.use_ring);
   d.full_frame_fallback = t.boolean_or("full_frame_fallback", d.full_frame_fallback);
+  d.small.enabled = t.boolean_or("small_marker", d.small.enabled);
+  d.small.max_candidates =
+      static_cast<int>(t.integer_or("small_marker_candidates", d.small.max_candidates, 1, 64));
+  d.small.track_below_px =
+      static_cast<int>(t.integer_or("small_marker_track_below_px", d.small.track_below_px, 0, 400));
   d.edlines.gradient_threshold =
       static_cast<int>(t.integer_or("gradient_threshold", d.edlines.gradient_threshold, 4, 1000));
   VerifyParams& v = d.verify;
@@ -127,6 +132,19 @@ HMarkerSettings read_hmarker_settings(TableReader& t) {
   if (t.has("deck_yaw_deg")) {
     s.deck_yaw_rad = deg_to_rad(t.number("deck_yaw_deg", -360.0, 360.0));
   }
+  s.ring_cue = t.boolean_or("ring_cue", s.ring_cue);
+  s.ring_cue_max_age_s = t.number_or("ring_cue_max_age_s", s.ring_cue_max_age_s, 0.0, 60.0);
+  if (t.has("ring_cue_yaw_drift_deg_s")) {
+    s.ring_cue_yaw_drift_rad_s = deg_to_rad(t.number("ring_cue_yaw_drift_deg_s", 0.0, 3600.0));
+  }
+  RingCueParams& rc = s.ring;
+  rc.min_coverage = t.number_or("ring_min_coverage", rc.min_coverage, 0.0, 1.0);
+  if (t.has("ring_min_span_deg")) {
+    rc.min_span_rad = deg_to_rad(t.number("ring_min_span_deg", 0.0, 360.0));
+  }
+  rc.max_rms_px = t.number_or("ring_max_rms_px", rc.max_rms_px, 0.01, 10.0);
+  rc.min_gradient = t.number_or("ring_min_gradient", rc.min_gradient, 0.5, 255.0);
+  rc.search_fraction = t.number_or("ring_search_fraction", rc.search_fraction, 0.01, 1.0);
   if (t.has("cascade_file")) {
     std::string path = t.string("cascade_file");
     if (!path.empty() && path[0] != '/') {

@@ -14,6 +14,10 @@
 //   max_aspect = 1.25
 //   use_ring = true                # ring edge points in the joint refinement
 //   full_frame_fallback = true     # identify among all segments when no cascade ROI verifies
+//   small_marker = true            # nothing at frame scale: H-shaped blobs searched upsampled
+//                                  # (small_marker.h: distant or small H, 10–40 px)
+//   small_marker_candidates = 16   # ... blobs per frame, largest first
+//   small_marker_track_below_px = 40  # tracking an H shorter than this: its patch first
 //   gradient_threshold = 36        # EDLines edge threshold (Sobel |gx|+|gy|, DN)
 //   min_inlier_share = 0.55        # verification: H edge samples found within 1 px
 //   min_total_share = 0.45         # ... H and ring samples together
@@ -22,8 +26,16 @@
 //   min_contrast_dn = 12           # ... paint minus deck
 //   yaw_continuity_s = 1.0         # continuity resolves the half turn within this gap
 //   deck_yaw_deg = 12.5            # (optional) deck heading in the IMU's yaw frame: absolute yaw
+//   ring_cue = true                # H lost while tracking: pose from the ring's ellipse
+//   (ring_cue.h) ring_cue_max_age_s = 1.0       # ... only this soon after the last verified H fix
+//   ring_cue_yaw_drift_deg_s = 20  # 1σ growth rate of the held yaw's uncertainty
+//   ring_min_coverage = 0.35       # share of the ring's perimeter (5° bins) with edge support
+//   ring_min_span_deg = 180        # angle the supported bins must span
+//   ring_max_rms_px = 0.5          # RMS of the edge points' distances to the circles
+//   ring_min_gradient = 10         # edge search: directional derivative, DN/px
+//   ring_search_fraction = 0.25    # edge search: ± share of the predicted radius (6–40 px)
 //   cascade_file = "cam-pelican_h1.cascade.toml"  # (optional) [cascade] constants,
-//                                  # relative to this file (no calibration command yet)
+//                                  # relative to this file (`deckhand hmarker calibrate`)
 //   [hmarker.cascade]              # (optional) the same constants inline
 //
 // Value type; reentrant.
@@ -32,6 +44,7 @@
 
 #include "config/toml_reader.h"
 #include "vision/hmarker/hmarker_detector.h"
+#include "vision/hmarker/ring_cue.h"
 
 namespace deckhand::hmarker {
 
@@ -47,6 +60,12 @@ struct HMarkerSettings {
   std::optional<double> deck_yaw_rad;
   DetectorParams detector;
   CornerBaselineParams corners;
+  // Ring cue (never at acquisition: it needs a verified H fix this recent as its prior; targets
+  // without a ring never use it).
+  bool ring_cue = true;
+  double ring_cue_max_age_s = 1.0;
+  double ring_cue_yaw_drift_rad_s = deg_to_rad(20.0);
+  RingCueParams ring;
 };
 
 // Reads the [hmarker] table (unknown keys are errors, naming the file, line and key).

@@ -26,3 +26,49 @@ deckhand_add_test(NAME test_hmarker_accuracy LABELS unit slow TIMEOUT 900
 deckhand_add_test(NAME test_hmarker_replay
   SOURCES test_replay_hmarker.cpp
   LIBS deckhand_replay hmarker_scenarios)
+
+# The cascade calibration (`deckhand hmarker calibrate`): fits, held-out renders, determinism;
+# and the command itself (byte-identical reruns, bad input → exit 2 naming the file).
+deckhand_add_test(NAME test_cascade_calibration
+  SOURCES test_cascade_calibration.cpp
+  LIBS deckhand_hmarker_calibration)
+deckhand_add_cli_test(NAME hmarker_calibrate_cli SCRIPT hmarker_calibrate_cli.cmake
+                      DIR hmarker_calibrate_cli LABELS integration TIMEOUT 300)
+
+# Real photographs of H markers, read in place from the workplace's shared data (never copied
+# into the project): the nearest ancestor of the source tree holding shared/realdata/helipad, or
+# -DDECKHAND_REALDATA_DIR. Without it the test reports itself skipped (ctest lists it), not passed.
+set(_realdata "")
+set(_dir "${PROJECT_SOURCE_DIR}")
+while(NOT _realdata)
+  get_filename_component(_parent "${_dir}" DIRECTORY)
+  if(EXISTS "${_parent}/shared/realdata/helipad/SOURCES.md")
+    set(_realdata "${_parent}/shared/realdata/helipad")
+  elseif(_parent STREQUAL _dir)
+    break()
+  endif()
+  set(_dir "${_parent}")
+endwhile()
+set(DECKHAND_REALDATA_DIR "${_realdata}" CACHE PATH "Real helipad photographs (shared/realdata/helipad)")
+if(NOT DECKHAND_REALDATA_DIR)
+  message(WARNING "shared/realdata/helipad not found above ${PROJECT_SOURCE_DIR}: "
+                  "test_hmarker_realdata will report itself skipped")
+endif()
+deckhand_add_test(NAME test_hmarker_realdata OPENCV
+  SOURCES test_realdata.cpp
+  LIBS deckhand_vision_hmarker)
+if(TARGET test_hmarker_realdata)
+  target_compile_definitions(test_hmarker_realdata PRIVATE
+    DECKHAND_REALDATA_DIR="${DECKHAND_REALDATA_DIR}")
+  set_tests_properties(test_hmarker_realdata PROPERTIES SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+endif()
+
+# The ring cue (ring_cue.h) and the estimator's ring-only fixes under heavy occlusion (≈ 20 s: slow).
+deckhand_add_test(NAME test_hmarker_ring LABELS unit slow
+  SOURCES test_ring_cue.cpp
+  LIBS deckhand_vision_hmarker hmarker_scenarios deckhand_alloc_counter)
+
+# The small-marker search (upsampled patches) on renders of the real-photo helipad, with truth.
+deckhand_add_test(NAME test_hmarker_small
+  SOURCES test_small_marker.cpp
+  LIBS deckhand_vision_hmarker hmarker_scenarios deckhand_alloc_counter)

@@ -52,6 +52,9 @@ int run_pgm(int argc, char** argv) {
       to_string(d.reject), d.refine.inliers_h, d.refine.attempted_h, d.refine.inliers_ring,
       d.refine.attempted_ring, d.refine.edges_supported(), d.refine.sigma_px, d.contrast_dn,
       d.threshold.threshold_dn, d.threshold.bimodal());
+  if (const SmallMarkerStats* sm = det.small_marker_stats()) {
+    std::printf("  small: blobs %u searched %u zoom %.2f\n", sm->blobs, sm->searched, sm->zoom);
+  }
   if (d.found) {
     const Vec3 xa = d.pose.R_CT.col(0);
     std::printf("  range %.3f m, x_T in C (%.3f %.3f %.3f)\n", d.pose.t_CT.z(), xa.x(), xa.y(),
@@ -78,6 +81,22 @@ int run_pgm(int argc, char** argv) {
       }
     }
     std::fclose(g);
+    if (const SmallMarkerStats* sm = det.small_marker_stats(); sm && sm->searched > 0) {
+      // The last small-marker patch and its segments (patch pixels, ideal).
+      const ImageView pv = det.small_marker().last_patch();
+      std::vector<std::uint8_t> pp(static_cast<std::size_t>(pv.width) * pv.height);
+      for (int y = 0; y < pv.height; ++y) {
+        std::copy_n(pv.row(y), pv.width, pp.data() + static_cast<std::size_t>(y) * pv.width);
+      }
+      test::write_pgm(out + ".patch", pp.data(), pv.width, pv.height);
+      g = std::fopen((out + ".patch.segs.txt").c_str(), "w");
+      for (const auto& q : det.small_marker().patch_detector().ideal_segments()) {
+        std::fprintf(g, "%f %f %f %f %f %f\n", q.a.x(), q.a.y(), q.b.x(), q.b.y(), q.normal.x(),
+                     q.normal.y());
+      }
+      std::fclose(g);
+      std::fclose(std::fopen((out + ".patch.cand.txt").c_str(), "w"));
+    }
   }
   return d.found ? 0 : 1;
 }

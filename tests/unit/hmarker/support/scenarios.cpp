@@ -1,5 +1,6 @@
 #include "scenarios.h"
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -20,13 +21,14 @@ const char* condition_name(Condition c) {
     case Condition::kOccluded: return "occluded";
     case Condition::kHard: return "hard";
     case Condition::kMarkerFree: return "marker-free";
+    case Condition::kHeavyOcclusion: return "heavy-occlusion";
   }
   return "?";
 }
 
 bool parse_condition(const std::string& s, Condition& c) {
-  for (Condition k :
-       {Condition::kClean, Condition::kOccluded, Condition::kHard, Condition::kMarkerFree}) {
+  for (Condition k : {Condition::kClean, Condition::kOccluded, Condition::kHard,
+                      Condition::kMarkerFree, Condition::kHeavyOcclusion}) {
     if (s == condition_name(k)) {
       c = k;
       return true;
@@ -111,7 +113,10 @@ std::vector<Frame> make_sequence(Condition cond, int n, std::uint64_t seed, cons
   }
   const double yaw0 = 2 * kPi * u(rng);
   for (int i = 0; i < n; ++i) {
-    const double s = n > 1 ? double(i) / (n - 1) : 0.0;
+    // Heavy occlusion flies the sweep of a 600-frame sequence (rates of a 30 s flight): the ring
+    // cue holds the yaw of the last H fix for up to a second.
+    const int span = cond == Condition::kHeavyOcclusion ? std::max(n, 600) : n;
+    const double s = span > 1 ? double(i) / (span - 1) : 0.0;
     Frame f;
     render::RenderRequest& r = f.request;
     // Distance along the optical axis sweeps the envelope twice; the deck rolls and pitches up
@@ -174,6 +179,24 @@ std::vector<Frame> make_sequence(Condition cond, int n, std::uint64_t seed, cons
           r.h.glare_radius_px = 60;
         }
         break;
+      case Condition::kHeavyOcclusion: {
+        // Occluders drawn once per block (a tarp or a crew member stays put for a while), from
+        // their own generator so that nothing else in the frame depends on them.
+        const int block = i / kHeavyBlock;
+        std::mt19937_64 brng(seed * 2654435761u + static_cast<std::uint64_t>(block));
+        std::uniform_real_distribution<double> ub(0.0, 1.0);
+        const double fraction = 0.40 + 0.40 * ub(brng);
+        const double height = 0.01 + 0.05 * ub(brng);
+        const double dn = ub(brng) < 0.5 ? 10 + 30 * ub(brng) : 120 + 110 * ub(brng);
+        if (i % kHeavyBlock >= kHeavyClean) {
+          r.h.occluders =
+              make_occluders(fraction, seed * 1000003 + static_cast<std::uint64_t>(block), t);
+          r.h.occluder_height_m = height;
+          r.h.occluder_dn = dn;
+        }
+        r.h.clutter_count = 8;
+        break;
+      }
     }
     out.push_back(f);
   }

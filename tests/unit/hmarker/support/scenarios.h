@@ -4,7 +4,10 @@
 // sequences over the operating envelope (1.0–2.6 m, deck tilt up to ±15°, any yaw) in four
 // conditions — clean; 10–30 % of the H occluded plus clutter; hard (worn paint ~150 on a ~60
 // deck, glare, rain, read noise 4–6 DN, PSF σ 1.1 px, strong illumination gradient); and
-// marker-free decks with clutter (a third of them with the ring alone).
+// marker-free decks with clutter (a third of them with the ring alone). A fifth, heavy occlusion,
+// is the ring cue's: blocks of 25 frames, 6 clean then 19 with 40–80 % of the H hidden (one or
+// two rectangles that stay put for the block, the ring mostly in view), on a slower flight (the
+// sweep of a 600-frame sequence, 30 s at 20 fps, however many frames are asked for).
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -16,7 +19,9 @@
 
 namespace deckhand::hmarker::test {
 
-enum class Condition { kClean, kOccluded, kHard, kMarkerFree };
+enum class Condition { kClean, kOccluded, kHard, kMarkerFree, kHeavyOcclusion };
+// kHeavyOcclusion: frame i is clean when i % kHeavyBlock < kHeavyClean.
+inline constexpr int kHeavyBlock = 25, kHeavyClean = 6;
 const char* condition_name(Condition c);
 bool parse_condition(const std::string& s, Condition& c);
 
