@@ -75,3 +75,11 @@ deckhand_fault(config.section_errors test_imu_codec ImuConfig.ErrorsNameTheFileA
 deckhand_fault(config.ppm_errors test_rc PpmConfig.ErrorsNameLineAndKey)
 deckhand_fault(config.ekf_errors test_estimation EkfConfig.OutOfRangeAndInconsistentValuesAreErrors)
 deckhand_fault(config.control_errors test_control ControlConfig.*)
+
+# MAVLink companion link (issue 21): garbage and corruption on the link, the autopilot's
+# heartbeat lost and regained, stale and out-of-order LANDING_TARGET refused; in the ArduCopter
+# SITL loop the target covered, late frames and the link dropped (system.sitl.faults, labelled
+# fault itself).
+deckhand_fault(mavlink.parser_garbage test_telemetry MavlinkParser.ResynchronisesAfterNoiseAndCorruption:MavlinkParser.UnknownMessagesAreSkippedWhole)
+deckhand_fault(mavlink.heartbeat_loss test_companion AutopilotLink.TalksToAnAutopilot)
+deckhand_fault(mavlink.autopilot_reboot test_telemetry ClockSync.RebootRestartsTheWindow)

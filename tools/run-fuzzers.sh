@@ -15,7 +15,7 @@ cmake --build "$build" -j2 >/dev/null
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 status=0
-for target in gx1 mip dronecan candump; do
+for target in gx1 mip dronecan candump mavlink; do
   mkdir -p "$work/$target"
   cp "$root/tests/fuzz/corpus/$target/"* "$work/$target/"
   echo "run-fuzzers: fuzz_$target for ${seconds}s"

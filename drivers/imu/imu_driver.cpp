@@ -21,7 +21,8 @@ std::unique_ptr<ImuDriver> make_imu_driver(const ImuConfig& config) {
   switch (config.protocol) {
     case ImuProtocol::kGx1: return std::make_unique<Gx1Driver>(config);
     case ImuProtocol::kMip: return std::make_unique<MipDriver>(config);
-    case ImuProtocol::kNone: return nullptr;
+    case ImuProtocol::kNone:
+    case ImuProtocol::kMavlink: return nullptr;  // companion mode: the autopilot link
   }
   return nullptr;
 }

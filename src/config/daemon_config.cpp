@@ -169,6 +169,18 @@ DaemonConfig read_daemon_config(TableReader& root) {
   if (auto can = root.optional_table("can")) {
     c.can = dronecan::read_can_config(*can);
   }
+  // Companion mode (src/telemetry/autopilot_config.h): the autopilot's IMU, no PPM.
+  if (auto ap = root.optional_table("autopilot")) {
+    c.autopilot = read_autopilot_config(*ap);
+  }
+  if (c.autopilot.enabled != (c.imu.protocol == imu::ImuProtocol::kMavlink)) {
+    throw ConfigError(c.source + ": " +
+                      (c.autopilot.enabled
+                           ? std::string("[autopilot] enabled needs [imu] protocol = \"mavlink\" "
+                                         "(companion mode takes the autopilot's IMU)")
+                           : std::string("[imu] protocol = \"mavlink\" needs [autopilot] "
+                                         "enabled = true (the link it reads)")));
+  }
   root.finish();
   return c;
 }

@@ -17,6 +17,7 @@
 #include "flight/flight_config.h"
 #include "flight/pilot_config.h"
 #include "imu/imu_config.h"
+#include "telemetry/autopilot_config.h"
 #include "telemetry/telemetry_config.h"
 
 namespace deckhand {
@@ -78,6 +79,9 @@ struct DaemonConfig {
   PpmConfig ppm = default_ppm_config();
   imu::ImuConfig imu;       // [imu]  (src/imu/imu_config.h)
   dronecan::CanConfig can;  // [can]  (src/dronecan/can_config.h)
+  // [autopilot]: companion mode, LANDING_TARGET to a flight controller instead of PPM
+  // (src/telemetry/autopilot_config.h, docs/autopilot.md).
+  AutopilotConfig autopilot;
   const ThreadSpec& thread(ThreadRole role) const {
     return threads[static_cast<std::size_t>(role)];
   }

@@ -8,7 +8,8 @@
 
 namespace deckhand::imu {
 
-enum class ImuProtocol : std::uint8_t { kNone, kGx1, kMip };
+// kMavlink: the autopilot's IMU and attitude over the [autopilot] link (companion mode).
+enum class ImuProtocol : std::uint8_t { kNone, kGx1, kMip, kMavlink };
 
 struct ImuConfig {
   ImuProtocol protocol = ImuProtocol::kNone;
@@ -35,14 +36,18 @@ inline const char* to_string(ImuProtocol p) noexcept {
     case ImuProtocol::kNone: return "none";
     case ImuProtocol::kGx1: return "gx1";
     case ImuProtocol::kMip: return "mip";
+    case ImuProtocol::kMavlink: return "mavlink";
   }
   return "?";
 }
 
 inline ImuConfig read_imu_config(TableReader& t) {
   ImuConfig c;
-  const std::string p = t.choice_or("protocol", "none", {"none", "gx1", "mip"});
-  c.protocol = p == "gx1" ? ImuProtocol::kGx1 : p == "mip" ? ImuProtocol::kMip : ImuProtocol::kNone;
+  const std::string p = t.choice_or("protocol", "none", {"none", "gx1", "mip", "mavlink"});
+  c.protocol = p == "gx1"       ? ImuProtocol::kGx1
+               : p == "mip"     ? ImuProtocol::kMip
+               : p == "mavlink" ? ImuProtocol::kMavlink
+                                : ImuProtocol::kNone;
   c.device = t.string_or("device", c.device);
   c.baud = static_cast<std::uint32_t>(
       t.integer_or("baud", c.protocol == ImuProtocol::kMip ? 115200 : 38400, 1200, 4000000));

@@ -359,6 +359,9 @@ void Pipeline::vision_main() noexcept {
       ++report_.frames_processed;
       if (msg.measurement.ok()) {
         ++report_.poses_ok;
+        if (pose_tap_ != nullptr) {
+          pose_tap_->on_pose(msg.measurement);
+        }
         if (depth_frames_) {
           MarkerFix& fix = marker_box_.writable();
           fix.target_from_body = msg.measurement.target_from_body;

@@ -58,6 +58,15 @@ class TelemetrySink {
   virtual void send(const TelemetrySnapshot& snapshot, std::int64_t now_ns) = 0;
 };
 
+// Companion mode (docs/autopilot.md): each frame's measurement handed on from dh-vision as soon
+// as it is ready, before the estimator sees it (the autopilot fuses it with its own IMU).
+// Called on dh-vision for every pose that is ok(); must not allocate, lock or block.
+class PoseTap {
+ public:
+  virtual ~PoseTap() = default;
+  virtual void on_pose(const VisionMeasurement& m) noexcept = 0;
+};
+
 struct PipelineOptions {
   // Without a pilot source (set_pilot): arm and engage at start (bench / dry run only;
   // the flight machine still refuses to arm without real-time scheduling unless bench_mode).
@@ -137,6 +146,13 @@ class Pipeline {
   // The pilot's receiver, run by dh-pilot: from then on the flight modes take arm, engage, land
   // and override from it ([pilot]), not from PipelineOptions. Call before start().
   void set_pilot(std::unique_ptr<PilotSource> pilot);
+  // Companion mode: every ok() pose also goes to `tap` (lent; must outlive the pipeline). Call
+  // before start().
+  void set_pose_tap(PoseTap* tap) noexcept {
+    if (!started_) {
+      pose_tap_ = tap;
+    }
+  }
 
   void start();
   // PPM to failsafe first: from the next PPM frame on, commands are ignored and the sink sends
@@ -186,6 +202,7 @@ class Pipeline {
   std::unique_ptr<tof::DeckTracker> deck_tracker_;
   std::unique_ptr<RangeSource> range_;
   std::unique_ptr<PilotSource> pilot_source_;
+  PoseTap* pose_tap_ = nullptr;
 
   // Queues (inside this heap object: constructed at start-up).
   FrameHandoff frame_handoff_;

@@ -15,7 +15,8 @@ imu::DeviceClockConfig clock_for(const imu::ImuConfig& link) noexcept {
   switch (link.protocol) {
     case ImuProtocol::kGx1: return imu::gx1::stream_clock(link);
     case ImuProtocol::kMip: return imu::mip::stream_clock(link);
-    case ImuProtocol::kNone: break;
+    case ImuProtocol::kNone:
+    case ImuProtocol::kMavlink: break;
   }
   return {};
 }
@@ -76,6 +77,7 @@ bool ImuWire::deliver(const ImuReading& r, std::int64_t t_ns, est::ImuSample& ou
   bool ok = false;
   switch (device_.link.protocol) {
     case ImuProtocol::kNone:
+    case ImuProtocol::kMavlink:  // the autopilot's IMU: no wire of ours to model
       last_ = imu::ImuSample{};
       last_.t_ns = t_ns;
       last_.t_arrival_ns = t_ns;

@@ -11,9 +11,27 @@
 namespace deckhand {
 
 enum class LandingTargetForm : std::uint8_t {
-  kPx4,        // frame LOCAL_NED, position_valid = 1, x/y/z = target in the local frame
-  kArduPilot,  // frame BODY_FRD, angles + distance (> 0), x/y/z = target in the body frame
+  kPx4,                // frame LOCAL_NED, position_valid = 1, x/y/z = target in the local frame
+  kArduPilot,          // frame BODY_FRD, angles + distance (> 0), x/y/z = target in the body frame
+  kArduPilotPosition,  // frame BODY_FRD, position_valid = 1, x/y/z = target in the body frame
 };
+
+inline LandingTargetForm read_landing_target_form(TableReader& t, const char* key) {
+  const std::string f =
+      t.choice_or(key, "ardupilot", {"ardupilot", "ardupilot-position", "px4"});
+  return f == "px4"                  ? LandingTargetForm::kPx4
+         : f == "ardupilot-position" ? LandingTargetForm::kArduPilotPosition
+                                     : LandingTargetForm::kArduPilot;
+}
+
+inline const char* to_string(LandingTargetForm f) noexcept {
+  switch (f) {
+    case LandingTargetForm::kPx4: return "px4";
+    case LandingTargetForm::kArduPilot: return "ardupilot";
+    case LandingTargetForm::kArduPilotPosition: return "ardupilot-position";
+  }
+  return "?";
+}
 
 struct TelemetryConfig {
   bool enabled = false;
@@ -33,9 +51,7 @@ inline TelemetryConfig read_telemetry_config(TableReader& t) {
   c.enabled = t.boolean_or("enabled", c.enabled);
   c.system_id = static_cast<std::uint8_t>(t.integer_or("system_id", c.system_id, 1, 255));
   c.component_id = static_cast<std::uint8_t>(t.integer_or("component_id", c.component_id, 1, 255));
-  c.landing_target = t.choice_or("landing_target", "ardupilot", {"px4", "ardupilot"}) == "px4"
-                         ? LandingTargetForm::kPx4
-                         : LandingTargetForm::kArduPilot;
+  c.landing_target = read_landing_target_form(t, "landing_target");
   c.target_num = static_cast<std::uint8_t>(t.integer_or("target_num", c.target_num, 0, 255));
   c.target_size_m = t.number_or("target_size_m", c.target_size_m, 0.01, 10.0);
   c.target_heading_rad = deg_to_rad(

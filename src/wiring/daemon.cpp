@@ -10,9 +10,12 @@
 #include <memory>
 #include <stdexcept>
 
+#include "companion/autopilot_link.h"
+#include "companion/companion_stages.h"
 #include "core/clock.h"
 #include "core/log.h"
 #include "core/rt_thread.h"
+#include "drivers/mavlink/make_link.h"
 #include "drivers/systemd/sd_notify.h"
 #include "geometry/camera_file.h"
 #include "pipeline/dry_run.h"
@@ -46,11 +49,28 @@ void open_log_file(const std::string& path) {
 }
 
 struct Built {
+  // Companion mode ([autopilot] enabled): the link to the autopilot, run by dh-imu. Declared
+  // first so that it outlives the sources and taps that use it.
+  std::unique_ptr<companion::ByteLink> transport;
+  std::unique_ptr<companion::AutopilotLink> autopilot;
+  std::unique_ptr<companion::SightingTap> tap;
   std::unique_ptr<pipeline::FrameSource> frames;
   std::unique_ptr<pipeline::ImuSource> imu;
   std::shared_ptr<pipeline::ReplayClock> clock;  // dry run: the dump's clock
   std::string description;
 };
+
+// Companion mode (docs/autopilot.md): the autopilot's IMU over MAVLink, each pose to it as
+// LANDING_TARGET, nothing on the trainer port.
+void attach_autopilot(Built& b, const DaemonConfig& c, LogDrain& drain) {
+  b.transport = mavlink_link::make_link(c.autopilot.link);
+  b.autopilot = std::make_unique<companion::AutopilotLink>(c.autopilot, *b.transport,
+                                                           &drain.make_channel("dh-mavlink"));
+  b.tap = std::make_unique<companion::SightingTap>(*b.autopilot);
+  b.imu = std::make_unique<companion::MavlinkImuSource>(*b.autopilot);
+  b.description += ", autopilot " + c.autopilot.link.text + " (LANDING_TARGET " +
+                   to_string(c.autopilot.landing_target) + ", no PPM)";
+}
 
 Built build_dry_run(const RunOptions& o, const CameraFile& camera, double imu_rate_hz) {
   Built b;
@@ -91,8 +111,11 @@ Built build_hardware(const DaemonConfig& c, const CameraFile& camera) {
   }
   Built b;
   b.frames = make_camera_source(c, camera);
-  b.imu = make_imu_source(c.imu);
-  b.description = "camera " + c.camera.device + ", IMU " + c.imu.device;
+  b.description = "camera " + c.camera.device;
+  if (!c.autopilot.enabled) {  // companion mode: the IMU comes with the autopilot link
+    b.imu = make_imu_source(c.imu);
+    b.description += ", IMU " + c.imu.device;
+  }
   return b;
 }
 
@@ -172,6 +195,26 @@ int run_daemon(const RunOptions& o) {
     lock_process_memory();  // one warning when not permitted; the flight modes know
   }
   Built b = dry ? build_dry_run(o, camera, config.ekf.imu_rate_hz) : build_hardware(config, camera);
+  LogDrainOptions lopt;
+  lopt.journald_prefix = running_under_journald();
+  lopt.burst = config.log.rate_burst;
+  lopt.per_second = config.log.rate_per_s;
+  lopt.max_level = config.log.level;
+  LogDrain drain(lopt, stderr);
+
+  // PPM to the trainer port, or (companion mode) LANDING_TARGET to the autopilot instead.
+  const bool companion_mode = config.autopilot.enabled && !dry;
+  std::string error;
+  std::unique_ptr<pipeline::CommandSink> sink;
+  if (companion_mode) {
+    attach_autopilot(b, config, drain);
+    sink = std::make_unique<companion::NoTrainerSink>();
+  } else {
+    sink = make_ppm_sink(config.ppm, &error);
+  }
+  if (!sink) {
+    throw std::runtime_error(error);
+  }
   // Declared before the pipeline so that it outlives the sources that push into it.
   std::optional<recording::Recorder> recorder;
   if (o.record_dir) {
@@ -188,23 +231,14 @@ int run_daemon(const RunOptions& o) {
     b.imu = std::make_unique<recording::RecordingImuSource>(std::move(b.imu), *recorder);
     b.description += ", recording to " + recorder->dump_path();
   }
-  std::string error;
-  std::unique_ptr<pipeline::CommandSink> sink = make_ppm_sink(config.ppm, &error);
-  if (!sink) {
-    throw std::runtime_error(error);
-  }
-
-  LogDrainOptions lopt;
-  lopt.journald_prefix = running_under_journald();
-  lopt.burst = config.log.rate_burst;
-  lopt.per_second = config.log.rate_per_s;
-  lopt.max_level = config.log.level;
-  LogDrain drain(lopt, stderr);
 
   pipeline::Pipeline pipe(
       config, popt, replay::make_estimator(camera, target, est_settings), std::move(b.frames),
       std::move(b.imu), std::move(sink), drain,
       config.telemetry.enabled ? std::make_unique<UdpTelemetrySink>(config.telemetry) : nullptr);
+  if (b.tap) {
+    pipe.set_pose_tap(b.tap.get());
+  }
   if (config.depth.enabled) {
     b.description += attach_depth(pipe, config, o, target, b);
   }
@@ -219,8 +253,9 @@ int run_daemon(const RunOptions& o) {
   SdNotifier notifier;
   pipe.start();
   const RealtimeReport rt = realtime_report();
-  log_now(LogLevel::kNotice, "deckhand run: " + b.description + ", PPM " + config.ppm.device +
-                                 (rt.all_threads_realtime ? "" : " (no real-time scheduling)"));
+  log_now(LogLevel::kNotice,
+          "deckhand run: " + b.description + (companion_mode ? "" : ", PPM " + config.ppm.device) +
+              (rt.all_threads_realtime ? "" : " (no real-time scheduling)"));
   notifier.ready();
   notifier.status("running: " + b.description);
 

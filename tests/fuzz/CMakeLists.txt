@@ -18,12 +18,14 @@ add_library(fuzz_codecs STATIC
   ${root}/src/geometry/pose.cpp
   ${root}/src/dronecan/dronecan.cpp ${root}/src/dronecan/transfer.cpp
   ${root}/src/dronecan/messages.cpp ${root}/src/dronecan/node.cpp
-  ${root}/src/dronecan/candump_log.cpp)
+  ${root}/src/dronecan/candump_log.cpp
+  ${root}/src/telemetry/mavlink.cpp ${root}/src/telemetry/mavlink_parser.cpp
+  ${root}/src/telemetry/mavlink_decode.cpp)
 # The library gets the sanitizers but not the fuzzer main.
 target_compile_options(fuzz_codecs PRIVATE -fsanitize=fuzzer-no-link,address,undefined
                        -fno-sanitize-recover=all -g -O1 -ffp-contract=off)
 target_include_directories(fuzz_codecs PUBLIC ${root}/src ${root} SYSTEM /usr/include/eigen3)
-foreach(t gx1 mip dronecan candump)
+foreach(t gx1 mip dronecan candump mavlink)
   add_executable(fuzz_${t} fuzz_${t}.cpp)
   target_compile_options(fuzz_${t} PRIVATE ${flags})
   target_link_options(fuzz_${t} PRIVATE -fsanitize=fuzzer,address,undefined)

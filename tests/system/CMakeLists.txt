@@ -7,6 +7,9 @@ if(CMAKE_CROSSCOMPILING OR NOT DECKHAND_STATIC OR NOT DECKHAND_SANITIZE STREQUAL
   return()
 endif()
 
+# The ArduCopter SITL scenarios (no VM: the SITL runs on the host beside deckhand).
+add_subdirectory(sitl)
+
 find_program(DECKHAND_PYTHON3 python3)
 set(vmtest ${CMAKE_CURRENT_SOURCE_DIR}/vmtest.py)
 if(NOT DECKHAND_PYTHON3)

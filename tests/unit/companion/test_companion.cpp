@@ -1,0 +1,314 @@
+// Companion mode without an autopilot: geodetic → NED, the SITL truth as a pose, the mission's
+// command sequence, and the AutopilotLink against a scripted autopilot on the other end of a
+// socket pair (streams asked for, clock sync at a 2× clock, IMU samples on our clock,
+// LANDING_TARGET stamped in the autopilot's clock, stale and unordered sightings refused,
+// heartbeat loss and regain, no allocation in poll()).
+#include <gtest/gtest.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <set>
+#include <thread>
+#include <vector>
+
+#include "companion/autopilot_link.h"
+#include "companion/geodetic.h"
+#include "companion/mission.h"
+#include "core/alloc_counter.h"
+#include "core/clock.h"
+
+namespace deckhand::companion {
+namespace {
+
+namespace tm = deckhand::telemetry;
+
+TEST(Geodetic, NorthEastDownFromTheOrigin) {
+  const GeoOrigin o{-353632610, 1491652300, 584.0};
+  const Vec3 here = ned_from_geodetic(o, o.lat_e7, o.lon_e7, 584.0);
+  EXPECT_LT(here.norm(), 1e-9);
+  // 1e-5 degree of latitude at 35° S is 1.1092 m (WGS-84 meridian radius); of longitude
+  // 0.9090 m (normal radius × cos(lat)).
+  const Vec3 n = ned_from_geodetic(o, o.lat_e7 + 100, o.lon_e7, 583.0);
+  EXPECT_NEAR(n(0), 1.1092, 2e-4);
+  EXPECT_NEAR(n(1), 0.0, 1e-9);
+  EXPECT_NEAR(n(2), 1.0, 1e-9);  // 1 m lower = +1 down
+  const Vec3 e = ned_from_geodetic(o, o.lat_e7, o.lon_e7 - 100, 584.0);
+  EXPECT_NEAR(e(1), -0.9090, 2e-4);
+}
+
+TEST(Geodetic, TruthAsTheBodyPoseInTheTargetFrame) {
+  tm::SimState s;
+  s.lat_int = -353632610 + 90;  // ~1 m north
+  s.lon_int = 1491652300;
+  s.alt = 586.0F;  // 2 m up
+  s.yaw = static_cast<float>(kPi / 2);
+  const GeoOrigin o{-353632610, 1491652300, 584.0};
+  const TruthState t = truth_from_sim_state(s, o);
+  TargetPlacement target;  // at home, x north
+  const Pose p = target_from_body(t, target);
+  EXPECT_NEAR(p.p(0), 0.9983, 1e-3);
+  EXPECT_NEAR(p.p(2), -2.0, 1e-6);
+  // A target turned by 90° sees the same vehicle on its −y side.
+  target.yaw_rad = kPi / 2;
+  const Pose q = target_from_body(t, target);
+  EXPECT_NEAR(q.p(1), -0.9983, 1e-3);
+  EXPECT_NEAR(euler_from_rotation(q.R).yaw_rad, 0.0, 1e-6);
+}
+
+AutopilotStatus ready_status() {
+  AutopilotStatus s;
+  s.heartbeat_ok = true;
+  s.have_local = true;
+  s.ekf_flags = 0x1F;
+  return s;
+}
+
+TEST(Mission, FliesTheSequenceAndRepeatsWhatWasNotDone) {
+  MissionPlan plan;
+  plan.takeoff_m = 2.0;
+  plan.target_ne = Vec2(4.0, -3.0);  // 5 m away
+  plan.approach_offset_m = 1.0;
+  plan.speedup = 2.0;
+  plan.settle_s = 0.5;
+  Mission m(plan);
+  std::vector<OutgoingCommand> sent;
+  auto send = [&](const OutgoingCommand& c) { sent.push_back(c); };
+  AutopilotStatus s;
+  std::int64_t t = kNsPerS;
+  auto step = [&](double dt) {
+    t += static_cast<std::int64_t>(dt * 1e9);
+    return m.step(s, t, send);
+  };
+  EXPECT_EQ(step(0.1), MissionPhase::kWaitLink);
+  s = ready_status();
+  EXPECT_EQ(step(0.1), MissionPhase::kWaitEkf);
+  EXPECT_EQ(step(0.1), MissionPhase::kSpeedup);
+  EXPECT_EQ(step(0.1), MissionPhase::kGuided);
+  ASSERT_EQ(sent.size(), 1u);
+  EXPECT_EQ(sent[0].kind, OutgoingCommand::Kind::kParamSet);
+  EXPECT_STREQ(sent[0].param.param_id.data(), "SIM_SPEEDUP");
+  step(0.1);
+  step(0.5);  // not repeated within a second
+  step(0.6);  // repeated: the mode did not change
+  ASSERT_EQ(sent.size(), 3u);
+  EXPECT_EQ(sent[2].command.command, tm::kCmdDoSetMode);
+  EXPECT_FLOAT_EQ(sent[2].command.param[1], 4.0F);
+  s.custom_mode = kCopterGuided;
+  EXPECT_EQ(step(0.1), MissionPhase::kArm);
+  step(0.1);
+  EXPECT_EQ(sent.back().command.command, tm::kCmdComponentArmDisarm);
+  s.armed = true;
+  EXPECT_EQ(step(0.1), MissionPhase::kTakeoff);
+  step(0.1);
+  EXPECT_EQ(sent.back().command.command, tm::kCmdNavTakeoff);
+  EXPECT_FLOAT_EQ(sent.back().command.param[6], 2.0F);
+  s.local.z = -1.95F;
+  EXPECT_EQ(step(0.1), MissionPhase::kApproach);
+  step(0.1);
+  ASSERT_EQ(sent.back().kind, OutgoingCommand::Kind::kPositionTarget);
+  // 1 m short of (4, -3): (3.2, -2.4) at 2 m.
+  EXPECT_NEAR(sent.back().position.x, 3.2, 1e-5);
+  EXPECT_NEAR(sent.back().position.y, -2.4, 1e-5);
+  EXPECT_NEAR(sent.back().position.z, -2.0, 1e-5);
+  s.local.x = 3.2F;
+  s.local.y = -2.4F;
+  EXPECT_EQ(step(0.1), MissionPhase::kApproach);
+  EXPECT_EQ(step(0.3), MissionPhase::kApproach);  // settling
+  EXPECT_EQ(step(0.3), MissionPhase::kLand);
+  step(0.1);
+  EXPECT_FLOAT_EQ(sent.back().command.param[1], 9.0F);
+  s.custom_mode = kCopterLand;
+  EXPECT_EQ(step(0.1), MissionPhase::kLand);
+  s.armed = false;
+  EXPECT_EQ(step(0.1), MissionPhase::kLanded);
+}
+
+TEST(Mission, TimesOut) {
+  MissionPlan plan;
+  plan.phase_timeout_s = 5.0;
+  Mission m(plan);
+  AutopilotStatus s = ready_status();
+  auto send = [](const OutgoingCommand&) {};
+  m.step(s, kNsPerS, send);
+  EXPECT_EQ(m.step(s, 7 * kNsPerS, send), MissionPhase::kFailed);
+  EXPECT_STRNE(m.failure(), "");
+}
+
+// A ByteLink over one end of a socket pair (the test plays the autopilot on the other).
+class PairLink final : public ByteLink {
+ public:
+  explicit PairLink(int fd) : fd_(fd) {}
+  bool open() noexcept override { return fd_ >= 0; }
+  void close() noexcept override { closed_ = true; }
+  bool is_open() const noexcept override { return !closed_; }
+  long read(std::span<std::uint8_t> out, int timeout_ms) noexcept override {
+    pollfd p{fd_, POLLIN, 0};
+    if (::poll(&p, 1, timeout_ms) <= 0) {
+      return 0;
+    }
+    const ssize_t n = ::recv(fd_, out.data(), out.size(), MSG_DONTWAIT);
+    return n > 0 ? static_cast<long>(n) : (n == 0 ? -1 : 0);
+  }
+  bool write(std::span<const std::uint8_t> f) noexcept override {
+    return ::send(fd_, f.data(), f.size(), MSG_DONTWAIT | MSG_NOSIGNAL) ==
+           static_cast<ssize_t>(f.size());
+  }
+  const char* name() const noexcept override { return "pair"; }
+  bool closed_ = false;
+
+ private:
+  int fd_;
+};
+
+// The scripted autopilot: its clock runs at `rate` × ours from `boot_ns`.
+struct FakeAutopilot {
+  int fd;
+  tm::MavlinkEncoder enc{1, 1};
+  tm::MavlinkParser parser;
+  double rate = 2.0;
+  std::int64_t boot_ns = monotonic_ns();
+  std::vector<tm::Message> got;
+  std::int64_t now_remote() const {
+    return static_cast<std::int64_t>(static_cast<double>(monotonic_ns() - boot_ns) * rate);
+  }
+  template <class M>
+  void send(const M& m) {
+    std::array<std::uint8_t, tm::kMaxFrameBytes> b{};
+    const std::size_t n = enc.encode(m, b);
+    ASSERT_EQ(::send(fd, b.data(), n, 0), static_cast<ssize_t>(n));
+  }
+  // Reads what deckhand sent; answers TIMESYNC requests.
+  void pump() {
+    std::array<std::uint8_t, 4096> b{};
+    for (;;) {
+      const ssize_t n = ::recv(fd, b.data(), b.size(), MSG_DONTWAIT);
+      if (n <= 0) {
+        return;
+      }
+      parser.feed(std::span<const std::uint8_t>(b.data(), static_cast<std::size_t>(n)),
+                  [&](const tm::Frame& f) {
+                    const tm::Message m = tm::decode(f);
+                    if (const auto* ts = std::get_if<tm::Timesync>(&m); ts && ts->tc1 == 0) {
+                      tm::Timesync a;
+                      a.tc1 = now_remote();
+                      a.ts1 = ts->ts1;
+                      send(a);
+                    }
+                    got.push_back(m);
+                  });
+    }
+  }
+  template <class M>
+  std::vector<M> all() const {
+    std::vector<M> out;
+    for (const auto& m : got) {
+      if (const auto* x = std::get_if<M>(&m)) {
+        out.push_back(*x);
+      }
+    }
+    return out;
+  }
+};
+
+TEST(AutopilotLink, TalksToAnAutopilot) {
+  int sv[2];
+  ASSERT_EQ(::socketpair(AF_UNIX, SOCK_STREAM, 0, sv), 0);
+  PairLink transport(sv[0]);
+  AutopilotConfig cfg;
+  cfg.heartbeat_timeout_s = 0.5;
+  cfg.timesync_rate_hz = 20.0;
+  cfg.max_sighting_age_s = 0.3;
+  AutopilotLink link(cfg, transport, nullptr, true);
+  FakeAutopilot ap{sv[1]};
+  std::array<est::ImuSample, 32> imu{};
+  std::vector<est::ImuSample> samples;
+  auto run = [&](double seconds, bool with_heartbeat) {
+    const std::int64_t end = monotonic_ns() + static_cast<std::int64_t>(seconds * 1e9);
+    std::int64_t next_hb = 0;
+    while (monotonic_ns() < end) {
+      if (with_heartbeat && monotonic_ns() >= next_hb) {
+        tm::Heartbeat hb;
+        hb.type = 2;
+        hb.autopilot = 3;
+        hb.base_mode = 128 | 1;
+        hb.custom_mode = 4;
+        ap.send(hb);
+        next_hb = monotonic_ns() + 200 * kNsPerMs;
+      }
+      tm::HighresImu h;
+      h.time_usec = static_cast<std::uint64_t>(ap.now_remote() / 1000);
+      h.zacc = -9.8F;
+      h.xgyro = 0.01F;
+      ap.send(h);
+      const std::size_t n = link.poll(imu, 10);
+      samples.insert(samples.end(), imu.begin(), imu.begin() + static_cast<long>(n));
+      ap.pump();
+    }
+  };
+  run(1.2, true);
+  const AutopilotStatus& s = link.status();
+  EXPECT_TRUE(s.heartbeat_ok);
+  EXPECT_TRUE(s.armed);
+  EXPECT_EQ(s.custom_mode, 4u);
+  // Streams asked for: HIGHRES_IMU and SIM_STATE among them.
+  std::set<int> asked;
+  for (const auto& c : ap.all<tm::CommandLong>()) {
+    if (c.command == tm::kCmdSetMessageInterval) {
+      asked.insert(static_cast<int>(c.param[0]));
+    }
+  }
+  EXPECT_TRUE(asked.count(105) == 1 && asked.count(108) == 1 && asked.count(30) == 1);
+  EXPECT_FALSE(ap.all<tm::Heartbeat>().empty());
+  EXPECT_EQ(ap.all<tm::Heartbeat>()[0].type, 18);  // MAV_TYPE_ONBOARD_CONTROLLER
+  // Clock: rate 2 from the round trips.
+  ASSERT_TRUE(link.clock_sync().valid());
+  EXPECT_TRUE(link.clock_sync().from_round_trips());
+  EXPECT_NEAR(link.clock_sync().rate(), 2.0, 0.02);
+  // IMU samples on our clock, increasing, near their arrival.
+  ASSERT_GT(samples.size(), 20u);
+  for (std::size_t i = 1; i < samples.size(); ++i) {
+    ASSERT_GT(samples[i].t_ns, samples[i - 1].t_ns);
+  }
+  EXPECT_NEAR(static_cast<double>(monotonic_ns() - samples.back().t_ns) * 1e-9, 0.0, 0.05);
+  EXPECT_NEAR(samples.back().accel_m_s2(2), -9.8, 1e-6);
+
+  // Sightings: one fresh, one stale, one older than the fresh one.
+  const std::int64_t now = monotonic_ns();
+  ASSERT_TRUE(link.offer_sighting({now - 20 * kNsPerMs, Vec3(0.1, 0.2, 1.5)}));
+  ASSERT_TRUE(link.offer_sighting({now - 500 * kNsPerMs, Vec3(0.1, 0.2, 1.5)}));
+  ASSERT_TRUE(link.offer_sighting({now - 30 * kNsPerMs, Vec3(0.1, 0.2, 1.5)}));
+  std::size_t allocations = 0;
+  {
+    AllocationScope scope;
+    for (int i = 0; i < 20; ++i) {
+      (void)link.poll(imu, 5);
+    }
+    allocations = scope.allocations();
+  }
+  EXPECT_EQ(allocations, 0u);
+  ap.pump();
+  const auto lts = ap.all<tm::LandingTarget>();
+  ASSERT_EQ(lts.size(), 1u);
+  EXPECT_EQ(lts[0].frame, tm::kMavFrameBodyFrd);
+  EXPECT_NEAR(lts[0].distance, Vec3(0.1, 0.2, 1.5).norm(), 1e-6);
+  // Stamped with the capture time in the autopilot's clock (2× ours from boot).
+  const double want_us = static_cast<double>(now - 20 * kNsPerMs - ap.boot_ns) * 2.0 / 1e3;
+  EXPECT_NEAR(static_cast<double>(lts[0].time_usec), want_us, 5000.0);
+  EXPECT_EQ(link.status().counters.stale_sightings, 1u);
+  EXPECT_EQ(link.status().counters.unordered_sightings, 1u);
+
+  // The autopilot falls silent: heartbeat lost; then back.
+  run(0.8, false);
+  EXPECT_FALSE(link.status().heartbeat_ok);
+  EXPECT_EQ(link.status().counters.heartbeat_losses, 1u);
+  run(0.5, true);
+  EXPECT_TRUE(link.status().heartbeat_ok);
+  EXPECT_EQ(link.status().counters.heartbeat_regains, 1u);
+  ::close(sv[0]);
+  ::close(sv[1]);
+}
+
+}  // namespace
+}  // namespace deckhand::companion
