@@ -109,8 +109,8 @@ bool TcpLink::write(std::span<const std::uint8_t> frame) noexcept {
     for (int tries = 0; done < frame.size() && tries < 20; ++tries) {
       pollfd p{fd_, POLLOUT, 0};
       (void)::poll(&p, 1, 5);
-      const ssize_t m = ::send(fd_, frame.data() + done, frame.size() - done,
-                               MSG_DONTWAIT | MSG_NOSIGNAL);
+      const ssize_t m =
+          ::send(fd_, frame.data() + done, frame.size() - done, MSG_DONTWAIT | MSG_NOSIGNAL);
       if (m > 0) {
         done += static_cast<std::size_t>(m);
       }

@@ -255,8 +255,8 @@ void AutopilotLink::send_sightings(std::int64_t now_ns) noexcept {
       continue;
     }
     tm::VehicleInLocal vehicle;
-    vehicle.R_NB = rotation_from_euler(
-        {status_.attitude.roll, status_.attitude.pitch, status_.attitude.yaw});
+    vehicle.R_NB =
+        rotation_from_euler({status_.attitude.roll, status_.attitude.pitch, status_.attitude.yaw});
     vehicle.p_N = Vec3(status_.local.x, status_.local.y, status_.local.z);
     tm::LandingTarget lt;
     if (!tm::make_landing_target(sg.t_B, usec, lt_settings_, vehicle, lt)) {
@@ -335,8 +335,9 @@ void AutopilotLink::send_due(std::int64_t now_ns) noexcept {
   }
   if (log_ != nullptr && clock_.valid() && now_ns - last_clock_log_ns_ >= kClockLogNs) {
     last_clock_log_ns_ = now_ns;
-    log_->log(LogLevel::kInfo, "autopilot clock: offset {} s, drift {} ppm, round trip {} ms, "
-                               "steps {}",
+    log_->log(LogLevel::kInfo,
+              "autopilot clock: offset {} s, drift {} ppm, round trip {} ms, "
+              "steps {}",
               static_cast<double>(clock_.offset_ns(now_ns)) * 1e-9, clock_.drift_ppm(),
               clock_.last_round_trip_s() * 1e3, clock_.steps());
   }

@@ -60,17 +60,17 @@ struct LinkCounters {
   std::uint64_t frames_out = 0;
   std::uint64_t write_failures = 0;
   std::uint64_t heartbeats_in = 0;
-  std::uint64_t heartbeat_losses = 0;   // the autopilot's heartbeat stopped (fault)
+  std::uint64_t heartbeat_losses = 0;  // the autopilot's heartbeat stopped (fault)
   std::uint64_t heartbeat_regains = 0;
   std::uint64_t transport_failures = 0;  // read failed: closed, then reopened
   std::uint64_t reopens = 0;
   std::uint64_t imu_samples = 0;
-  std::uint64_t sightings = 0;           // offered
-  std::uint64_t landing_targets = 0;     // sent
-  std::uint64_t stale_sightings = 0;     // older than max_sighting_age_s when offered/sent
-  std::uint64_t unordered_sightings = 0; // not newer than the last one sent
-  std::uint64_t unusable_sightings = 0;  // no clock yet, or no usable target vector
-  std::uint64_t sightings_dropped = 0;   // the ring was full
+  std::uint64_t sightings = 0;            // offered
+  std::uint64_t landing_targets = 0;      // sent
+  std::uint64_t stale_sightings = 0;      // older than max_sighting_age_s when offered/sent
+  std::uint64_t unordered_sightings = 0;  // not newer than the last one sent
+  std::uint64_t unusable_sightings = 0;   // no clock yet, or no usable target vector
+  std::uint64_t sightings_dropped = 0;    // the ring was full
   std::uint64_t statustexts_in = 0;
 };
 

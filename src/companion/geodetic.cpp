@@ -21,8 +21,7 @@ Mat3 skew_exp(const Vec3& w) {
 }
 }  // namespace
 
-Vec3 ned_from_geodetic(const GeoOrigin& o, std::int32_t lat_e7, std::int32_t lon_e7,
-                       double alt_m) {
+Vec3 ned_from_geodetic(const GeoOrigin& o, std::int32_t lat_e7, std::int32_t lon_e7, double alt_m) {
   const double lat0 = static_cast<double>(o.lat_e7) * kE7ToRad;
   const double s = std::sin(lat0);
   const double w = std::sqrt(1.0 - kWgs84E2 * s * s);
@@ -43,8 +42,8 @@ Vec3 ned_from_geodetic(const GeoOrigin& o, std::int32_t lat_e7, std::int32_t lon
 TruthState truth_from_sim_state(const telemetry::SimState& s, const GeoOrigin& origin) {
   TruthState t;
   t.p_N = ned_from_geodetic(origin, s.lat_int, s.lon_int, s.alt);
-  t.R_NB = rotation_from_euler({static_cast<double>(s.roll), static_cast<double>(s.pitch),
-                                static_cast<double>(s.yaw)});
+  t.R_NB = rotation_from_euler(
+      {static_cast<double>(s.roll), static_cast<double>(s.pitch), static_cast<double>(s.yaw)});
   t.v_N = Vec3(s.vn, s.ve, s.vd);
   t.omega_B = Vec3(s.xgyro, s.ygyro, s.zgyro);
   return t;

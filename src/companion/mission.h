@@ -33,9 +33,9 @@ struct MissionPlan {
   double takeoff_m = 1.5;
   Vec2 target_ne = Vec2::Zero();  // the target's centre, NED from home [m]
   double approach_offset_m = 0.3;
-  double speedup = 0.0;        // > 0: set SIM_SPEEDUP to this once the EKF is ready
-  double settle_s = 1.0;       // hover at the approach point this long before LAND
-  double arrive_m = 0.15;      // ... once this close to it
+  double speedup = 0.0;    // > 0: set SIM_SPEEDUP to this once the EKF is ready
+  double settle_s = 1.0;   // hover at the approach point this long before LAND
+  double arrive_m = 0.15;  // ... once this close to it
   double phase_timeout_s = 120.0;
 };
 

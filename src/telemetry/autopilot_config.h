@@ -56,8 +56,8 @@ inline std::optional<LinkSpec> parse_link_spec(const std::string& text, std::str
     const auto c = rest.rfind(':');
     s.kind = LinkKind::kSerial;
     s.device = rest;
-    if (c != std::string::npos && rest.find_first_not_of("0123456789", c + 1) == std::string::npos &&
-        c + 1 < rest.size()) {
+    if (c != std::string::npos &&
+        rest.find_first_not_of("0123456789", c + 1) == std::string::npos && c + 1 < rest.size()) {
       const long baud = number(rest.substr(c + 1), 1200, 12'000'000);
       if (baud < 0) {
         return bad("baud out of range 1200..12000000");
@@ -73,7 +73,9 @@ inline std::optional<LinkSpec> parse_link_spec(const std::string& text, std::str
   if (kind != "tcp" && kind != "udp" && kind != "udpout") {
     return bad("unknown link kind \"" + kind + "\"");
   }
-  s.kind = kind == "tcp" ? LinkKind::kTcp : kind == "udp" ? LinkKind::kUdpListen : LinkKind::kUdpOut;
+  s.kind = kind == "tcp"   ? LinkKind::kTcp
+           : kind == "udp" ? LinkKind::kUdpListen
+                           : LinkKind::kUdpOut;
   const auto c = rest.rfind(':');
   if (c == std::string::npos) {
     return bad("no port");
@@ -103,18 +105,18 @@ inline std::optional<LinkSpec> parse_link_spec(const std::string& text, std::str
 struct AutopilotConfig {
   bool enabled = false;
   LinkSpec link;
-  std::uint8_t system_id = 1;        // ours: a companion shares the autopilot's system id
-  std::uint8_t component_id = 191;   // MAV_COMP_ID_ONBOARD_COMPUTER
-  std::uint8_t target_system = 1;    // the autopilot's
+  std::uint8_t system_id = 1;       // ours: a companion shares the autopilot's system id
+  std::uint8_t component_id = 191;  // MAV_COMP_ID_ONBOARD_COMPUTER
+  std::uint8_t target_system = 1;   // the autopilot's
   std::uint8_t target_component = 1;
   LandingTargetForm landing_target = LandingTargetForm::kArduPilot;
   std::uint8_t target_num = 0;
   double target_size_m = 0.26;
-  double heartbeat_timeout_s = 3.0;   // no HEARTBEAT from the autopilot this long: link lost
-  double imu_rate_hz = 50.0;          // HIGHRES_IMU / ATTITUDE rate asked for
-  double timesync_rate_hz = 2.0;      // TIMESYNC requests
-  double max_sighting_age_s = 0.5;    // a frame older than this when its pose is ready: not sent
-  double reconnect_s = 1.0;           // retry a lost transport after this long
+  double heartbeat_timeout_s = 3.0;  // no HEARTBEAT from the autopilot this long: link lost
+  double imu_rate_hz = 50.0;         // HIGHRES_IMU / ATTITUDE rate asked for
+  double timesync_rate_hz = 2.0;     // TIMESYNC requests
+  double max_sighting_age_s = 0.5;   // a frame older than this when its pose is ready: not sent
+  double reconnect_s = 1.0;          // retry a lost transport after this long
 };
 
 inline AutopilotConfig read_autopilot_config(TableReader& t) {
@@ -131,8 +133,8 @@ inline AutopilotConfig read_autopilot_config(TableReader& t) {
   c.component_id = static_cast<std::uint8_t>(t.integer_or("component_id", c.component_id, 1, 255));
   c.target_system =
       static_cast<std::uint8_t>(t.integer_or("autopilot_system_id", c.target_system, 1, 255));
-  c.target_component = static_cast<std::uint8_t>(
-      t.integer_or("autopilot_component_id", c.target_component, 1, 255));
+  c.target_component =
+      static_cast<std::uint8_t>(t.integer_or("autopilot_component_id", c.target_component, 1, 255));
   c.landing_target = read_landing_target_form(t, "landing_target");
   c.target_num = static_cast<std::uint8_t>(t.integer_or("target_num", c.target_num, 0, 255));
   c.target_size_m = t.number_or("target_size_m", c.target_size_m, 0.01, 50.0);

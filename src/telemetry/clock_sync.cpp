@@ -103,8 +103,8 @@ void ClockSync::fit() noexcept {
 }
 
 std::int64_t ClockSync::to_remote(std::int64_t local_ns) const noexcept {
-  return ref_remote_ +
-         static_cast<std::int64_t>(std::llround(rate_ * static_cast<double>(local_ns - ref_local_)));
+  return ref_remote_ + static_cast<std::int64_t>(
+                           std::llround(rate_ * static_cast<double>(local_ns - ref_local_)));
 }
 
 std::int64_t ClockSync::to_local(std::int64_t remote_ns) const noexcept {

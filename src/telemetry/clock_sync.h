@@ -17,7 +17,7 @@
 namespace deckhand::telemetry {
 
 struct ClockSyncSettings {
-  double max_round_trip_s = 0.5;  // round trips slower than this are not used
+  double max_round_trip_s = 0.5;   // round trips slower than this are not used
   double step_threshold_s = 0.05;  // a sample this far off the line restarts the estimate
 };
 

@@ -24,7 +24,7 @@ struct MessageInfo {
 
 // Reads or writes fields at payload offsets (telemetry/mavlink.cpp has the two).
 // IO provides u8/i8/u16/i16/u32/i32/u64/i64/f32(offset, T&) and chars(offset, span).
-#define DECKHAND_MAVLINK_MESSAGE(NAME, ID, LEN, CRC)                                     \
+#define DECKHAND_MAVLINK_MESSAGE(NAME, ID, LEN, CRC) \
   static constexpr MessageInfo kInfo{ID, LEN, CRC, NAME};
 
 enum : std::uint8_t {
@@ -342,7 +342,7 @@ struct DistanceSensor {
   DECKHAND_MAVLINK_MESSAGE("DISTANCE_SENSOR", 132, 39, 85)
   std::uint32_t time_boot_ms = 0;
   std::uint16_t min_distance = 0, max_distance = 0, current_distance = 0;  // [cm]
-  std::uint8_t type = 0, id = 0, orientation = 0, covariance = 0;  // orientation 25: down
+  std::uint8_t type = 0, id = 0, orientation = 0, covariance = 0;          // orientation 25: down
   float horizontal_fov = 0, vertical_fov = 0;
   std::array<float, 4> quaternion{};
   std::uint8_t signal_quality = 0;
@@ -396,7 +396,7 @@ struct SimState {
   float lat = 0, lon = 0;  // [deg], float: ~1 m resolution (lat_int/lon_int are exact)
   float alt = 0;           // [m] AMSL
   float std_dev_horz = 0, std_dev_vert = 0;
-  float vn = 0, ve = 0, vd = 0;  // [m/s]
+  float vn = 0, ve = 0, vd = 0;           // [m/s]
   std::int32_t lat_int = 0, lon_int = 0;  // [1e-7 deg]
   template <class IO>
   void fields(IO& io) {
@@ -447,7 +447,7 @@ struct CommandAck {
 struct GlobalPositionInt {
   DECKHAND_MAVLINK_MESSAGE("GLOBAL_POSITION_INT", 33, 28, 104)
   std::uint32_t time_boot_ms = 0;
-  std::int32_t lat = 0, lon = 0;  // [1e-7 deg]
+  std::int32_t lat = 0, lon = 0;           // [1e-7 deg]
   std::int32_t alt = 0, relative_alt = 0;  // [mm]
   std::int16_t vx = 0, vy = 0, vz = 0;     // [cm/s]
   std::uint16_t hdg = 0;                   // [cdeg]

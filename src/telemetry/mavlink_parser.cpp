@@ -6,15 +6,28 @@ namespace deckhand::telemetry {
 
 namespace {
 
-constexpr std::array<MessageInfo, 22> kKnown{
-    Heartbeat::kInfo,         SysStatus::kInfo,        ParamSet::kInfo,
-    ScaledImu::kInfo,         Attitude::kInfo,         AttitudeQuaternion::kInfo,
-    LocalPositionNed::kInfo,  GlobalPositionInt::kInfo, CommandLong::kInfo,
-    CommandAck::kInfo,        SetPositionTargetLocalNed::kInfo, HighresImu::kInfo,
-    SimState::kInfo,          Timesync::kInfo,         kScaledImu2,
-    kScaledImu3,              DistanceSensor::kInfo,   LandingTarget::kInfo,
-    EkfStatusReport::kInfo,   ExtendedSysState::kInfo, StatusText::kInfo,
-    MessageInfo{2, 12, 137, "SYSTEM_TIME"}};
+constexpr std::array<MessageInfo, 22> kKnown{Heartbeat::kInfo,
+                                             SysStatus::kInfo,
+                                             ParamSet::kInfo,
+                                             ScaledImu::kInfo,
+                                             Attitude::kInfo,
+                                             AttitudeQuaternion::kInfo,
+                                             LocalPositionNed::kInfo,
+                                             GlobalPositionInt::kInfo,
+                                             CommandLong::kInfo,
+                                             CommandAck::kInfo,
+                                             SetPositionTargetLocalNed::kInfo,
+                                             HighresImu::kInfo,
+                                             SimState::kInfo,
+                                             Timesync::kInfo,
+                                             kScaledImu2,
+                                             kScaledImu3,
+                                             DistanceSensor::kInfo,
+                                             LandingTarget::kInfo,
+                                             EkfStatusReport::kInfo,
+                                             ExtendedSysState::kInfo,
+                                             StatusText::kInfo,
+                                             MessageInfo{2, 12, 137, "SYSTEM_TIME"}};
 
 constexpr std::size_t kV1Header = 6;
 constexpr std::size_t kV2Header = 10;
@@ -102,7 +115,8 @@ MavlinkParser::Step MavlinkParser::step() noexcept {
   frame_.msgid = msgid;
   frame_.wire_length = static_cast<std::uint8_t>(len);
   frame_.is_signed = is_signed;
-  frame_.payload = std::span<const std::uint8_t>(payload_.data(), std::max<std::size_t>(len, info->length));
+  frame_.payload =
+      std::span<const std::uint8_t>(payload_.data(), std::max<std::size_t>(len, info->length));
   stats_.signed_frames += is_signed ? 1 : 0;
   ++stats_.frames;
   frame_total_ = total;

@@ -45,12 +45,12 @@ struct Frame {
 
 struct ParserStats {
   std::uint64_t bytes = 0;
-  std::uint64_t frames = 0;          // passed on
-  std::uint64_t crc_errors = 0;      // framed, known message, checksum wrong
-  std::uint64_t unknown = 0;         // framed, message not known (skipped whole)
-  std::uint64_t bad_flags = 0;       // MAVLink 2 incompat flags other than signing
-  std::uint64_t signed_frames = 0;   // accepted, signature not checked
-  std::uint64_t skipped_bytes = 0;   // not part of any passed-on or unknown frame
+  std::uint64_t frames = 0;         // passed on
+  std::uint64_t crc_errors = 0;     // framed, known message, checksum wrong
+  std::uint64_t unknown = 0;        // framed, message not known (skipped whole)
+  std::uint64_t bad_flags = 0;      // MAVLink 2 incompat flags other than signing
+  std::uint64_t signed_frames = 0;  // accepted, signature not checked
+  std::uint64_t skipped_bytes = 0;  // not part of any passed-on or unknown frame
 };
 
 class MavlinkParser {

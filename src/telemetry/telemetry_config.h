@@ -17,8 +17,7 @@ enum class LandingTargetForm : std::uint8_t {
 };
 
 inline LandingTargetForm read_landing_target_form(TableReader& t, const char* key) {
-  const std::string f =
-      t.choice_or(key, "ardupilot", {"ardupilot", "ardupilot-position", "px4"});
+  const std::string f = t.choice_or(key, "ardupilot", {"ardupilot", "ardupilot-position", "px4"});
   return f == "px4"                  ? LandingTargetForm::kPx4
          : f == "ardupilot-position" ? LandingTargetForm::kArduPilotPosition
                                      : LandingTargetForm::kArduPilot;

@@ -1,6 +1,7 @@
 // deckhand sitl --autopilot tcp:HOST:PORT --camera CAM --target TGT --target-at N,E
 //     --takeoff-m H --approach-offset-m R [--speedup S] [--fps F] [faults ...]
 // Companion mode with an ArduCopter SITL in the loop (docs/autopilot.md).
+#include <cmath>
 #include <cstdio>
 #include <memory>
 #include <stdexcept>
@@ -47,9 +48,10 @@ int sitl_command(CliSitlOptions& o) {
     o.run.config_path = o.config;
   }
   if (!o.landing_target.empty()) {
-    o.run.landing_target = o.landing_target == "px4"                  ? LandingTargetForm::kPx4
-                           : o.landing_target == "ardupilot-position" ? LandingTargetForm::kArduPilotPosition
-                                                                      : LandingTargetForm::kArduPilot;
+    o.run.landing_target = o.landing_target == "px4" ? LandingTargetForm::kPx4
+                           : o.landing_target == "ardupilot-position"
+                               ? LandingTargetForm::kArduPilotPosition
+                               : LandingTargetForm::kArduPilot;
   }
   try {
     return wiring::run_sitl(o.run) == 0 ? kExitOk : kExitFailure;
@@ -100,8 +102,9 @@ const CommandRegistration sitl_registration{
                       "Camera frames per second of simulated time (1 to 60; default 10)")
           ->capture_default_str()
           ->check(CLI::Range(1.0, 60.0));
-      sub->add_option("-c,--config", o->config,
-                      "Daemon config: estimator sections and [autopilot] (ids, LANDING_TARGET form)")
+      sub->add_option(
+             "-c,--config", o->config,
+             "Daemon config: estimator sections and [autopilot] (ids, LANDING_TARGET form)")
           ->check(CLI::ExistingFile);
       sub->add_option("--landing-target", o->landing_target,
                       "LANDING_TARGET form: ardupilot (BODY_FRD angles, default), "
@@ -111,6 +114,9 @@ const CommandRegistration sitl_registration{
                       "Give up after this many seconds of wall clock (1 to 3600; default 170)")
           ->check(CLI::Range(1.0, 3600.0));
       sub->add_option("--seed", o->run.seed, "Seed of the camera noise")->capture_default_str();
+      sub->add_flag("--truth-sensor", o->run.truth_sensor,
+                    "Diagnostic: LANDING_TARGET from the SITL's truth (a perfect sensor) instead "
+                    "of the camera");
       sub->add_option("--cover-below-m", o->run.cover_below_m,
                       "Fault: cover the target (black frames) once the descent passes this height")
           ->check(CLI::PositiveNumber);

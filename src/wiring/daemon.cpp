@@ -253,9 +253,9 @@ int run_daemon(const RunOptions& o) {
   SdNotifier notifier;
   pipe.start();
   const RealtimeReport rt = realtime_report();
-  log_now(LogLevel::kNotice,
-          "deckhand run: " + b.description + (companion_mode ? "" : ", PPM " + config.ppm.device) +
-              (rt.all_threads_realtime ? "" : " (no real-time scheduling)"));
+  log_now(LogLevel::kNotice, "deckhand run: " + b.description +
+                                 (companion_mode ? "" : ", PPM " + config.ppm.device) +
+                                 (rt.all_threads_realtime ? "" : " (no real-time scheduling)"));
   notifier.ready();
   notifier.status("running: " + b.description);
 

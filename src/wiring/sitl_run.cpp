@@ -106,7 +106,10 @@ int run_sitl(const SitlOptions& o) {
   pipeline::Pipeline pipe(config, popt, replay::make_estimator(camera, target, est_settings, mount),
                           std::move(frames), std::make_unique<companion::MavlinkImuSource>(link),
                           std::make_unique<companion::NoTrainerSink>(), drain);
-  pipe.set_pose_tap(&tap);
+  if (!o.truth_sensor) {
+    pipe.set_pose_tap(&tap);  // else the main thread is the sightings' one producer
+  }
+  std::int64_t next_truth_remote = 0;
 
   companion::MissionPlan plan;
   plan.takeoff_m = o.takeoff_m;
@@ -119,12 +122,12 @@ int run_sitl(const SitlOptions& o) {
   std::signal(SIGTERM, sitl_on_signal);
   const std::int64_t start = monotonic_ns();
   const std::string target_name = std::visit([](const auto& t) { return t.name; }, target.target);
-  std::printf("deckhand sitl: %s, camera %s, target %s at N %g E %g m, take-off %g m, approach "
-              "%g m short, LANDING_TARGET %s, %g frames/s (simulated time)%s\n",
-              ap.link.text.c_str(), camera.model.name().c_str(), target_name.c_str(),
-              o.target_n_m, o.target_e_m, o.takeoff_m, o.approach_offset_m,
-              to_string(ap.landing_target), o.fps,
-              o.speedup > 0 ? (", SIM_SPEEDUP " + std::to_string(o.speedup)).c_str() : "");
+  std::printf(
+      "deckhand sitl: %s, camera %s, target %s at N %g E %g m, take-off %g m, approach "
+      "%g m short, LANDING_TARGET %s, %g frames/s (simulated time)%s\n",
+      ap.link.text.c_str(), camera.model.name().c_str(), target_name.c_str(), o.target_n_m,
+      o.target_e_m, o.takeoff_m, o.approach_offset_m, to_string(ap.landing_target), o.fps,
+      o.speedup > 0 ? (", SIM_SPEEDUP " + std::to_string(o.speedup)).c_str() : "");
   std::fflush(stdout);
   pipe.start();
 
@@ -171,6 +174,17 @@ int run_sitl(const SitlOptions& o) {
         std::printf("%7.2f sitl: fault: link dropped for %g s at %.2f m\n", t_s, o.drop_link_s,
                     height_above(truth, cs.target));
         link.request_drop(o.drop_link_s);
+      }
+    }
+    if (o.truth_sensor && have_origin && s.have_sim && s.clock_valid) {
+      const std::int64_t remote = now + s.clock_offset_ns;  // rate: only the spacing matters
+      if (remote >= next_truth_remote) {
+        next_truth_remote = remote + static_cast<std::int64_t>(1e9 / o.fps / s.clock_rate);
+        const companion::TruthState truth = companion::truth_from_sim_state(s.sim, origin);
+        companion::Sighting sg;
+        sg.t_capture_ns = now;
+        sg.t_B = truth.R_NB.transpose() * (cs.target.p_N - truth.p_N);
+        (void)link.offer_sighting(sg);
       }
     }
     if (phase == companion::MissionPhase::kLanded) {

@@ -25,11 +25,14 @@ struct SitlOptions {
   double target_yaw_deg = 0.0;  // heading of the target's x axis
   double takeoff_m = 1.5;
   double approach_offset_m = 0.3;
-  double speedup = 0.0;  // > 0: SIM_SPEEDUP for the flight
-  double fps = 10.0;     // camera frames per second of simulated time
+  double speedup = 0.0;       // > 0: SIM_SPEEDUP for the flight
+  double fps = 10.0;          // camera frames per second of simulated time
   double duration_s = 170.0;  // give up after this long (wall clock)
   std::uint64_t seed = 1;
   std::optional<LandingTargetForm> landing_target;  // default: [autopilot] landing_target
+  // Diagnostic: LANDING_TARGET from the SITL's truth (a perfect sensor, no camera), to tell the
+  // autopilot's share of a miss from the vision's.
+  bool truth_sensor = false;
   // Faults (docs/faults.md), each once in the descent below the height given (< 0: off).
   double cover_below_m = -1.0;
   double cover_s = 2.0;

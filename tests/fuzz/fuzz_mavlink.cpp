@@ -19,8 +19,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const std::size_t n = step < size - pos ? step : size - pos;
     parser.feed({data + pos, n}, [&](const Frame& f) {
       const MessageInfo* info = message_info(f.msgid);
-      if (info == nullptr || f.payload.size() < info->length ||
-          f.payload.size() < f.wire_length || (f.version != 1 && f.version != 2)) {
+      if (info == nullptr || f.payload.size() < info->length || f.payload.size() < f.wire_length ||
+          (f.version != 1 && f.version != 2)) {
         std::abort();
       }
       const Message m = decode(f);

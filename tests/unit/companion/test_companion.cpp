@@ -16,6 +16,7 @@
 #include "companion/autopilot_link.h"
 #include "companion/geodetic.h"
 #include "companion/mission.h"
+#include "config/daemon_config.h"
 #include "core/alloc_counter.h"
 #include "core/clock.h"
 
@@ -23,6 +24,51 @@ namespace deckhand::companion {
 namespace {
 
 namespace tm = deckhand::telemetry;
+
+TEST(AutopilotConfig, LinksAndErrors) {
+  std::string why;
+  auto tcp = parse_link_spec("tcp:127.0.0.1:5760", &why);
+  ASSERT_TRUE(tcp);
+  EXPECT_EQ(tcp->kind, LinkKind::kTcp);
+  EXPECT_EQ(tcp->port, 5760);
+  auto ser = parse_link_spec("serial:/dev/ttyAMA0:57600", &why);
+  ASSERT_TRUE(ser);
+  EXPECT_EQ(ser->device, "/dev/ttyAMA0");
+  EXPECT_EQ(ser->baud, 57600u);
+  auto ser2 = parse_link_spec("serial:/dev/serial/by-id/usb-FTDI_X-if00-port0", &why);
+  ASSERT_TRUE(ser2);
+  EXPECT_EQ(ser2->baud, 921600u);
+  EXPECT_EQ(ser2->device, "/dev/serial/by-id/usb-FTDI_X-if00-port0");
+  EXPECT_EQ(parse_link_spec("udp:0.0.0.0:14550", &why)->kind, LinkKind::kUdpListen);
+  EXPECT_EQ(parse_link_spec("udpout:10.0.0.2:14580", &why)->kind, LinkKind::kUdpOut);
+  for (const char* bad : {"tcp:localhost:5760", "tcp:127.0.0.1", "tcp:127.0.0.1:70000",
+                          "ftp:1.2.3.4:5", "serial:", "5760"}) {
+    EXPECT_FALSE(parse_link_spec(bad, &why)) << bad;
+    EXPECT_NE(why.find(bad), std::string::npos) << why;
+  }
+  // In a config: the key and line are named; companion mode needs the autopilot's IMU.
+  const TomlDocument doc =
+      TomlDocument::parse("[autopilot]\nenabled = true\nlink = \"tcp:here:1\"\n", "d.toml");
+  TableReader root = doc.root();
+  try {
+    (void)read_daemon_config(root);
+    ADD_FAILURE() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("autopilot.link"), std::string::npos) << e.what();
+  }
+  const TomlDocument doc2 = TomlDocument::parse("[autopilot]\nenabled = true\n", "d.toml");
+  TableReader root2 = doc2.root();
+  EXPECT_THROW((void)read_daemon_config(root2), ConfigError);  // [imu] protocol is "none"
+  const TomlDocument doc3 = TomlDocument::parse(
+      "[autopilot]\nenabled = true\nlanding_target = \"px4\"\n[imu]\nprotocol = "
+      "\"mavlink\"\n",
+      "d.toml");
+  TableReader root3 = doc3.root();
+  const DaemonConfig c = read_daemon_config(root3);
+  EXPECT_TRUE(c.autopilot.enabled);
+  EXPECT_EQ(c.autopilot.landing_target, LandingTargetForm::kPx4);
+  EXPECT_EQ(c.imu.protocol, imu::ImuProtocol::kMavlink);
+}
 
 TEST(Geodetic, NorthEastDownFromTheOrigin) {
   const GeoOrigin o{-353632610, 1491652300, 584.0};
@@ -164,6 +210,7 @@ class PairLink final : public ByteLink {
 
 // The scripted autopilot: its clock runs at `rate` × ours from `boot_ns`.
 struct FakeAutopilot {
+  explicit FakeAutopilot(int f) : fd(f) {}
   int fd;
   tm::MavlinkEncoder enc{1, 1};
   tm::MavlinkParser parser;
@@ -221,7 +268,7 @@ TEST(AutopilotLink, TalksToAnAutopilot) {
   cfg.timesync_rate_hz = 20.0;
   cfg.max_sighting_age_s = 0.3;
   AutopilotLink link(cfg, transport, nullptr, true);
-  FakeAutopilot ap{sv[1]};
+  FakeAutopilot ap(sv[1]);
   std::array<est::ImuSample, 32> imu{};
   std::vector<est::ImuSample> samples;
   auto run = [&](double seconds, bool with_heartbeat) {

@@ -46,15 +46,15 @@ TEST(ClockSync, OneWayStampsTakeTheLeastDelayed) {
   const double ppm = 80e-6;
   for (int i = 0; i < 200; ++i) {
     const std::int64_t sent_local = 10 * kS + i * (kS / 50);
-    const std::int64_t remote = static_cast<std::int64_t>(static_cast<double>(sent_local) *
-                                                          (1.0 + ppm)) + 2 * kS;
+    const std::int64_t remote =
+        static_cast<std::int64_t>(static_cast<double>(sent_local) * (1.0 + ppm)) + 2 * kS;
     c.add_one_way(remote, sent_local + static_cast<std::int64_t>(delay_s(rng) * 1e9));
   }
   ASSERT_TRUE(c.valid());
   EXPECT_FALSE(c.from_round_trips());
   const std::int64_t probe = 13 * kS;
-  const std::int64_t want = static_cast<std::int64_t>(static_cast<double>(probe) * (1.0 + ppm)) +
-                            2 * kS;
+  const std::int64_t want =
+      static_cast<std::int64_t>(static_cast<double>(probe) * (1.0 + ppm)) + 2 * kS;
   // The envelope of 32 exponential delays sits within ~1 ms of zero delay.
   EXPECT_NEAR(static_cast<double>(c.to_remote(probe) - want) * 1e-9, 0.0, 0.002);
 }

@@ -58,8 +58,8 @@ TEST(LandingTargetForms, RefusesWhatNoAutopilotTakes) {
   LandingTarget m;
   m.time_usec = 5;
   EXPECT_FALSE(make_landing_target(Vec3(0.0, 0.0, -1.0), 9, c, {}, m));  // above the camera
-  EXPECT_FALSE(make_landing_target(Vec3(0.0, std::numeric_limits<double>::quiet_NaN(), 1.0), 9,
-                                   c, {}, m));
+  EXPECT_FALSE(
+      make_landing_target(Vec3(0.0, std::numeric_limits<double>::quiet_NaN(), 1.0), 9, c, {}, m));
   EXPECT_EQ(m.time_usec, 5u);  // untouched
 }
 

@@ -198,8 +198,9 @@ TEST(MavlinkParser, ResynchronisesAfterNoiseAndCorruption) {
 }
 
 TEST(MavlinkParser, UnknownMessagesAreSkippedWhole) {
-  std::vector<std::uint8_t> unknown = {0xFD, 3, 0, 0, 0, 1, 1, 0x39, 0x30, 0, 0xFD, 0xFD, 0xFD,
-                                       0x12, 0x34};  // id 12345, payload of magic bytes
+  std::vector<std::uint8_t> unknown = {
+      0xFD, 3, 0,    0,    0,    1,    1,   0x39,
+      0x30, 0, 0xFD, 0xFD, 0xFD, 0x12, 0x34};  // id 12345, payload of magic bytes
   MavlinkEncoder enc(1, 1);
   const auto hb = frame_of(enc, Heartbeat{});
   unknown.insert(unknown.end(), hb.begin(), hb.end());
@@ -270,9 +271,8 @@ TEST(MavlinkParser, FeedingAndDecodingDoNotAllocate) {
   AllocationScope scope;
   for (std::size_t pos = 0; pos < stream.size(); pos += 13) {
     const std::size_t k = std::min<std::size_t>(13, stream.size() - pos);
-    p.feed(std::span<const std::uint8_t>(stream.data() + pos, k), [&](const Frame& f) {
-      n += std::holds_alternative<SimState>(decode(f)) ? 1 : 0;
-    });
+    p.feed(std::span<const std::uint8_t>(stream.data() + pos, k),
+           [&](const Frame& f) { n += std::holds_alternative<SimState>(decode(f)) ? 1 : 0; });
   }
   EXPECT_EQ(scope.allocations(), 0u);
   EXPECT_EQ(n, 20u);

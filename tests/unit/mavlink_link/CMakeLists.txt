@@ -1,0 +1,1 @@
+deckhand_add_test(NAME test_mavlink_link SOURCES test_mavlink_link.cpp LIBS deckhand_drv_mavlink)
