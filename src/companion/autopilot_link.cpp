@@ -386,6 +386,7 @@ std::size_t AutopilotLink::poll(std::span<est::ImuSample> imu_out, int timeout_m
       if (link_.open()) {
         ++status_.counters.reopens;
         parser_.reset();
+        last_stream_request_ns_ = 0;  // ask for the streams again on a new connection
         if (log_ != nullptr) {
           log_->log(LogLevel::kNotice, "autopilot link {} open", link_.name());
         }

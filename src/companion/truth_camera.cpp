@@ -14,13 +14,14 @@ class ProjectRenderer final : public TruthRenderer {
  public:
   ProjectRenderer(const CameraFile& camera, const TargetFile& target, const CameraMount& mount)
       : renderer_(camera, target), mount_(mount) {}
-  void render(const Pose& mid, const Pose& end, std::uint64_t seed,
+  void render(const Pose& mid, const Pose& end, std::uint64_t seed, int supersample,
               std::span<std::uint8_t> out) override {
     render::RenderRequest req;
     req.target_from_body = mid;
     req.target_from_body_end = end;
     req.mount = mount_;
     req.seed = seed;
+    req.supersample = supersample;
     req.scene_seed = 1;
     req.noise = true;
     (void)renderer_.render_into(req, out);
@@ -107,7 +108,7 @@ pipeline::SourcePoll TruthFrameSource::next(FrameRef& out, int timeout_ms) noexc
           ++stats_.covered;
         } else {
           const Pose end = target_from_body_after(truth, s_.target, 0.5 * s_.exposure_s);
-          renderer_->render(mid, end, s_.seed * 1'000'003ULL + sequence_, mem);
+          renderer_->render(mid, end, s_.seed * 1'000'003ULL + sequence_, s_.supersample, mem);
         }
         FrameInfo& info = pool_.writable_info(*slot);
         info.t_capture_ns = stamp;

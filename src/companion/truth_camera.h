@@ -31,7 +31,7 @@ class TruthRenderer {
   virtual ~TruthRenderer() = default;
   // One frame of the target seen from the body at `mid` (mid-exposure), blurred to `end`;
   // `seed` draws the frame's noise.
-  virtual void render(const Pose& mid, const Pose& end, std::uint64_t seed,
+  virtual void render(const Pose& mid, const Pose& end, std::uint64_t seed, int supersample,
                       std::span<std::uint8_t> out) = 0;
   virtual std::size_t frame_bytes() const noexcept = 0;
 };
@@ -44,6 +44,10 @@ std::unique_ptr<TruthRenderer> make_project_renderer(const CameraFile& camera,
 struct TruthCameraSettings {
   double fps = 10.0;          // in the autopilot's time
   double exposure_s = 0.005;  // motion blur (the camera file's exposure)
+  // Rays per pixel per axis. 1 by default: a quarter of the renderer's default cost, so the
+  // frames keep up with the autopilot's clock on a loaded machine (MT-1's rulings are integrated
+  // over each sub-pixel's footprint, so they do not alias at 1).
+  int supersample = 1;
   TargetPlacement target;
   std::uint64_t seed = 1;
   // Faults (height < 0: off). Covered: frames black for cover_s of autopilot time.

@@ -210,7 +210,7 @@ int run_sitl(const SitlOptions& o) {
   const companion::TruthCameraStats& fs = frames_view->stats();
   std::printf(
       "link: frames in %llu out %llu, crc errors %llu, heartbeat losses %llu regains %llu, "
-      "reopens %llu\n",
+      "opens %llu\n",
       static_cast<unsigned long long>(s.counters.frames_in),
       static_cast<unsigned long long>(s.counters.frames_out),
       static_cast<unsigned long long>(s.parser.crc_errors),

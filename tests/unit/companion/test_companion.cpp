@@ -8,6 +8,8 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <set>
 #include <thread>
@@ -353,6 +355,66 @@ TEST(AutopilotLink, TalksToAnAutopilot) {
   run(0.5, true);
   EXPECT_TRUE(link.status().heartbeat_ok);
   EXPECT_EQ(link.status().counters.heartbeat_regains, 1u);
+  ::close(sv[0]);
+  ::close(sv[1]);
+}
+
+// Threads as in the daemon: one producer of sightings (dh-vision), one of commands (the
+// control thread), the link thread polling; every sighting that is fresh and newer arrives as
+// one LANDING_TARGET, every command once (TSan runs this).
+TEST(AutopilotLink, ProducersOnOtherThreads) {
+  int sv[2];
+  ASSERT_EQ(::socketpair(AF_UNIX, SOCK_STREAM, 0, sv), 0);
+  PairLink transport(sv[0]);
+  AutopilotConfig cfg;
+  cfg.timesync_rate_hz = 50.0;
+  AutopilotLink link(cfg, transport, nullptr);
+  FakeAutopilot ap(sv[1]);
+  std::atomic<bool> done{false};
+  std::atomic<int> offered{0};
+  std::thread vision([&] {
+    for (int i = 0; i < 200; ++i) {
+      while (!link.offer_sighting({monotonic_ns(), Vec3(0.0, 0.1, 2.0)})) {
+        std::this_thread::yield();
+      }
+      offered.fetch_add(1);
+      std::this_thread::sleep_for(std::chrono::microseconds(500));
+    }
+  });
+  std::thread control([&] {
+    for (int i = 0; i < 30; ++i) {
+      while (!link.offer_command(command_long(tm::kCmdDoSetMode, {1, 4, 0, 0, 0, 0, 0}))) {
+        std::this_thread::yield();
+      }
+    }
+  });
+  std::array<est::ImuSample, 32> imu{};
+  const std::int64_t end = monotonic_ns() + 5 * kNsPerS;
+  while (monotonic_ns() < end && !done.load()) {
+    tm::Heartbeat hb;
+    hb.type = 2;
+    ap.send(hb);
+    (void)link.poll(imu, 2);
+    ap.pump();
+    done = offered.load() == 200 && link.status().counters.sightings == 200;
+  }
+  vision.join();
+  control.join();
+  for (int i = 0; i < 10; ++i) {
+    (void)link.poll(imu, 2);
+  }
+  ap.pump();
+  const LinkCounters& c = link.status().counters;
+  EXPECT_EQ(c.sightings, 200u);
+  // Sightings that came before the clock was synchronised cannot be stamped: counted.
+  EXPECT_EQ(c.landing_targets + c.unusable_sightings + c.unordered_sightings, 200u);
+  EXPECT_GT(c.landing_targets, 150u);
+  EXPECT_EQ(ap.all<tm::LandingTarget>().size(), c.landing_targets);
+  std::size_t modes = 0;
+  for (const auto& cmd : ap.all<tm::CommandLong>()) {
+    modes += cmd.command == tm::kCmdDoSetMode ? 1 : 0;
+  }
+  EXPECT_EQ(modes, 30u);
   ::close(sv[0]);
   ::close(sv[1]);
 }
