@@ -80,6 +80,6 @@ deckhand_fault(config.control_errors test_control ControlConfig.*)
 # heartbeat lost and regained, stale and out-of-order LANDING_TARGET refused; in the ArduCopter
 # SITL loop the target covered, late frames and the link dropped (system.sitl.faults, labelled
 # fault itself).
-deckhand_fault(mavlink.parser_garbage test_telemetry MavlinkParser.ResynchronisesAfterNoiseAndCorruption:MavlinkParser.UnknownMessagesAreSkippedWhole)
+deckhand_fault(mavlink.parser_garbage test_telemetry MavlinkParser.ResynchronisesAfterNoiseAndCorruption:MavlinkParser.UnknownMessagesAreRescannedNotTrusted)
 deckhand_fault(mavlink.heartbeat_loss test_companion AutopilotLink.TalksToAnAutopilot)
 deckhand_fault(mavlink.autopilot_reboot test_telemetry ClockSync.RebootRestartsTheWindow)

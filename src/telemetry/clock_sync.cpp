@@ -22,6 +22,7 @@ bool ClockSync::add_round_trip(std::int64_t local_send_ns, std::int64_t remote_n
   if (!round_trips_ || one_way_) {
     n_ = 0;  // round trips replace one-way stamps
     one_way_ = false;
+    rate_from_window_ = false;
   }
   round_trips_ = true;
   add({local_send_ns + (local_recv_ns - local_send_ns) / 2, remote_ns}, 0.5 * rtt);
@@ -38,12 +39,14 @@ void ClockSync::add_one_way(std::int64_t remote_ns, std::int64_t local_recv_ns) 
 
 void ClockSync::add(Sample s, double tolerance_s) noexcept {
   ++samples_;
-  if (n_ > 0) {
+  if (n_ > 0 && rate_from_window_) {
     const double err = static_cast<double>(s.remote_ns - to_remote(s.local_ns)) * kNs;
     if (std::abs(err) > s_.step_threshold_s + tolerance_s) {
       ++steps_;
-      // Keep the rate (a reboot does not change it), restart the window at this sample.
+      // Restart the window at this sample, keeping the rate until the new window fits its own
+      // (a reboot keeps the rate; a new SITL speed-up is fitted half a second later).
       n_ = 0;
+      rate_from_window_ = false;
     }
   }
   ring_[head_] = s;
@@ -78,6 +81,7 @@ void ClockSync::fit() noexcept {
     }
     if (sxx > 0) {
       rate_ = sxy / sxx;
+      rate_from_window_ = true;
     }
   }
   // Intercept at the newest sample: the mean (round trips), or the envelope (one way: the

@@ -65,6 +65,9 @@ class ClockSync {
   std::size_t head_ = 0;  // next write
   bool round_trips_ = false;
   bool one_way_ = false;  // the window holds one-way samples (offset from the lower envelope)
+  // The rate was fitted from this window: only then is a sample off the line a step (before,
+  // a rate that changed with the step would make every sample look like another one).
+  bool rate_from_window_ = false;
   // The line: remote = ref_remote_ + rate_ · (local − ref_local_).
   std::int64_t ref_local_ = 0;
   std::int64_t ref_remote_ = 0;

@@ -93,8 +93,11 @@ MavlinkParser::Step MavlinkParser::step() noexcept {
   }
   const MessageInfo* info = message_info(msgid);
   if (info == nullptr) {
+    // Unknown (or a false start whose id is garbage): no checksum to prove it a frame, so it is
+    // not trusted to say where the next one begins. Rescan from the next byte: a real frame of
+    // a message deckhand does not read costs a scan, a false start costs nothing it hid.
     ++stats_.unknown;
-    consume(total);
+    drop_one();
     return Step::kAgain;
   }
   std::uint16_t crc = crc_mcrf4xx(std::span<const std::uint8_t>(buf_.data() + 1, header - 1 + len));

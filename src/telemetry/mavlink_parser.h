@@ -8,9 +8,12 @@
 // off by default and deckhand does not verify signatures. A frame with any other incompat flag
 // cannot be read and is dropped.
 //
-// Resynchronisation: after a bad checksum the parser rescans from the byte after the false
-// start, so one corrupted byte costs at most one frame. A frame of an unknown message (no
-// CRC_EXTRA to check it with) is skipped whole, as the reference C library does.
+// Resynchronisation: after a bad checksum, or a frame of a message it does not know (no
+// CRC_EXTRA to check it with, so nothing proves it a frame), the parser rescans from the byte
+// after the start, so one corrupted byte costs at most one frame and a false start hides none:
+// the reference C library skips unknown frames whole, which lets a false magic byte with a large
+// length swallow the good frames behind it. A false start waits for at most its own length
+// (< 280 bytes) of further input before it is rejected.
 //
 // Thread-bound to the thread that feeds it (the link's reader); feed() never allocates.
 #include <array>

@@ -76,14 +76,14 @@ TEST(Geodetic, NorthEastDownFromTheOrigin) {
   const GeoOrigin o{-353632610, 1491652300, 584.0};
   const Vec3 here = ned_from_geodetic(o, o.lat_e7, o.lon_e7, 584.0);
   EXPECT_LT(here.norm(), 1e-9);
-  // 1e-5 degree of latitude at 35° S is 1.1092 m (WGS-84 meridian radius); of longitude
-  // 0.9090 m (normal radius × cos(lat)).
+  // 1e-5 degree of latitude at 35.36° S is 1.10947 m (WGS-84 meridian radius
+  // a(1-e²)/(1-e² sin²φ)^1.5); of longitude 0.90883 m (normal radius a/√(1-e² sin²φ) × cos φ).
   const Vec3 n = ned_from_geodetic(o, o.lat_e7 + 100, o.lon_e7, 583.0);
-  EXPECT_NEAR(n(0), 1.1092, 2e-4);
+  EXPECT_NEAR(n(0), 1.10947, 1e-5);
   EXPECT_NEAR(n(1), 0.0, 1e-9);
   EXPECT_NEAR(n(2), 1.0, 1e-9);  // 1 m lower = +1 down
   const Vec3 e = ned_from_geodetic(o, o.lat_e7, o.lon_e7 - 100, 584.0);
-  EXPECT_NEAR(e(1), -0.9090, 2e-4);
+  EXPECT_NEAR(e(1), -0.90883, 1e-5);
 }
 
 TEST(Geodetic, TruthAsTheBodyPoseInTheTargetFrame) {
