@@ -9,6 +9,10 @@ set -euo pipefail
 deckhand=$1 sitl_dir=$2 project=$3 instance=$4 max_m=$5
 shift 5
 [[ ${1:-} == -- ]] && shift
+# $DECKHAND_SHARED_DIR at test time wins over what CMake found at configure time.
+if [[ -n ${DECKHAND_SHARED_DIR:-} && -x $DECKHAND_SHARED_DIR/ardupilot/arducopter ]]; then
+  sitl_dir=$DECKHAND_SHARED_DIR/ardupilot
+fi
 if [[ -z $sitl_dir || ! -x $sitl_dir/arducopter ]]; then
   echo "run_sitl: no ArduCopter SITL (shared/ardupilot/arducopter above the source tree, or" \
        "\$DECKHAND_SHARED_DIR/ardupilot); looked in '${sitl_dir}'"
