@@ -55,5 +55,5 @@ deckhand_sitl_test(NAME system.sitl.h_full_pelican INSTANCE 12 MAX_M 0.15 LABELS
 deckhand_sitl_test(NAME system.sitl.faults INSTANCE 13 MAX_M 0.25 LABELS "system;fault"
   ARGS --camera ${_cfg}/cameras/cam-pelican.toml --target ${_cfg}/targets/h1-full.toml
        --target-at 4,-4 --target-yaw-deg 90 --takeoff-m 6 --approach-offset-m 1.5 --speedup 1
-       --fps 10 --cover-below-m 5 --cover-s 2 --late-below-m 4 --drop-link-below-m 3.5
+       --fps 10 --cover-below-m 4.5 --cover-s 2 --late-below-m 3.8 --drop-link-below-m 3.2
        --drop-link-s 1.5)
