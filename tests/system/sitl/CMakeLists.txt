@@ -33,8 +33,10 @@ function(deckhand_sitl_test)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_sitl.sh $<TARGET_FILE:deckhand>
                    "${DECKHAND_SITL_DIR}" ${PROJECT_SOURCE_DIR} ${T_INSTANCE} ${T_MAX_M} --
                    ${T_ARGS})
+  # PROCESSORS 2: the SITL and the camera thread keep up with the autopilot's clock only with
+  # both cores (a landing's accuracy depends on the vision's latency); one flight at a time.
   set_tests_properties(${T_NAME} PROPERTIES LABELS "${T_LABELS}" TIMEOUT 240
-                       SKIP_RETURN_CODE 77)
+                       SKIP_RETURN_CODE 77 PROCESSORS 2 RESOURCE_LOCK deckhand_sitl)
 endfunction()
 
 set(_cfg ${PROJECT_SOURCE_DIR}/config)
