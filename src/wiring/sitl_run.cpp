@@ -198,6 +198,12 @@ int run_sitl(const SitlOptions& o) {
       failure = "interrupted";
       break;
     }
+    if (phase == companion::MissionPhase::kWaitLink && t_s > 30.0 && !s.heartbeat_ok) {
+      failure = s.transport_open
+                    ? "no HEARTBEAT from the autopilot within 30 s"
+                    : "the autopilot link did not open within 30 s (is the SITL running?)";
+      break;
+    }
     if (t_s > o.duration_s) {
       failure = "--duration reached before the landing";
       break;
