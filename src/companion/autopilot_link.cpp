@@ -221,6 +221,8 @@ void AutopilotLink::on_frame(const tm::Frame& f, std::int64_t rx_ns) noexcept {
           truth_.t_remote_ns = clock_.valid() ? clock_.to_remote(rx_ns) : 0;
           status_.sim = m;
           status_.have_sim = true;
+          status_.sim_rx_ns = rx_ns;
+          ++status_.sim_count;
           ++truth_.count;
           truth_box_.publish(truth_);
         }

@@ -98,6 +98,8 @@ struct AutopilotStatus {
   telemetry::StatusText last_text;
   bool have_sim = false;  // SIM_STATE (SITL truth), newest
   telemetry::SimState sim;
+  std::int64_t sim_rx_ns = 0;  // when it arrived (CLOCK_MONOTONIC)
+  std::uint64_t sim_count = 0;
   // The clock sync (telemetry/clock_sync.h).
   bool clock_valid = false;
   double clock_rate = 1.0;

@@ -110,6 +110,16 @@ pipeline::SourcePoll TruthFrameSource::next(FrameRef& out, int timeout_ms) noexc
           const Pose end = target_from_body_after(truth, s_.target, 0.5 * s_.exposure_s);
           renderer_->render(mid, end, s_.seed * 1'000'003ULL + sequence_, s_.supersample, mem);
         }
+        if (truth_log_ != nullptr) {
+          FrameTruthRecord r;
+          r.sequence = sequence_;
+          r.t_capture_ns = stamp;
+          r.t_B = truth.R_NB.transpose() * (s_.target.p_N - truth.p_N);
+          r.p_N = truth.p_N;
+          r.attitude = euler_from_rotation(truth.R_NB);
+          r.covered = covered;
+          truth_log_->append(r);
+        }
         FrameInfo& info = pool_.writable_info(*slot);
         info.t_capture_ns = stamp;
         info.sequence = sequence_++;

@@ -19,6 +19,7 @@
 
 #include "companion/autopilot_link.h"
 #include "companion/geodetic.h"
+#include "companion/sighting_log.h"
 #include "core/frame_pool.h"
 #include "geometry/camera_file.h"
 #include "pipeline/stages.h"
@@ -83,6 +84,9 @@ class TruthFrameSource final : public pipeline::FrameSource {
   // The origin (home: the first truth, on the ground) once known.
   bool has_origin() const noexcept { return have_origin_; }
   const GeoOrigin& origin() const noexcept { return origin_; }
+  // Diagnostics (`deckhand sitl --diag-out`): record the truth of each frame in `log` (lent,
+  // written on dh-capture; read after the pipeline stopped). Call before the pipeline starts.
+  void set_truth_log(FrameTruthLog* log) noexcept { truth_log_ = log; }
 
  private:
   AutopilotLink& link_;
@@ -100,6 +104,7 @@ class TruthFrameSource final : public pipeline::FrameSource {
   bool cover_done_ = false;
   int late_left_ = -1;  // -1: not started
   TruthCameraStats stats_;
+  FrameTruthLog* truth_log_ = nullptr;
 };
 
 }  // namespace deckhand::companion

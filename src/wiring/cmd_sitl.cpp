@@ -1,12 +1,16 @@
 // deckhand sitl --autopilot tcp:HOST:PORT --camera CAM --target TGT --target-at N,E
 //     --takeoff-m H --approach-offset-m R [--speedup S] [--fps F] [faults ...]
 // Companion mode with an ArduCopter SITL in the loop (docs/autopilot.md).
+#include <unistd.h>
+
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <stdexcept>
 #include <string>
 
+#include "cli/atomic_file.h"
 #include "cli/command_registry.h"
 #include "config/toml_reader.h"
 #include "wiring/sitl_run.h"
@@ -19,6 +23,7 @@ struct CliSitlOptions {
   std::string target_at;
   std::string config;
   std::string landing_target;
+  std::string diag_out;
 };
 
 // "N,E" in metres; false when it is not two finite numbers.
@@ -53,14 +58,34 @@ int sitl_command(CliSitlOptions& o) {
                                ? LandingTargetForm::kArduPilotPosition
                                : LandingTargetForm::kArduPilot;
   }
+  if (!o.diag_out.empty()) {
+    const std::filesystem::path out(o.diag_out);
+    const std::filesystem::path dir = out.has_parent_path() ? out.parent_path() : ".";
+    if (!std::filesystem::is_directory(dir) || access(dir.c_str(), W_OK) != 0) {
+      std::fprintf(stderr,
+                   "deckhand sitl: --diag-out \"%s\": the directory \"%s\" does not exist or is "
+                   "not writable\n",
+                   o.diag_out.c_str(), dir.c_str());
+      return kExitBadInput;
+    }
+  }
   try {
-    return wiring::run_sitl(o.run) == 0 ? kExitOk : kExitFailure;
+    wiring::SitlResult result;
+    const int rc = wiring::run_sitl(o.run, &result);
+    if (!o.diag_out.empty()) {
+      write_file_atomically(o.diag_out, result.diag_csv);
+      std::printf("wrote %s\n", o.diag_out.c_str());
+    }
+    return rc == 0 ? kExitOk : kExitFailure;
   } catch (const ConfigError& e) {
     std::fprintf(stderr, "deckhand sitl: %s\n", e.what());
     return kExitBadInput;
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "deckhand sitl: %s\n", e.what());
     return kExitBadInput;
+  } catch (const std::runtime_error& e) {
+    std::fprintf(stderr, "deckhand sitl: %s\n", e.what());
+    return kExitFailure;
   }
 }
 
@@ -117,6 +142,13 @@ const CommandRegistration sitl_registration{
       sub->add_flag("--truth-sensor", o->run.truth_sensor,
                     "Diagnostic: LANDING_TARGET from the SITL's truth (a perfect sensor) instead "
                     "of the camera");
+      sub->add_option("--diag-out", o->diag_out,
+                      "Diagnostics: one CSV row per pose, the vision's target vector and "
+                      "LANDING_TARGET angles beside the truth's at the same capture time");
+      sub->add_option("--plnd-lag-s", o->run.plnd_lag_s,
+                      "The autopilot's PLND_LAG, for the target position it infers (diagnostic "
+                      "line; 0 to 1, default 0.05)")
+          ->check(CLI::Range(0.0, 1.0));
       sub->add_option("--cover-below-m", o->run.cover_below_m,
                       "Fault: cover the target (black frames) once the descent passes this height")
           ->check(CLI::PositiveNumber);

@@ -12,6 +12,7 @@
 #include "companion/companion_stages.h"
 #include "companion/geodetic.h"
 #include "companion/mission.h"
+#include "companion/sighting_log.h"
 #include "companion/truth_camera.h"
 #include "config/daemon_config.h"
 #include "core/clock.h"
@@ -42,7 +43,7 @@ double height_above(const companion::TruthState& t, const companion::TargetPlace
 
 }  // namespace
 
-int run_sitl(const SitlOptions& o) {
+int run_sitl(const SitlOptions& o, SitlResult* result) {
   DaemonConfig config = default_daemon_config();
   replay::EstimatorSettings est_settings;
   if (o.config_path) {
@@ -101,14 +102,23 @@ int run_sitl(const SitlOptions& o) {
       link, companion::make_project_renderer(camera, target, mount), camera, cs);
   companion::TruthFrameSource* frames_view = frames.get();
   companion::SightingTap tap(link);
+  // Diagnostics, always on (a few hundred kB reserved): each frame's truth, each pose, the
+  // truth track; the vision-against-truth line at the end (companion/sighting_log.h).
+  constexpr std::size_t kDiagFrames = 8192;
+  companion::FrameTruthLog frame_truth(kDiagFrames);
+  companion::PoseLog pose_log(kDiagFrames);
+  companion::TruthTrack truth_track(50 * 600);
+  frames_view->set_truth_log(&frame_truth);
+  companion::RecordingTap recording_tap(pose_log, o.truth_sensor ? nullptr : &tap);
 
   pipeline::PipelineOptions popt;
   pipeline::Pipeline pipe(config, popt, replay::make_estimator(camera, target, est_settings, mount),
                           std::move(frames), std::make_unique<companion::MavlinkImuSource>(link),
                           std::make_unique<companion::NoTrainerSink>(), drain);
-  if (!o.truth_sensor) {
-    pipe.set_pose_tap(&tap);  // else the main thread is the sightings' one producer
-  }
+  // With --truth-sensor the main thread is the sightings' one producer; the vision's poses are
+  // still recorded.
+  pipe.set_pose_tap(&recording_tap);
+  std::uint64_t sim_seen = 0;
   std::int64_t next_truth_remote = 0;
 
   companion::MissionPlan plan;
@@ -154,6 +164,11 @@ int run_sitl(const SitlOptions& o) {
       origin = {s.sim.lat_int, s.sim.lon_int, static_cast<double>(s.sim.alt)};
       have_origin = true;
     }
+    if (have_origin && s.sim_count != sim_seen) {
+      sim_seen = s.sim_count;
+      const companion::TruthState truth = companion::truth_from_sim_state(s.sim, origin);
+      truth_track.append({s.sim_rx_ns, truth.p_N, euler_from_rotation(truth.R_NB)});
+    }
     const companion::MissionPhase phase = mission.step(
         s, now, [&](const companion::OutgoingCommand& c) { (void)link.offer_command(c); });
     if (phase != shown) {
@@ -182,7 +197,7 @@ int run_sitl(const SitlOptions& o) {
         next_truth_remote = remote + static_cast<std::int64_t>(1e9 / o.fps / s.clock_rate);
         const companion::TruthState truth = companion::truth_from_sim_state(s.sim, origin);
         companion::Sighting sg;
-        sg.t_capture_ns = now;
+        sg.t_capture_ns = s.sim_rx_ns;  // the truth's own instant
         sg.t_B = truth.R_NB.transpose() * (cs.target.p_N - truth.p_N);
         (void)link.offer_sighting(sg);
       }
@@ -239,6 +254,26 @@ int run_sitl(const SitlOptions& o) {
   std::printf("latency: capture->pose p50 %.1f ms p99 %.1f ms (wall clock)\n",
               static_cast<double>(r.capture_to_pose.quantile_ns(0.5)) * 1e-6,
               static_cast<double>(r.capture_to_pose.quantile_ns(0.99)) * 1e-6);
+  const companion::SightingSummary d = companion::summarize_sightings(
+      frame_truth, pose_log, truth_track, cs.target.p_N, o.plnd_lag_s, -1.0);
+  std::printf(
+      "vision vs truth at capture: %zu poses, angle_x %+.2f mrad (sd %.2f), angle_y %+.2f mrad "
+      "(sd %.2f); body FRD x %+.1f y %+.1f z %+.1f mm (sd %.1f %.1f %.1f)\n",
+      d.poses, d.mean_dax_mrad, d.sd_dax_mrad, d.mean_day_mrad, d.sd_day_mrad, d.mean_dB_m(0) * 1e3,
+      d.mean_dB_m(1) * 1e3, d.mean_dB_m(2) * 1e3, d.sd_dB_m(0) * 1e3, d.sd_dB_m(1) * 1e3,
+      d.sd_dB_m(2) * 1e3);
+  std::printf(
+      "target as the autopilot infers it (PLND_LAG %g s): N %+.1f E %+.1f mm (sd %.1f %.1f) over "
+      "%zu poses; at the true capture time N %+.1f E %+.1f mm; capture->pose mean %.1f ms p50 "
+      "%.1f ms\n",
+      o.plnd_lag_s, d.mean_implied_N_m(0) * 1e3, d.mean_implied_N_m(1) * 1e3,
+      d.sd_implied_N_m(0) * 1e3, d.sd_implied_N_m(1) * 1e3, d.implied,
+      d.mean_implied_zero_lag_N_m(0) * 1e3, d.mean_implied_zero_lag_N_m(1) * 1e3,
+      d.mean_latency_s * 1e3, d.p50_latency_s * 1e3);
+  if (result != nullptr) {
+    result->diag_csv = companion::format_sighting_csv(frame_truth, pose_log, truth_track,
+                                                      cs.target.p_N, o.plnd_lag_s);
+  }
   if (failure != nullptr) {
     std::printf("deckhand sitl: FAILED in phase %s: %s\n", companion::to_string(mission.phase()),
                 failure);

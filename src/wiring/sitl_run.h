@@ -39,10 +39,19 @@ struct SitlOptions {
   double late_below_m = -1.0;
   double drop_link_below_m = -1.0;
   double drop_link_s = 1.5;
+  // Diagnostics: the autopilot's PLND_LAG, for the target position it infers from each
+  // LANDING_TARGET (the vision-against-truth line; docs/autopilot.md).
+  double plnd_lag_s = 0.05;
+};
+
+// What a run leaves for the caller beyond its exit status.
+struct SitlResult {
+  std::string diag_csv;  // per-pose diagnostics (companion/sighting_log.h), when asked for
 };
 
 // Exit status: 0 landed and disarmed, 1 the link or the flight failed (reason printed).
 // Throws ConfigError / std::runtime_error for bad input (the caller maps it to exit 2).
-int run_sitl(const SitlOptions& options);
+// `result` may be null; with it, result->diag_csv is filled.
+int run_sitl(const SitlOptions& options, SitlResult* result = nullptr);
 
 }  // namespace deckhand::wiring
