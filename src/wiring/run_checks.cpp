@@ -92,8 +92,8 @@ void check_imu(RunCheck& c) {
   }
   if (c.p.config.imu.protocol == imu::ImuProtocol::kNone) {
     throw ConfigError(c.origin("imu", "protocol") +
-                      ": \"none\": the daemon needs an IMU: set \"gx1\" or \"mip\" (or fly a "
-                      "dump without hardware: --dry-run DUMP)");
+                      ": \"none\": the daemon needs an IMU: set \"gx1\" or \"mip\", or \"mavlink\" "
+                      "with [autopilot] enabled (or fly a dump without hardware: --dry-run DUMP)");
   }
 }
 
@@ -310,14 +310,22 @@ std::string describe_run_plan(const RunPlan& p, const RunOptions& o) {
         *o.dry_run_dump);
     add(std::string("  imu        ") + p.dump_imu->name() +
         (p.dump_imu->simulated() ? " at " + shortest_text(c.ekf.imu_rate_hz) + " Hz" : ""));
+  } else if (c.autopilot.enabled) {
+    add("  imu        the autopilot's, over " + c.autopilot.link.text + " at " +
+        shortest_text(c.autopilot.imu_rate_hz) + " Hz");
   } else {
     add(std::string("  imu        ") + imu::to_string(c.imu.protocol) + " on " + c.imu.device +
         " at " + std::to_string(c.imu.baud) + " baud");
   }
-  add(std::string("  ppm        ") + to_string(c.ppm.emitter) + " on " + c.ppm.device + ", " +
-      std::to_string(c.ppm.channel_count) + " channels " + c.ppm.channel_order + ", frame " +
-      shortest_text(c.ppm.frame_period_us) + " us, failsafe " + to_string(c.ppm.failsafe_mode) +
-      " after " + std::to_string(c.ppm.failsafe_timeout_ms) + " ms");
+  if (c.autopilot.enabled && !o.dry_run_dump) {
+    add("  autopilot  " + c.autopilot.link.text + ", LANDING_TARGET " +
+        to_string(c.autopilot.landing_target) + " (companion mode: no PPM)");
+  } else {
+    add(std::string("  ppm        ") + to_string(c.ppm.emitter) + " on " + c.ppm.device + ", " +
+        std::to_string(c.ppm.channel_count) + " channels " + c.ppm.channel_order + ", frame " +
+        shortest_text(c.ppm.frame_period_us) + " us, failsafe " + to_string(c.ppm.failsafe_mode) +
+        " after " + std::to_string(c.ppm.failsafe_timeout_ms) + " ms");
+  }
   add(std::string("  flight     hover ") + shortest_text(c.flight.hover_height_m) +
       " m, failsafe " + to_string(c.flight.failsafe) +
       (o.auto_engage || o.dry_run_dump ? ", arms and engages at start" : ""));
