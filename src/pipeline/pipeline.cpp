@@ -63,6 +63,12 @@ std::string format_report(const PipelineReport& r) {
                 static_cast<unsigned long long>(r.poses_dropped));
   out += line;
   std::snprintf(line, sizeof line,
+                "vision: cross_check_resolved=%llu cross_check_failed=%llu history_dropped=%llu\n",
+                static_cast<unsigned long long>(r.integrity.cross_check_resolved),
+                static_cast<unsigned long long>(r.integrity.cross_check_failed),
+                static_cast<unsigned long long>(r.integrity.history_dropped));
+  out += line;
+  std::snprintf(line, sizeof line,
                 "imu: samples=%llu dropped=%llu accepted=%llu rejected=%llu gaps=%llu\n",
                 static_cast<unsigned long long>(r.imu_samples),
                 static_cast<unsigned long long>(r.imu_dropped),
@@ -357,6 +363,7 @@ void Pipeline::vision_main() noexcept {
       msg.t_pose_ns = monotonic_ns();
       report_.capture_to_pose.add(msg.t_pose_ns - t_capture);
       ++report_.frames_processed;
+      report_.integrity.add(msg.measurement.flags);
       if (msg.measurement.ok()) {
         ++report_.poses_ok;
         if (depth_frames_) {

@@ -39,6 +39,7 @@
 #include "pipeline/flight_core.h"
 #include "pipeline/heartbeat.h"
 #include "pipeline/stages.h"
+#include "vision/integrity_counts.h"
 #include "vision/tof/deck_tracker.h"
 
 namespace deckhand::pipeline {
@@ -79,6 +80,7 @@ struct PipelineReport {
   std::uint64_t frames_processed = 0;
   std::uint64_t poses_ok = 0;
   std::uint64_t poses_dropped = 0;  // vision ring full
+  IntegrityCounts integrity;        // the estimator's cross-check and history flags
   std::uint64_t imu_samples = 0;
   std::uint64_t imu_dropped = 0;       // IMU ring full
   std::uint64_t depth_frames = 0;      // range-camera frames captured (set_depth)

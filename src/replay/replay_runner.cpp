@@ -251,6 +251,7 @@ ReplaySummary run_replay(const ReplayOptions& o) {
       }
       ++sum.frames_processed;
       sum.frames_ok += m.ok() ? 1 : 0;
+      sum.integrity.add(m.flags);
       // The truth describes one pass; later passes repeat it, so comparing once is enough.
       if (truth && m.ok() && pass == 0) {
         // The same Euler extraction as the CSV, so the figures describe the written numbers.
@@ -324,6 +325,13 @@ std::string format_summary(const ReplaySummary& s, const std::string& out_path) 
   std::snprintf(line, sizeof line, "  pose measured in %llu frames (%.1f %%), lost %llu\n",
                 static_cast<unsigned long long>(s.frames_ok), rate,
                 static_cast<unsigned long long>(s.frames_processed - s.frames_ok));
+  t += line;
+  std::snprintf(
+      line, sizeof line,
+      "  integrity: cross-check resolved %llu, failed (lost) %llu; history dropped %llu\n",
+      static_cast<unsigned long long>(s.integrity.cross_check_resolved),
+      static_cast<unsigned long long>(s.integrity.cross_check_failed),
+      static_cast<unsigned long long>(s.integrity.history_dropped));
   t += line;
   if (s.timestamps_from_file) {
     t += "  timestamps from .ts.csv\n";

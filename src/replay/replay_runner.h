@@ -16,6 +16,7 @@
 #include "replay/deck_replay.h"
 #include "replay/input_error.h"
 #include "replay/truth.h"
+#include "vision/integrity_counts.h"
 
 namespace deckhand::replay {
 
@@ -63,6 +64,7 @@ struct ReplaySummary {
   std::uint64_t frames_in_dump = 0;
   std::uint64_t frames_processed = 0;
   std::uint64_t frames_ok = 0;
+  IntegrityCounts integrity;             // cross-check and history flags, counted by flag
   std::uint64_t loops_done = 0;          // complete passes over the dump
   std::uint64_t ignored_tail_bytes = 0;  // --allow-partial: the cut-off frame's bytes
   bool timestamps_from_file = false;

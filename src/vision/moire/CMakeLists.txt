@@ -11,6 +11,8 @@ deckhand_library(deckhand_vision_moire
   window_phase.cpp
   unwrap.cpp
   moire_attitude.cpp
+  pose_covariance.cpp
+  history_prior.cpp
   moire_settings.cpp
   moire_estimator.cpp
 )

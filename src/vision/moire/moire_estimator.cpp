@@ -7,6 +7,7 @@
 
 #include "core/clock.h"
 #include "vision/moire/det_linalg.h"
+#include "vision/moire/pose_covariance.h"
 
 namespace deckhand::moire {
 
@@ -16,11 +17,11 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kTwoPi = 2.0 * kDetPi;
 
 constexpr std::array<std::string_view, kColCount> kColumnNames{
-    "lights",       "init_source",  "att_x_src",     "att_y_src",    "phase_fx_rad",
-    "wrap_fx",      "phase_cx_rad", "wrap_cx",       "phase_fy_rad", "wrap_fy",
-    "phase_cy_rad", "wrap_cy",      "phase_px_rad",  "phase_py_rad", "z_eq1_m",
-    "yaw_eq17_deg", "x_eq10_m",     "y_eq10_m",      "pnp_x_m",      "pnp_y_m",
-    "pnp_z_m",      "pnp_roll_deg", "pnp_pitch_deg", "pnp_yaw_deg",  "light_rms_px"};
+    "lights",       "init_source",  "att_x_src",    "att_y_src",    "phase_fx_rad",  "wrap_fx",
+    "phase_cx_rad", "wrap_cx",      "phase_fy_rad", "wrap_fy",      "phase_cy_rad",  "wrap_cy",
+    "phase_px_rad", "phase_py_rad", "z_eq1_m",      "yaw_eq17_deg", "x_eq10_m",      "y_eq10_m",
+    "pnp_x_m",      "pnp_y_m",      "pnp_z_m",      "pnp_roll_deg", "pnp_pitch_deg", "pnp_yaw_deg",
+    "light_rms_px", "xcheck_sigmas"};
 constexpr std::array<std::string_view, 5> kStageNames{"lights", "pose", "sample", "dft",
                                                       "attitude"};
 enum Stage { kStageLights, kStagePose, kStageSample, kStageDft, kStageAttitude };
@@ -46,6 +47,10 @@ struct MoireEstimator::State {
   PaperUnwrapper paper_y;
   std::array<Vec2, kLightCount> layout;
   Detail detail;
+
+  VisionMeasurement solve(const ImageView& image, std::uint64_t frame, std::int64_t t_capture_ns,
+                          const HistoryPrior& prior, bool fine_wrap_from_lights);
+  void forget_history();
 
   // Tracking state.
   bool have_history = false;
@@ -134,17 +139,94 @@ std::span<const std::string_view> MoireEstimator::stage_names() const {
   return kStageNames;
 }
 
+void MoireEstimator::State::forget_history() {
+  have_history = false;
+  frames_lost = 0;
+  last_principal_phase = {kNaN, kNaN};
+  paper_x.reset();
+  paper_y.reset();
+}
+
 void MoireEstimator::reset() {
-  s_->have_history = false;
-  s_->frames_lost = 0;
-  s_->last_principal_phase = {kNaN, kNaN};
-  s_->paper_x.reset();
-  s_->paper_y.reset();
+  s_->forget_history();
 }
 
 VisionMeasurement MoireEstimator::process(const ImageView& image, std::uint64_t frame,
                                           std::int64_t t_capture_ns) {
   State& s = *s_;
+  const MoireSettings& set = s.settings;
+  HistoryPrior prior;
+  if (s.have_history) {
+    HistoryInputs in;
+    in.last_lights = &s.last_lights;
+    in.last_camera = s.last_camera;
+    in.last_t_ns = s.last_t_ns;
+    in.layout = s.layout;
+    in.fine_wavelength_m = s.optics[kFx].wavelength_m;
+    in.gap_m = s.target.gap_m;
+    in.index = s.target.refractive_index;
+    in.roi_margin_px = set.roi_margin_px;
+    in.roi_margin_frac = set.roi_margin_frac;
+    prior = assess_history(in, set.motion, s.camera, t_capture_ns);
+    if (!prior.usable) {
+      s.forget_history();  // past its validity: this is a first frame
+    }
+  }
+  VisionMeasurement m = s.solve(image, frame, t_capture_ns, prior, false);
+  // The cross-check: the moiré pose against the lights-only PnP pose, each with its own σ. A
+  // disagreement is resolved from the frame — again with no history if history took part, then
+  // with the fine wraps from the lights instead of the coarse gratings — or the frame is lost.
+  if (m.ok() && !s.detail.check.agree) {
+    const std::int64_t spent = m.stage_ns[kStageAttitude];
+    const bool used_history = s.detail.used_history;
+    const HistoryPrior none;
+    bool resolved = false;
+    for (int attempt = used_history ? 0 : 1; attempt < 2 && !resolved; ++attempt) {
+      VisionMeasurement r = s.solve(image, frame, t_capture_ns, none, attempt == 1);
+      resolved = r.ok() && s.detail.check.agree;
+      if (resolved) {
+        r.stage_ns[kStageAttitude] += spent;
+        m = r;
+      }
+    }
+    if (resolved) {
+      m.flags |= kFlagCrossCheckResolved;
+    } else {
+      m.status = VisionStatus::kLost;
+      m.flags |= kFlagCrossCheckFailed;
+      s.detail.ok = false;
+    }
+  }
+  if (prior.had_history && !prior.usable) {
+    m.flags |= kFlagHistoryDropped;
+  }
+  if (!m.ok()) {
+    if (++s.frames_lost > set.history_frames) {
+      s.forget_history();
+    }
+    return m;
+  }
+  // ---- tracking state ----
+  const Detail& d = s.detail;
+  s.have_history = true;
+  s.frames_lost = 0;
+  s.last_lights = d.lights;
+  s.last_camera = d.camera;
+  s.last_t_ns = t_capture_ns;
+  for (int a = 0; a < 2; ++a) {
+    s.last_principal_phase[static_cast<std::size_t>(a)] =
+        (set.mode == MoireMode::kMoire &&
+         d.source[static_cast<std::size_t>(a)] == AttitudeSource::kFine)
+            ? d.principal_phase[static_cast<std::size_t>(a)]
+            : kNaN;
+  }
+  return m;
+}
+
+VisionMeasurement MoireEstimator::State::solve(const ImageView& image, std::uint64_t frame,
+                                               std::int64_t t_capture_ns, const HistoryPrior& prior,
+                                               bool fine_wrap_from_lights) {
+  State& s = *this;
   Detail& d = s.detail;
   const MoireSettings& set = s.settings;
   VisionMeasurement m;
@@ -169,13 +251,9 @@ VisionMeasurement MoireEstimator::process(const ImageView& image, std::uint64_t 
     m.stage_ns[static_cast<std::size_t>(st)] = now - t_stage;
     t_stage = now;
   };
+  d.used_history = false;
+  d.check = CrossCheck{};
   auto lose = [&]() {
-    if (++s.frames_lost > set.history_frames) {
-      s.have_history = false;
-      s.last_principal_phase = {kNaN, kNaN};
-      s.paper_x.reset();
-      s.paper_y.reset();
-    }
     m.status = VisionStatus::kLost;
     return m;
   };
@@ -185,24 +263,11 @@ VisionMeasurement MoireEstimator::process(const ImageView& image, std::uint64_t 
   }
 
   // ---- lights ----
-  const IdentifiedLights* prev = s.have_history ? &s.last_lights : nullptr;
+  // History is a prior: the search region and the carried labels only inside their validity.
+  const IdentifiedLights* prev = prior.labels ? &s.last_lights : nullptr;
   bool identified = false;
-  if (set.tracking && prev != nullptr) {
-    double x0 = 1e9, y0 = 1e9, x1 = -1e9, y1 = -1e9;
-    for (int i = 0; i < kLightCount; ++i) {
-      if (prev->present[static_cast<std::size_t>(i)]) {
-        const Vec2& p = prev->pixel[static_cast<std::size_t>(i)];
-        x0 = std::min(x0, p.x());
-        y0 = std::min(y0, p.y());
-        x1 = std::max(x1, p.x());
-        y1 = std::max(y1, p.y());
-      }
-    }
-    const double mx = set.roi_margin_px + set.roi_margin_frac * (x1 - x0);
-    const double my = set.roi_margin_px + set.roi_margin_frac * (y1 - y0);
-    const PixelRect roi{static_cast<int>(x0 - mx), static_cast<int>(y0 - my),
-                        static_cast<int>(x1 + mx) + 1, static_cast<int>(y1 + my) + 1};
-    d.blob_count = s.detector.detect(image, roi, d.blobs);
+  if (set.tracking && prior.usable) {
+    d.blob_count = s.detector.detect(image, prior.roi, d.blobs);
     m.flags |= kFlagTracking;
     identified = identify_lights(std::span<const LightBlob>(d.blobs.data(), d.blob_count), s.camera,
                                  s.layout, prev, set.identify, &d.lights);
@@ -220,6 +285,7 @@ VisionMeasurement MoireEstimator::process(const ImageView& image, std::uint64_t 
   if (!identified) {
     return lose();
   }
+  d.used_history = d.used_history || d.lights.from_history;
   if (d.lights.count < kLightCount) {
     m.flags |= kFlagLightMissing;
   }
@@ -237,15 +303,9 @@ VisionMeasurement MoireEstimator::process(const ImageView& image, std::uint64_t 
               d.lights.normalized[static_cast<std::size_t>(i)]);
     }
   }
+  // Four points fit either minimum of the planar ambiguity (solve_planar_pnp says so): below,
+  // continuity decides only inside its validity, else the fringes, else the frame is lost.
   d.pnp = solve_planar_pnp(pts);
-  if (pts.count == 4 && s.have_history) {
-    // Four points fit a homography exactly, so the planar ambiguity has no residual to decide
-    // it: continuity does.
-    const PnpResult cont = refine_pnp(pts, s.last_camera);
-    if (cont.ok) {
-      d.pnp = cont;
-    }
-  }
   const double f = s.camera.intrinsics().fx;
   if (!d.pnp.ok || d.pnp.rms_residual_n * f > set.max_light_residual_px) {
     stage_done(kStagePose);
@@ -314,7 +374,8 @@ VisionMeasurement MoireEstimator::process(const ImageView& image, std::uint64_t 
   bool windows_measured = false;
   if (d.pnp.ambiguous) {
     m.flags |= kMoireFlagAmbiguousLights;
-    if (s.have_history) {
+    if (branch_within_prior(prior, d.pnp.pose, d.pnp.alternative)) {
+      d.used_history = true;
       const Vec3 last = s.last_camera.camera_in_target();
       const Vec3 da = d.pnp.pose.camera_in_target() - last;
       const Vec3 db = d.pnp.alternative.camera_in_target() - last;
@@ -352,7 +413,6 @@ VisionMeasurement MoireEstimator::process(const ImageView& image, std::uint64_t 
   stage_done(kStagePose);
 
   CameraPoseCT cam = pnp_camera;
-  const double h_pnp = -cam.camera_in_target().z();
   if (set.mode == MoireMode::kMoire) {
     // ---- sample and dft (timed together when the ambiguity needed them early) ----
     if (!windows_measured) {
@@ -417,18 +477,21 @@ VisionMeasurement MoireEstimator::process(const ImageView& image, std::uint64_t 
         continue;
       }
       const double meas = d.phases[static_cast<std::size_t>(w)].phase_rad;
-      const Mat3& Rw = coarse[ka].valid ? Rc : R0;
+      // The resolution pass of the cross-check takes the wrap from the lights' attitude instead
+      // (a coarse phase near ±π can wrap where the lights cannot be 7° off).
+      const Mat3& Rw = coarse[ka].valid && !fine_wrap_from_lights ? Rc : R0;
       int wrap = nearest_wrap(predicted_offset(*fm.points, fm.optics, Rw), meas);
       fm.epsilon_rad = meas + kTwoPi * wrap;
       const double last = s.last_principal_phase[ka];
-      if (s.have_history && last == last) {
+      if (prior.fine_wrap && last == last) {
         const double now = principal_point_phase(fm, Rw);
         const int jump = nearest_wrap(last, now);
         if (jump != 0) {
           m.flags |= kFlagWrapDisagreement;
           if (!coarse[ka].valid) {
-            wrap += jump;  // no coarse window: continuity decides
+            wrap += jump;  // no coarse window: continuity decides, inside its validity
             fm.epsilon_rad = meas + kTwoPi * wrap;
+            d.used_history = true;
           }
         }
       }
@@ -492,7 +555,11 @@ VisionMeasurement MoireEstimator::process(const ImageView& image, std::uint64_t 
       in.altitude_m = d.altitude_eq1_m;
       in.seed_position_m = a == 0 ? c_pnp.x() : c_pnp.y();
       in.t_ns = t_capture_ns;
-      const PaperAxisResult r = (a == 0 ? s.paper_x : s.paper_y).update(in);
+      PaperUnwrapper& unwrapper = a == 0 ? s.paper_x : s.paper_y;
+      if (!prior.eq10) {
+        unwrapper.reset();  // its prediction is past the half fringe it needs
+      }
+      const PaperAxisResult r = unwrapper.update(in);
       d.paper_valid[static_cast<std::size_t>(a)] = r.valid && !r.from_coarse;
       d.paper_fine_phase[static_cast<std::size_t>(a)] = in.fine_phase_rad;
       d.paper_fine_wrap[static_cast<std::size_t>(a)] = r.fine_wrap;
@@ -529,43 +596,74 @@ VisionMeasurement MoireEstimator::process(const ImageView& image, std::uint64_t 
   m.target_from_body = compose(T_C, s.camera_from_body);
   m.status = VisionStatus::kOk;
   m.flags |= kFlagAttitudeFromVision;
-  // 1σ figures: lights ~0.5 px per centroid, fringes from the fit's own noise.
-  const double h = h_pnp > 0 ? h_pnp : 0.5;
-  const double px_m = 0.5 * h / f;
-  m.covariance.setZero();
-  m.covariance(0, 0) = m.covariance(1, 1) = px_m * px_m;
-  m.covariance(2, 2) = (2 * px_m) * (2 * px_m);
-  const double tilt_lights = 4.0 * px_m / 0.24;
-  for (int a = 0; a < 2; ++a) {
-    double var = tilt_lights * tilt_lights;
-    if (set.mode == MoireMode::kMoire &&
-        d.source[static_cast<std::size_t>(a)] != AttitudeSource::kLights) {
-      const int w = d.source[static_cast<std::size_t>(a)] == AttitudeSource::kFine
-                        ? (a == 0 ? kFx : kFy)
-                        : (a == 0 ? kCx : kCy);
-      const auto& o = s.optics[static_cast<std::size_t>(w)];
-      const double per_rad = o.wavelength_m * o.optics.index / (kTwoPi * o.optics.gap_m);
-      const double sig = d.phases[static_cast<std::size_t>(w)].sigma_rad * per_rad + 2e-4;
-      var = sig * sig;
+  // ---- 1σ and the cross-check ----
+  // Lights-only PnP: the centroid noise measured from its own residual (pooled with the prior).
+  const SigmaModel& sm = set.sigma;
+  const double sigma0_n = sm.centroid_px / f;
+  const Mat6 cov_pnp_xi = [&] {
+    const LightInformation li = light_information(pts, pnp_camera);
+    const double var = pooled_variance(li.rss, li.rows - 6, sigma0_n, sm.centroid_prior_dof);
+    Mat6 info = li.jtj, cov{};
+    for (auto& row : info) {
+      for (double& v : row) {
+        v /= var;
+      }
     }
-    m.covariance(3 + a, 3 + a) = var;
+    return invert6(info, &cov) ? cov : Mat6{};
+  }();
+  d.cov_pnp = body_covariance(cov_pnp_xi, pnp_camera, s.camera_from_body);
+  int fringe_axes = 0;
+  for (const AttitudeSource src : d.source) {
+    fringe_axes += set.mode == MoireMode::kMoire && src != AttitudeSource::kLights ? 1 : 0;
   }
-  m.covariance(5, 5) = (1.5 * px_m / 0.24) * (1.5 * px_m / 0.24);
+  if (fringe_axes == 0) {
+    d.cov_moire = d.cov_pnp;
+  } else {
+    // The moiré pose: the lights' residual with the tilt held (6 − fringe axes unknowns), plus
+    // one fringe row per axis the fringes measured.
+    const LightInformation li = light_information(pts, cam);
+    const double var =
+        pooled_variance(li.rss, li.rows - (6 - fringe_axes), sigma0_n, sm.centroid_prior_dof);
+    Mat6 info = li.jtj, cov{};
+    for (auto& row : info) {
+      for (double& v : row) {
+        v /= var;
+      }
+    }
+    for (int a = 0; a < 2; ++a) {
+      const AttitudeSource src = d.source[static_cast<std::size_t>(a)];
+      if (src == AttitudeSource::kLights) {
+        continue;
+      }
+      const auto w = static_cast<std::size_t>(src == AttitudeSource::kFine ? (a == 0 ? kFx : kFy)
+                                                                           : (a == 0 ? kCx : kCy));
+      const double white = sm.phase_correlation * d.phases[w].sigma_rad;
+      const double sig = det_sqrt(white * white + sm.phase_floor_rad * sm.phase_floor_rad);
+      add_fringe_information(s.optics[w], d.model[w], cam, sig, &info);
+    }
+    d.cov_moire = body_covariance(invert6(info, &cov) ? cov : Mat6{}, cam, s.camera_from_body);
+  }
+  for (std::size_t i = 0; i < 6; ++i) {
+    for (std::size_t j = 0; j < 6; ++j) {
+      d.cov_moire[i][j] *= sm.scale[i] * sm.scale[j];
+    }
+  }
+  m.covariance.setZero();
+  const Mat6& out_cov = set.mode == MoireMode::kMoire ? d.cov_moire : d.cov_pnp;
+  for (int i = 0; i < 6; ++i) {
+    for (int j = 0; j < 6; ++j) {
+      m.covariance(i, j) = out_cov[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)];
+    }
+  }
+  if (fringe_axes > 0) {
+    const Pose pnp_body =
+        compose(Pose{pnp_camera.R_TC(), pnp_camera.camera_in_target()}, s.camera_from_body);
+    d.check =
+        cross_check(m.target_from_body, d.cov_moire, pnp_body, d.cov_pnp, set.cross_check_sigmas);
+    m.extra[kColCrossCheck] = d.check.worst_ratio;
+  }
+  d.camera = cam;
   stage_done(kStageAttitude);
-
-  // ---- tracking state ----
-  s.have_history = true;
-  s.frames_lost = 0;
-  s.last_lights = d.lights;
-  s.last_camera = cam;
-  s.last_t_ns = t_capture_ns;
-  for (int a = 0; a < 2; ++a) {
-    s.last_principal_phase[static_cast<std::size_t>(a)] =
-        (set.mode == MoireMode::kMoire &&
-         d.source[static_cast<std::size_t>(a)] == AttitudeSource::kFine)
-            ? d.principal_phase[static_cast<std::size_t>(a)]
-            : kNaN;
-  }
   return m;
 }
 

@@ -21,11 +21,13 @@
 
 #include "geometry/camera_file.h"
 #include "targets/target_file.h"
+#include "vision/moire/history_prior.h"
 #include "vision/moire/light_detector.h"
 #include "vision/moire/light_identify.h"
 #include "vision/moire/moire_attitude.h"
 #include "vision/moire/moire_settings.h"
 #include "vision/moire/planar_pose.h"
+#include "vision/moire/pose_covariance.h"
 #include "vision/moire/unwrap.h"
 #include "vision/moire/window_phase.h"
 #include "vision/moire/window_sampler.h"
@@ -89,6 +91,12 @@ class MoireEstimator final : public PoseEstimator {
     std::array<int, 2> paper_fine_wrap{};
     std::array<bool, 2> paper_valid{};
     CameraPoseCT camera;  // final camera pose
+    // Integrity (issue 18): whether a decision came from history, the two poses' covariances
+    // (body x, y, z, roll, pitch, yaw; m², rad²) and their cross-check.
+    bool used_history = false;
+    Mat6 cov_pnp{};
+    Mat6 cov_moire{};
+    CrossCheck check;
     bool ok = false;
   };
   const Detail& detail() const noexcept;
@@ -128,6 +136,7 @@ enum MoireColumn : int {
   kColPnpPitch,
   kColPnpYaw,
   kColLightRms,
+  kColCrossCheck,  // the cross-check's worst |moiré − PnP| / combined σ over the six axes
   kColCount
 };
 

@@ -12,6 +12,10 @@
 //   sample_spacing_px = 1.2
 //   edge_margin_px = 3.0
 //   tracking = true              # search the previous frame's region first
+//   max_speed_m_s = 3.0          # history's validity (vision/motion_bounds.h)
+//   max_angular_rate_deg_s = 200.0
+//   cross_check_sigmas = 4.0     # moiré vs lights-only PnP, per axis, combined σ
+//   sigma_centroid_px = 0.45     # prior 1σ of a light centroid (pooled with the residual)
 //   ...
 //
 // Value type; reentrant.
@@ -21,10 +25,21 @@
 #include "vision/moire/refraction.h"
 #include "vision/moire/window_phase.h"
 #include "vision/moire/window_sampler.h"
+#include "vision/motion_bounds.h"
 
 namespace deckhand::moire {
 
 enum class MoireMode : std::uint8_t { kMoire, kLightsOnly };
+
+// The 1σ model (vision/moire/pose_covariance.h; calibrated in docs/moire.md, "Honest σ").
+struct SigmaModel {
+  double centroid_px = 0.45;       // prior 1σ of a light centroid, pixels
+  double centroid_prior_dof = 8;   // … worth this many residual degrees of freedom
+  double phase_correlation = 2.0;  // white-noise phase σ × this: neighbouring samples correlate
+  double phase_floor_rad = 0.008;  // added in quadrature: harmonic leak, what the fit can't see
+  // Per-axis factors on the final σ (x, y, z, roll, pitch, yaw), from the calibration sweep.
+  std::array<double, 6> scale{{1, 1, 1, 1, 1, 1}};
+};
 
 struct MoireSettings {
   MoireMode mode = MoireMode::kMoire;
@@ -40,6 +55,9 @@ struct MoireSettings {
   double roi_margin_frac = 0.35;       // … plus this fraction of their extent
   int history_frames = 3;              // frames of loss after which tracking state is dropped
   double max_light_residual_px = 4.0;  // PnP RMS beyond this: mis-identified, frame lost
+  MotionBounds motion;                 // validity of every piece of history (issue 18)
+  double cross_check_sigmas = 4.0;     // moiré vs lights-only PnP beyond this: resolve or lose
+  SigmaModel sigma;
 };
 
 // Reads the [moire] table (unknown keys are errors, naming the file and line).

@@ -88,6 +88,14 @@ FitQuality fit_quality(const DftSums& s) noexcept {
   const double svv = static_cast<double>(s.svv) - sv * sv / n;
   const double rss = std::max(0.0, svv - bc * svc - bs * svs);
   q.residual_rms = std::sqrt(rss / n);
+  // Phase 1σ for white noise: var(bc, bs) = σ²·G⁻¹ (G the centred Gram matrix), taken across
+  // the phasor; it grows as the window's phase span shrinks, which σ/(A·√(n/2)) ignores.
+  const double b2 = bc * bc + bs * bs;
+  if (b2 > 0 && n > 3) {
+    const double var = rss / (n - 3.0);
+    const double quad = (bs * bs * sss + 2.0 * bs * bc * scs + bc * bc * scc) / det;
+    q.phase_sigma_rad = std::sqrt(var * quad / b2) / std::sqrt(b2);
+  }
   return q;
 }
 

@@ -64,10 +64,11 @@ FixedPhaseResult solve_phase_fixed(const DftSums& s, DcHandling dc) noexcept;
 // Fit figures in sample units, from the same integer sums (double arithmetic, for thresholds
 // and the CSV only).
 struct FitQuality {
-  double mean = 0;          // a
-  double amplitude = 0;     // A
-  double residual_rms = 0;  // RMS of v - fit
-  double conditioning = 0;  // det(Gram)/(trace/2)²: 1 for whole fringes, → 0 for tiny spans
+  double mean = 0;             // a
+  double amplitude = 0;        // A
+  double residual_rms = 0;     // RMS of v - fit
+  double conditioning = 0;     // det(Gram)/(trace/2)²: 1 for whole fringes, → 0 for tiny spans
+  double phase_sigma_rad = 0;  // 1σ of φ for independent samples (residual through the Gram)
 };
 FitQuality fit_quality(const DftSums& s) noexcept;
 

@@ -430,9 +430,18 @@ PnpResult solve_planar_pnp(const PlanarPoints& pts) {
     mirror.R_CT = orthonormalize(mul3(rotation_between(n, n2 * (1.0 / norm3(n2))), best.pose.R_CT));
     mirror.t_CT = best.pose.t_CT;
     PnpResult alt = refine_pnp(pts, mirror);
+    // Four points fit a homography exactly: both minima fit, and the residual cannot decide.
+    const bool both_fit = pts.count == 4 && alt.ok && !same_pose(alt.pose, best.pose) &&
+                          alt.rms_residual_n < 3.0 * best.rms_residual_n + 3e-4 &&
+                          best.rms_residual_n < 3.0 * alt.rms_residual_n + 3e-4;
+    const CameraPoseCT first = best.pose;
     if (alt.ok && alt.rms_residual_n < best.rms_residual_n * (1.0 - 1e-9)) {
       alt.used_mirror = true;
       best = alt;
+    }
+    if (both_fit) {
+      best.ambiguous = true;
+      best.alternative = best.used_mirror ? first : alt.pose;
     }
   }
   return best;

@@ -241,9 +241,7 @@ void measure_window_phase(const WindowPlan& plan, const SegmentSums& sums,
   w.residual_rms = q.residual_rms;
   w.conditioning = q.conditioning;
   const double snr = q.residual_rms > 0 ? q.amplitude / q.residual_rms : 1e9;
-  w.sigma_rad = q.amplitude > 0 && total.n > 0
-                    ? q.residual_rms / (q.amplitude * std::sqrt(0.5 * static_cast<double>(total.n)))
-                    : 1.0;
+  w.sigma_rad = q.phase_sigma_rad > 0 ? q.phase_sigma_rad : 1.0;
   // Clipped segments are not evidence of an occluder: the kept fraction counts the rest.
   const int usable = w.segments_inside - w.segments_saturated;
   w.valid = r.valid && usable > 0 && w.segments_kept >= settings.min_kept_fraction * usable &&
