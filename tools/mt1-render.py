@@ -129,17 +129,21 @@ def render(rays, r_tb, p, rng, profile, lights_look, backlight_look):
         gx, gy, amp, bx, by, br = backlight_look
         bl = 1.0 + gx * x / BOARD + gy * y / BOARD + amp * np.exp(
             -((x - bx) ** 2 + (y - by) ** 2) / (2 * br * br))
-    # Pixel-frequency of s/λ: the gradient of s along the sub-pixel grid (cycles per pixel).
-    hd = np.hypot(d[..., 0], d[..., 1])
-    sin_air = hd / np.linalg.norm(d, axis=2)
-    sin_acr = sin_air / INDEX
-    tan_acr = sin_acr / np.sqrt(1 - sin_acr ** 2)
+    two_pi2s2 = 2 * math.pi ** 2 * PSF_SIGMA_PX ** 2
     for lam, ax, xr, yr, s0 in WINDOWS:
-        m = (x >= xr[0]) & (x <= xr[1]) & (y >= yr[0]) & (y <= yr[1])
-        if not m.any():
+        m_full = (x >= xr[0]) & (x <= xr[1]) & (y >= yr[0]) & (y <= yr[1])
+        rows = np.nonzero(m_full.any(axis=1))[0]
+        cols = np.nonzero(m_full.any(axis=0))[0]
+        if rows.size == 0:
             continue
-        sc = (x if ax == 0 else y)
-        ds = GAP * tan_acr * np.where(hd > 0, d[..., ax] / np.where(hd > 0, hd, 1), 0)
+        sl = (slice(max(0, rows[0] - 1), rows[-1] + 2), slice(max(0, cols[0] - 1), cols[-1] + 2))
+        m = m_full[sl]
+        dd = d[sl]
+        hd = np.hypot(dd[..., 0], dd[..., 1])
+        sin_acr = hd / np.linalg.norm(dd, axis=2) / INDEX
+        tan_acr = sin_acr / np.sqrt(1 - sin_acr ** 2)
+        sc = (x if ax == 0 else y)[sl]
+        ds = GAP * tan_acr * dd[..., ax] / np.where(hd > 0, hd, 1)
         phi = ds / lam  # bottom ruling's apparent shift in periods
         pw = phi - np.floor(phi + 0.5)
         wdt = 0.5 - np.abs(pw)  # pulse width: the moiré (mean transmission)
@@ -147,8 +151,11 @@ def render(rays, r_tb, p, rng, profile, lights_look, backlight_look):
         # Image frequency of u in cycles per pixel (gradient over the sub-pixel grid × s).
         gu_y, gu_x = np.gradient(u)
         f = np.hypot(gu_x, gu_y) * s
-        two_pi2s2 = 2 * math.pi ** 2 * PSF_SIGMA_PX ** 2
-        osc = np.zeros(x.shape)
+        # Transmission: the top ruling is clear where cos(2πu) >= 0, i.e. u in [-1/4, 1/4] + k;
+        # the bottom one where u + φ is; their overlap is a pulse of width w centred at
+        # c = -pw/2: w + Σ 2 sin(πkw)/(πk) cos(2πk(u - c)), each carrier harmonic attenuated by
+        # the lens MTF at its own image frequency.
+        osc = np.zeros(u.shape)
         c = -0.5 * pw
         for k in range(1, 8):
             att = np.exp(-two_pi2s2 * (k * f) ** 2)
@@ -156,25 +163,31 @@ def render(rays, r_tb, p, rng, profile, lights_look, backlight_look):
                 break
             osc += (2 * np.sin(math.pi * k * wdt) / (math.pi * k)) * np.cos(
                 2 * math.pi * k * (u - c)) * att
-        # Transmission: the top ruling is clear where cos(2πu) >= 0, i.e. u in [-1/4, 1/4] + k;
-        # the bottom one where u + φ is; their overlap is the pulse [-1/4 - φ', 1/4] centred at
-        # -φ'/2 with φ' = pw, i.e. c = -pw/2 — the cosine series above is about that centre.
-        rgb_slow[m] = 0.0
+        blc = bl[sl]
         for ch in range(3):
-            rgb_slow[..., ch][m] = wdt[m] * bl[m]
-        fast[m] = osc[m] * bl[m]
+            v = rgb_slow[..., ch][sl]
+            v[m] = (wdt * blc)[m]
+        fv = fast[sl]
+        fv[m] = (osc * blc)[m]
     # Lights on top (their disc hides any ruling below: they sit at the board's corners anyway).
     for i, (lx, ly) in enumerate(LIGHTS):
-        dx, dy = x - lx, y - ly
-        m = dx * dx + dy * dy <= LIGHT_R * LIGHT_R
-        if not m.any():
+        near = (np.abs(x - lx) <= LIGHT_R) & (np.abs(y - ly) <= LIGHT_R)
+        rows = np.nonzero(near.any(axis=1))[0]
+        cols = np.nonzero(near.any(axis=0))[0]
+        if rows.size == 0:
             continue
+        sl = (slice(rows[0], rows[-1] + 1), slice(cols[0], cols[-1] + 1))
+        dx, dy = x[sl] - lx, y[sl] - ly
+        m = dx * dx + dy * dy <= LIGHT_R * LIGHT_R
         gain, hx, hy, hs, hamp = lights_look[i]
         hot = hamp * np.exp(-((dx[m] - hx) ** 2 + (dy[m] - hy) ** 2) / (2 * hs * hs))
-        rgb_slow[..., 0][m] = gain * (1.6 + 3.0 * hot)
-        rgb_slow[..., 1][m] = gain * (0.05 + (1.4 * hot if profile == "hard" else 0.3 * hot))
-        rgb_slow[..., 2][m] = gain * (0.05 + (1.4 * hot if profile == "hard" else 0.3 * hot))
-        fast[m] = 0.0
+        gb = 1.4 * hot if profile == "hard" else 0.3 * hot
+        for ch, val in enumerate([gain * (1.6 + 3.0 * hot), gain * (0.05 + gb),
+                                  gain * (0.05 + gb)]):
+            v = rgb_slow[..., ch][sl]
+            v[m] = val
+        fv = fast[sl]
+        fv[m] = 0.0
     # Optics: slow content blurred in image space; the carrier already carries its MTF.
     sig = PSF_SIGMA_PX * s
     img = np.empty(rgb_slow.shape)

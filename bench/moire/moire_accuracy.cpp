@@ -8,6 +8,7 @@
 // Prints the markdown section of docs/accuracy.md; with --write FILE replaces the section
 // between the moire markers in FILE (one command regenerates the table:
 //   build/release/bench/moire_accuracy --write docs/accuracy.md).
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -172,11 +173,105 @@ int measure_options(int frames, std::uint64_t seed) {
   return 0;
 }
 
+// --sigma: does the reported 1σ keep its promise (issue 18)? Per altitude band and axis, the
+// median |error|/σ (an honest Gaussian σ gives 0.67; the goal band is 0.4–1.0) and the share of
+// errors within 5σ (goal ≥ 99.9 %), over the same random scenes as the Table 1 sweep, every
+// tilt class, the frames replayed in a seeded random order through one estimator (history on)
+// and again each alone.
+int measure_sigma(int frames, std::uint64_t seed) {
+  const CameraFile cam = test::cam_moire(PixelFormat::kYuyv);
+  const TargetFile tf = test::mt1();
+  const MoireTarget& mt = test::moire_of(tf);
+  render::Renderer renderer(cam, tf);
+  MoireEstimator est(cam.model, cam.sensor, mt, CameraMount::spec_default(), MoireSettings{});
+  std::vector<std::uint8_t> frame(renderer.frame_bytes());
+  const ImageView view =
+      make_view(frame, cam.model.pixel_format(), cam.model.width(), cam.model.height());
+  std::mt19937_64 rng(seed);
+  struct Item {
+    test::Scene scene;
+    int band;
+  };
+  std::vector<Item> items;
+  for (int t = 0; t < 2; ++t) {
+    for (int b = 0; b < 3; ++b) {
+      test::SceneClass c;
+      c.altitude_lo_m = kBands[b].lo;
+      c.altitude_hi_m = kBands[b].hi;
+      c.tilt_max_deg = kTilts[t];
+      for (int i = 0; i < frames; ++i) {
+        items.push_back({test::random_scene(rng, c, cam.model, mt), b});
+      }
+    }
+  }
+  std::shuffle(items.begin(), items.end(), rng);
+  std::vector<double> ratio[2][4][6];  // [history][band, 3 = all][axis]
+  int lost[2] = {0, 0}, flagged[2] = {0, 0};
+  for (int pass = 0; pass < 2; ++pass) {
+    est.reset();
+    for (std::size_t i = 0; i < items.size(); ++i) {
+      renderer.render_into(items[i].scene.request, frame);
+      if (pass == 1) {
+        est.reset();
+      }
+      const VisionMeasurement m = est.process(view, i, static_cast<std::int64_t>(i) * 33'333'333);
+      if (!m.ok()) {
+        ++lost[pass];
+        continue;
+      }
+      flagged[pass] += (m.flags & (kFlagCrossCheckResolved | kFlagHistoryDropped)) != 0 ? 1 : 0;
+      const test::PoseError e = test::pose_error(m.target_from_body, items[i].scene.truth);
+      for (int a = 0; a < 6; ++a) {
+        const double err = a < 3 ? e.e[a] : deg_to_rad(e.e[a]);
+        const double sig = std::sqrt(m.covariance(a, a));
+        const double r = std::abs(err) / sig;
+        ratio[pass][items[i].band][a].push_back(r);
+        ratio[pass][3][a].push_back(r);
+      }
+    }
+  }
+  auto median = [](std::vector<double> v) {
+    if (v.empty())
+      return std::nan("");
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
+  auto within = [](const std::vector<double>& v, double k) {
+    std::size_t n = 0;
+    for (double r : v)
+      n += r <= k ? 1 : 0;
+    return v.empty() ? std::nan("") : 100.0 * n / v.size();
+  };
+  for (int pass = 0; pass < 2; ++pass) {
+    std::printf("\n%s, %zu frames (lost %d, flagged %d)\n\n",
+                pass == 0 ? "history on, frames in random order" : "each frame alone", items.size(),
+                lost[pass], flagged[pass]);
+    std::printf(
+        "| band | figure | x | y | z | roll | pitch | yaw |\n|---|---|---|---|---|---|---|---|\n");
+    for (int b = 0; b < 4; ++b) {
+      const char* name = b < 3 ? kBands[b].name : "all";
+      std::printf("| %s | median \\|e\\|/σ |", name);
+      for (int a = 0; a < 6; ++a)
+        std::printf(" %.2f |", median(ratio[pass][b][a]));
+      std::printf("\n| | within 5σ |");
+      for (int a = 0; a < 6; ++a)
+        std::printf(" %.2f %% |", within(ratio[pass][b][a], 5.0));
+      std::printf("\n| | max \\|e\\|/σ |");
+      for (int a = 0; a < 6; ++a) {
+        const auto& v = ratio[pass][b][a];
+        std::printf(" %.1f |", v.empty() ? std::nan("") : *std::max_element(v.begin(), v.end()));
+      }
+      std::printf("\n");
+    }
+  }
+  return 0;
+}
+
 int main(int argc, char** argv) {
   int frames = 100;
   std::string write_path;
   std::uint64_t seed = 2024;
-  bool options = false;
+  bool options = false, sigma = false;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--frames") && i + 1 < argc)
       frames = std::atoi(argv[++i]);
@@ -186,16 +281,22 @@ int main(int argc, char** argv) {
       seed = std::strtoull(argv[++i], nullptr, 10);
     else if (!std::strcmp(argv[i], "--options"))
       options = true;
+    else if (!std::strcmp(argv[i], "--sigma"))
+      sigma = true;
     else {
       std::fprintf(
           stderr,
-          "usage: %s [--frames N per cell] [--seed S] [--write docs/accuracy.md] [--options]\n",
+          "usage: %s [--frames N per cell] [--seed S] [--write docs/accuracy.md] [--options] "
+          "[--sigma]\n",
           argv[0]);
       return 2;
     }
   }
   if (options) {
     return measure_options(frames, seed);
+  }
+  if (sigma) {
+    return measure_sigma(frames, seed);
   }
   const CameraFile cam = test::cam_moire(PixelFormat::kYuyv);
   const TargetFile tf = test::mt1();

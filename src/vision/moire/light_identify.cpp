@@ -120,6 +120,13 @@ bool label_four_from_line(const std::array<Vec2, kLightCount>& n, const int* idx
   return cross2(c - b, p - b) > 0;
 }
 
+// How far H ∝ [r1 r2 t] is from a calibrated camera's: columns 1 and 2 orthogonal, equal length.
+double homography_inconsistency(const Mat3& H) {
+  const Vec3 h1 = H.col(0), h2 = H.col(1);
+  const double l1 = norm3(h1), l2 = norm3(h2);
+  return det_abs(l1 - l2) / (0.5 * (l1 + l2)) + det_abs(dot3(h1, h2)) / (l1 * l2);
+}
+
 // RMS distance of the five from the homography that maps the layout onto them, and how far
 // that homography is from one a calibrated camera can produce (columns 1 and 2 of
 // H ∝ [r1 r2 t] are orthogonal and of equal length): a homography can shear a wrong set into
@@ -137,9 +144,7 @@ double homography_rms(const std::array<Vec2, kLightCount>& layout,
   if (!fit_homography(pts, &H)) {
     return 1e9;
   }
-  const Vec3 h1 = H.col(0), h2 = H.col(1);
-  const double l1 = norm3(h1), l2 = norm3(h2);
-  *inconsistency = det_abs(l1 - l2) / (0.5 * (l1 + l2)) + det_abs(dot3(h1, h2)) / (l1 * l2);
+  *inconsistency = homography_inconsistency(H);
   double ss = 0;
   for (int k = 0; k < kLightCount; ++k) {
     const Vec2& L = layout[static_cast<std::size_t>(k)];
@@ -273,6 +278,19 @@ bool identify_lights(std::span<const LightBlob> blobs, const CameraModel& camera
       ++matched;
     }
     found = matched >= 4;
+    if (found && matched == 4) {
+      // The frame's own check of carried labels: four points always fit a homography, but
+      // only a right labelling fits one a calibrated camera can make.
+      PlanarPoints pts;
+      for (int l = 0; l < kLightCount; ++l) {
+        const int k = order[static_cast<std::size_t>(l)];
+        if (k >= 0) {
+          pts.add(layout[static_cast<std::size_t>(l)], nn[static_cast<std::size_t>(k)]);
+        }
+      }
+      Mat3 H;
+      found = fit_homography(pts, &H) && homography_inconsistency(H) < settings.max_inconsistency;
+    }
     out->from_history = found;
   }
   if (!found && m == 4) {

@@ -271,6 +271,8 @@ VisionMeasurement MoireEstimator::State::solve(const ImageView& image, std::uint
     m.flags |= kFlagTracking;
     identified = identify_lights(std::span<const LightBlob>(d.blobs.data(), d.blob_count), s.camera,
                                  s.layout, prev, set.identify, &d.lights);
+    // Only all five inside the region match what the full frame would give: fewer, search it.
+    identified = identified && d.lights.count == kLightCount;
   }
   if (!identified) {
     if ((m.flags & kFlagTracking) != 0) {
@@ -373,23 +375,28 @@ VisionMeasurement MoireEstimator::State::solve(const ImageView& image, std::uint
   };
   bool windows_measured = false;
   if (d.pnp.ambiguous) {
+    // The frame's evidence first: the fringes (a wrong branch puts the sample lines off the
+    // windows); continuity only where the fringes say nothing and the prior is valid.
     m.flags |= kMoireFlagAmbiguousLights;
-    if (branch_within_prior(prior, d.pnp.pose, d.pnp.alternative)) {
+    double first_score = 0, alt_score = 0;
+    const CameraPoseCT first = d.pnp.pose;
+    if (set.mode == MoireMode::kMoire) {
+      alt_score = measure_windows(d.pnp.alternative);
+      first_score = measure_windows(first);
+    }
+    if (alt_score > 0 || first_score > 0) {
+      if (alt_score > first_score) {
+        d.pnp.pose = d.pnp.alternative;
+      } else {
+        windows_measured = true;  // the arrays hold the chosen pose's windows
+      }
+    } else if (branch_within_prior(prior, d.pnp.pose, d.pnp.alternative)) {
       d.used_history = true;
       const Vec3 last = s.last_camera.camera_in_target();
       const Vec3 da = d.pnp.pose.camera_in_target() - last;
       const Vec3 db = d.pnp.alternative.camera_in_target() - last;
       if (dot3(db, db) < dot3(da, da)) {
         d.pnp.pose = d.pnp.alternative;
-      }
-    } else if (set.mode == MoireMode::kMoire) {
-      const CameraPoseCT first = d.pnp.pose;
-      const double alt_score = measure_windows(d.pnp.alternative);
-      const double first_score = measure_windows(first);
-      if (alt_score > first_score) {
-        d.pnp.pose = d.pnp.alternative;
-      } else {
-        windows_measured = true;  // the arrays hold the chosen pose's windows
       }
     } else {
       stage_done(kStagePose);
