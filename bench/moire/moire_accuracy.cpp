@@ -207,6 +207,8 @@ int measure_sigma(int frames, std::uint64_t seed) {
   std::shuffle(items.begin(), items.end(), rng);
   std::vector<double> ratio[2][4][6];  // [history][band, 3 = all][axis]
   int lost[2] = {0, 0}, flagged[2] = {0, 0};
+  std::vector<double> pnp_ratio[6];
+  double worst_check = 0;
   for (int pass = 0; pass < 2; ++pass) {
     est.reset();
     for (std::size_t i = 0; i < items.size(); ++i) {
@@ -227,6 +229,22 @@ int measure_sigma(int frames, std::uint64_t seed) {
         const double r = std::abs(err) / sig;
         ratio[pass][items[i].band][a].push_back(r);
         ratio[pass][3][a].push_back(r);
+      }
+      if (pass == 1) {
+        // The lights-only PnP pose against its own σ (the cross-check's other side).
+        Pose pnp;
+        pnp.p = Vec3(m.extra[kColPnpX], m.extra[kColPnpY], m.extra[kColPnpZ]);
+        pnp.R = rotation_from_euler({deg_to_rad(m.extra[kColPnpRoll]),
+                                     deg_to_rad(m.extra[kColPnpPitch]),
+                                     deg_to_rad(m.extra[kColPnpYaw])});
+        const test::PoseError ep = test::pose_error(pnp, items[i].scene.truth);
+        for (int a = 0; a < 6; ++a) {
+          const double err = a < 3 ? ep.e[a] : deg_to_rad(ep.e[a]);
+          const double sig = std::sqrt(
+              est.detail().cov_pnp[static_cast<std::size_t>(a)][static_cast<std::size_t>(a)]);
+          pnp_ratio[a].push_back(std::abs(err) / sig);
+        }
+        worst_check = std::max(worst_check, m.extra[kColCrossCheck]);
       }
     }
   }
@@ -264,6 +282,13 @@ int measure_sigma(int frames, std::uint64_t seed) {
       std::printf("\n");
     }
   }
+  std::printf("\nlights-only PnP against its own σ (each frame alone): median |e|/σ");
+  for (int a = 0; a < 6; ++a)
+    std::printf(" %.2f", median(pnp_ratio[a]));
+  std::printf("; within 4σ %%");
+  for (int a = 0; a < 6; ++a)
+    std::printf(" %.2f", within(pnp_ratio[a], 4.0));
+  std::printf("\nworst cross-check ratio (each frame alone): %.2f\n", worst_check);
   return 0;
 }
 

@@ -49,7 +49,7 @@ HistoryPrior assess_history(const HistoryInputs& in, const MotionBounds& bounds,
   p.motion_px = f * motion_n + kCentroidPx;
 
   // The search region: last frame's lights, grown by the larger of the configured margin and
-  // the motion bound. One that covers the image is no region: the history has lapsed.
+  // the motion bound.
   double x0 = 1e9, y0 = 1e9, x1 = -1e9, y1 = -1e9, sep = 1e9;
   const IdentifiedLights& last = *in.last_lights;
   for (int i = 0; i < kLightCount; ++i) {
@@ -73,12 +73,15 @@ HistoryPrior assess_history(const HistoryInputs& in, const MotionBounds& bounds,
   p.roi = {static_cast<int>(std::max(-1.0, x0 - mx)), static_cast<int>(std::max(-1.0, y0 - my)),
            static_cast<int>(std::min(1e6, x1 + mx)) + 1,
            static_cast<int>(std::min(1e6, y1 + my)) + 1};
-  if (p.roi.x0 <= 0 && p.roi.y0 <= 0 && p.roi.x1 >= camera.width() && p.roi.y1 >= camera.height()) {
+  // Lapsed when the motion alone could have carried a light anywhere in the image.
+  if (x0 - p.motion_px <= 0 && y0 - p.motion_px <= 0 && x1 + p.motion_px >= camera.width() - 1 &&
+      y1 + p.motion_px >= camera.height() - 1) {
     return p;
   }
   p.usable = true;
-  // Nearest-prediction labels: every light closer to its own last position than to any other.
-  p.labels = p.motion_px < 0.5 * sep;
+  // Nearest-prediction labels: certain for a candidate with one last position within the bound
+  // (identify_lights checks each); pointless once the bound exceeds every separation.
+  p.labels = p.motion_px < sep;
   // Fine principal-point wrap: the tilt's phase rate is 2πd/(nλ)·(1 + a²) at slope a (the
   // small-angle rate; the exact one is lower), a from the last optical axis plus the motion.
   const Vec3 axis = mulv(in.last_camera.R_TC(), Vec3(0, 0, 1));

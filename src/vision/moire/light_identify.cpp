@@ -277,6 +277,25 @@ bool identify_lights(std::span<const LightBlob> blobs, const CameraModel& camera
       order[static_cast<std::size_t>(p.light)] = p.cand;
       ++matched;
     }
+    // Certain only where the gate (the motion bound) holds one last position per candidate:
+    // then no other light could have moved onto it.
+    for (int l = 0; l < kLightCount && matched >= 4; ++l) {
+      const int k = order[static_cast<std::size_t>(l)];
+      if (k < 0) {
+        continue;
+      }
+      int near = 0;
+      for (int l2 = 0; l2 < kLightCount; ++l2) {
+        if (previous->present[static_cast<std::size_t>(l2)]) {
+          const Vec2 d =
+              px[static_cast<std::size_t>(k)] - previous->pixel[static_cast<std::size_t>(l2)];
+          near += dot2(d, d) < gate2 ? 1 : 0;
+        }
+      }
+      if (near != 1) {
+        matched = 0;
+      }
+    }
     found = matched >= 4;
     if (found && matched == 4) {
       // The frame's own check of carried labels: four points always fit a homography, but

@@ -34,8 +34,9 @@ struct IdentifiedLights {
 };
 
 struct IdentifySettings {
-  double max_collinearity = 0.06;   // A off line BC, relative to |BC|
-  double gate_px = 40.0;            // 4-light continuity: max distance from the prediction
+  double max_collinearity = 0.06;  // A off line BC, relative to |BC|
+  double gate_px = 40.0;  // 4-light continuity: max distance from the prediction (the estimator
+                          // sets it to the motion bound of its history, history_prior.h)
   double max_fit_rms_px = 6.0;      // five lights vs the homography of the layout
   double max_inconsistency = 0.25;  // of that homography with a calibrated camera
 };

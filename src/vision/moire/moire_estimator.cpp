@@ -200,6 +200,7 @@ VisionMeasurement MoireEstimator::process(const ImageView& image, std::uint64_t 
   if (prior.had_history && !prior.usable) {
     m.flags |= kFlagHistoryDropped;
   }
+  s.detail.prior = prior;
   if (!m.ok()) {
     if (++s.frames_lost > set.history_frames) {
       s.forget_history();
@@ -265,12 +266,14 @@ VisionMeasurement MoireEstimator::State::solve(const ImageView& image, std::uint
   // ---- lights ----
   // History is a prior: the search region and the carried labels only inside their validity.
   const IdentifiedLights* prev = prior.labels ? &s.last_lights : nullptr;
+  IdentifySettings ids = set.identify;
+  ids.gate_px = prior.motion_px;
   bool identified = false;
   if (set.tracking && prior.usable) {
     d.blob_count = s.detector.detect(image, prior.roi, d.blobs);
     m.flags |= kFlagTracking;
     identified = identify_lights(std::span<const LightBlob>(d.blobs.data(), d.blob_count), s.camera,
-                                 s.layout, prev, set.identify, &d.lights);
+                                 s.layout, prev, ids, &d.lights);
     // Only all five inside the region match what the full frame would give: fewer, search it.
     identified = identified && d.lights.count == kLightCount;
   }
@@ -280,7 +283,7 @@ VisionMeasurement MoireEstimator::State::solve(const ImageView& image, std::uint
     }
     d.blob_count = s.detector.detect(image, s.detector.full_frame(), d.blobs);
     identified = identify_lights(std::span<const LightBlob>(d.blobs.data(), d.blob_count), s.camera,
-                                 s.layout, prev, set.identify, &d.lights);
+                                 s.layout, prev, ids, &d.lights);
   }
   stage_done(kStageLights);
   m.extra[kColLights] = identified ? d.lights.count : 0;
@@ -619,6 +622,11 @@ VisionMeasurement MoireEstimator::State::solve(const ImageView& image, std::uint
     return invert6(info, &cov) ? cov : Mat6{};
   }();
   d.cov_pnp = body_covariance(cov_pnp_xi, pnp_camera, s.camera_from_body);
+  for (auto& row : d.cov_pnp) {
+    for (double& v : row) {
+      v *= sm.pnp_scale * sm.pnp_scale;
+    }
+  }
   int fringe_axes = 0;
   for (const AttitudeSource src : d.source) {
     fringe_axes += set.mode == MoireMode::kMoire && src != AttitudeSource::kLights ? 1 : 0;

@@ -93,6 +93,7 @@ class MoireEstimator final : public PoseEstimator {
     CameraPoseCT camera;  // final camera pose
     // Integrity (issue 18): whether a decision came from history, the two poses' covariances
     // (body x, y, z, roll, pitch, yaw; m², rad²) and their cross-check.
+    HistoryPrior prior;  // what of the history this frame could use
     bool used_history = false;
     Mat6 cov_pnp{};
     Mat6 cov_moire{};

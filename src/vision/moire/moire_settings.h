@@ -37,6 +37,9 @@ struct SigmaModel {
   double centroid_prior_dof = 8;   // … worth this many residual degrees of freedom
   double phase_correlation = 2.0;  // white-noise phase σ × this: neighbouring samples correlate
   double phase_floor_rad = 0.008;  // added in quadrature: harmonic leak, what the fit can't see
+  // The lights-only PnP's σ × this: its errors are hotspot biases more than noise, with heavier
+  // tails than the residual shows (a 4σ cross-check must not fire on them).
+  double pnp_scale = 1.5;
   // Per-axis factors on the final σ (x, y, z, roll, pitch, yaw), from the calibration sweep.
   std::array<double, 6> scale{{1, 1, 1, 1, 1, 1}};
 };

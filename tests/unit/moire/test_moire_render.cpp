@@ -61,7 +61,8 @@ void expect_wraps_right(const Bench& b, const VisionMeasurement& m, const Pose& 
 
 void expect_close(const VisionMeasurement& m, const Pose& truth, double lateral_m, double tilt_deg,
                   const char* what) {
-  ASSERT_TRUE(m.ok()) << what;
+  ASSERT_TRUE(m.ok()) << what << " flags " << std::hex << m.flags << std::dec << " cross-check "
+                      << m.extra[kColCrossCheck];
   const test::PoseError e = test::pose_error(m.target_from_body, truth);
   EXPECT_LT(std::hypot(e.e[0], e.e[1]), lateral_m) << what;
   EXPECT_LT(std::abs(e.e[2]), 3 * lateral_m) << what;
@@ -254,18 +255,31 @@ TEST(MoireRobustness, OneLightLost) {
     EXPECT_NE(m.flags & kFlagLightMissing, 0u);
     EXPECT_EQ(m.extra[kColLights], 4.0);
   }
-  // Any light, with the previous frame's labels.
+  // Any light, with the previous frame's labels — inside their validity: 33 ms at a hover's
+  // bounds (0.3 m/s, 30°/s) moves a light by < 30 px, half the A–B distance at 0.5 m.
+  MoireSettings hover;
+  hover.motion.max_speed_m_s = 0.3;
+  hover.motion.max_angular_rate_rad_s = deg_to_rad(30.0);
+  Bench t(PixelFormat::kYuyv, hover);
   for (int lost = 0; lost < 5; ++lost) {
-    b.est.reset();
-    ASSERT_TRUE(b.run(base.request, 0, 0).ok());
+    t.est.reset();
+    ASSERT_TRUE(t.run(base.request, 0, 0).ok());
     Scene s = base;
     s.truth.p.x() += 0.004;
     s.request.target_from_body = s.truth;
     s.request.moire.lights[static_cast<std::size_t>(lost)].brightness = 0.0;
-    const VisionMeasurement m = b.run(s.request, 1, 33'000'000);
+    const VisionMeasurement m = t.run(s.request, 1, 33'000'000);
     expect_close(m, s.truth, 0.003, 0.15, "light lost, tracked");
     EXPECT_NE(m.flags & kFlagLightMissing, 0u);
-    expect_wraps_right(b, m, s.truth, "light lost");
+    expect_wraps_right(t, m, s.truth, "light lost");
+    // The same frame 2 s later: the motion bound no longer keeps the labels (nor anything) valid.
+    const VisionMeasurement late = t.run(s.request, 2, 2'033'000'000);
+    if (lost <= 2) {
+      EXPECT_FALSE(late.ok()) << "A, B or C missing and the history lapsed: must be lost";
+    } else {
+      expect_close(late, s.truth, 0.003, 0.15, "light lost, history lapsed");
+    }
+    EXPECT_NE(late.flags & kFlagHistoryDropped, 0u);
   }
   // B lost with no history: A, C, D, E cannot be labelled safely, so the frame is lost.
   Scene s = base;
