@@ -253,6 +253,7 @@ VisionMeasurement MoireEstimator::State::solve(const ImageView& image, std::uint
     t_stage = now;
   };
   d.used_history = false;
+  d.branch_from_fringes = false;
   d.check = CrossCheck{};
   auto lose = [&]() {
     m.status = VisionStatus::kLost;
@@ -274,8 +275,16 @@ VisionMeasurement MoireEstimator::State::solve(const ImageView& image, std::uint
     m.flags |= kFlagTracking;
     identified = identify_lights(std::span<const LightBlob>(d.blobs.data(), d.blob_count), s.camera,
                                  s.layout, prev, ids, &d.lights);
-    // Only all five inside the region match what the full frame would give: fewer, search it.
+    // Only all five well inside the region match what the full frame gives (a blob the region
+    // cuts has a cut centroid): else search the full frame.
     identified = identified && d.lights.count == kLightCount;
+    for (int l = 0; l < kLightCount && identified; ++l) {
+      const int bi = d.lights.blob_index[static_cast<std::size_t>(l)];
+      const PixelRect& bx = d.blobs[static_cast<std::size_t>(bi)].box;
+      constexpr int kInside = 4;
+      identified = bx.x0 - kInside >= prior.roi.x0 && bx.y0 - kInside >= prior.roi.y0 &&
+                   bx.x1 + kInside <= prior.roi.x1 && bx.y1 + kInside <= prior.roi.y1;
+    }
   }
   if (!identified) {
     if ((m.flags & kFlagTracking) != 0) {
@@ -388,6 +397,14 @@ VisionMeasurement MoireEstimator::State::solve(const ImageView& image, std::uint
       first_score = measure_windows(first);
     }
     if (alt_score > 0 || first_score > 0) {
+      // Decisive only: the wrong branch can put sample lines on parts of real windows.
+      const double hi = alt_score > first_score ? alt_score : first_score;
+      const double lo = alt_score > first_score ? first_score : alt_score;
+      if (hi < 1.5 * lo) {
+        stage_done(kStagePose);
+        return lose();
+      }
+      d.branch_from_fringes = true;
       if (alt_score > first_score) {
         d.pnp.pose = d.pnp.alternative;
       } else {
@@ -630,6 +647,10 @@ VisionMeasurement MoireEstimator::State::solve(const ImageView& image, std::uint
   int fringe_axes = 0;
   for (const AttitudeSource src : d.source) {
     fringe_axes += set.mode == MoireMode::kMoire && src != AttitudeSource::kLights ? 1 : 0;
+  }
+  if (d.branch_from_fringes && (fringe_axes < 2 || (m.flags & kFlagDegradedWindow) != 0)) {
+    // The fringes chose the branch of an ambiguous 4-light view: only all of them, clean, may.
+    return lose();
   }
   if (fringe_axes == 0) {
     d.cov_moire = d.cov_pnp;

@@ -95,6 +95,7 @@ class MoireEstimator final : public PoseEstimator {
     // (body x, y, z, roll, pitch, yaw; m², rad²) and their cross-check.
     HistoryPrior prior;  // what of the history this frame could use
     bool used_history = false;
+    bool branch_from_fringes = false;  // the fringes chose the 4-light planar branch
     Mat6 cov_pnp{};
     Mat6 cov_moire{};
     CrossCheck check;

@@ -15,7 +15,7 @@
 //   max_speed_m_s = 3.0          # history's validity (vision/motion_bounds.h)
 //   max_angular_rate_deg_s = 200.0
 //   cross_check_sigmas = 4.0     # moiré vs lights-only PnP, per axis, combined σ
-//   sigma_centroid_px = 0.45     # prior 1σ of a light centroid (pooled with the residual)
+//   sigma_centroid_px = 0.3      # prior 1σ of a light centroid (pooled with the residual)
 //   ...
 //
 // Value type; reentrant.
@@ -33,10 +33,10 @@ enum class MoireMode : std::uint8_t { kMoire, kLightsOnly };
 
 // The 1σ model (vision/moire/pose_covariance.h; calibrated in docs/moire.md, "Honest σ").
 struct SigmaModel {
-  double centroid_px = 0.45;       // prior 1σ of a light centroid, pixels
-  double centroid_prior_dof = 8;   // … worth this many residual degrees of freedom
-  double phase_correlation = 2.0;  // white-noise phase σ × this: neighbouring samples correlate
-  double phase_floor_rad = 0.008;  // added in quadrature: harmonic leak, what the fit can't see
+  double centroid_px = 0.3;        // prior 1σ of a light centroid, pixels
+  double centroid_prior_dof = 4;   // … worth this many residual degrees of freedom
+  double phase_correlation = 1.5;  // white-noise phase σ × this: neighbouring samples correlate
+  double phase_floor_rad = 0.004;  // added in quadrature: harmonic leak, what the fit can't see
   // The lights-only PnP's σ × this: its errors are hotspot biases more than noise, with heavier
   // tails than the residual shows (a 4σ cross-check must not fire on them).
   double pnp_scale = 1.5;

@@ -5,6 +5,9 @@ deckhand_add_test(NAME test_moire
 deckhand_add_test(NAME test_moire_render
   SOURCES test_moire_render.cpp
   LIBS deckhand_vision_moire deckhand_render deckhand_alloc_counter)
+deckhand_add_test(NAME test_moire_integrity
+  SOURCES test_moire_integrity.cpp
+  LIBS deckhand_vision_moire deckhand_render deckhand_alloc_counter)
 deckhand_add_test(NAME test_moire_accuracy
   SOURCES test_moire_accuracy.cpp
   LIBS deckhand_vision_moire deckhand_render deckhand_alloc_counter
