@@ -629,7 +629,8 @@ VisionMeasurement MoireEstimator::State::solve(const ImageView& image, std::uint
   const double sigma0_n = sm.centroid_px / f;
   const Mat6 cov_pnp_xi = [&] {
     const LightInformation li = light_information(pts, pnp_camera);
-    const double var = pooled_variance(li.rss, li.rows - 6, sigma0_n, sm.centroid_prior_dof);
+    const double var =
+        pooled_variance(li.rss, li.rows - 6, sm.pnp_centroid_px / f, sm.pnp_centroid_prior_dof);
     Mat6 info = li.jtj, cov{};
     for (auto& row : info) {
       for (double& v : row) {

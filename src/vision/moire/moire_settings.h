@@ -15,7 +15,7 @@
 //   max_speed_m_s = 3.0          # history's validity (vision/motion_bounds.h)
 //   max_angular_rate_deg_s = 200.0
 //   cross_check_sigmas = 4.0     # moiré vs lights-only PnP, per axis, combined σ
-//   sigma_centroid_px = 0.3      # prior 1σ of a light centroid (pooled with the residual)
+//   sigma_centroid_px = 0.15     # prior 1σ of a light centroid (pooled with the residual)
 //   ...
 //
 // Value type; reentrant.
@@ -33,15 +33,20 @@ enum class MoireMode : std::uint8_t { kMoire, kLightsOnly };
 
 // The 1σ model (vision/moire/pose_covariance.h; calibrated in docs/moire.md, "Honest σ").
 struct SigmaModel {
-  double centroid_px = 0.3;        // prior 1σ of a light centroid, pixels
-  double centroid_prior_dof = 4;   // … worth this many residual degrees of freedom
+  double centroid_px = 0.15;       // prior 1σ of a light centroid, pixels
+  double centroid_prior_dof = 2;   // … worth this many residual degrees of freedom
   double phase_correlation = 1.5;  // white-noise phase σ × this: neighbouring samples correlate
   double phase_floor_rad = 0.004;  // added in quadrature: harmonic leak, what the fit can't see
   // The lights-only PnP's σ × this: its errors are hotspot biases more than noise, with heavier
   // tails than the residual shows (a 4σ cross-check must not fire on them).
   double pnp_scale = 1.5;
+  double pnp_centroid_px = 0.45;  // … and its own, firmer centroid prior
+  double pnp_centroid_prior_dof = 8;
   // Per-axis factors on the final σ (x, y, z, roll, pitch, yaw), from the calibration sweep.
-  std::array<double, 6> scale{{1, 1, 1, 1, 1, 1}};
+  // Calibration seed 7 (moire_accuracy --sigma --frames 50 --seed 7): each factor puts that
+  // axis' worst band near a median |e|/σ of 0.5 and its 99.9th percentile inside 5σ; checked on
+  // held-out seeds by test_moire_integrity (SigmaIsCalibratedPerAxisAndBand).
+  std::array<double, 6> scale{{1.15, 1.15, 1.5, 1.05, 1.05, 1.5}};
 };
 
 struct MoireSettings {

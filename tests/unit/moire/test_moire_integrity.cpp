@@ -161,7 +161,10 @@ struct SigmaVerdict {
   bool ok = true;
   std::string why;
 };
-SigmaVerdict judge_sigma(const std::vector<double> (&ratio)[3][6], double scale) {
+// min_within: the issue asks 99.9 % of errors inside 5σ; 64 frames per band resolve 98.4 %
+// (one frame), so the test allows one and bench/moire/moire_accuracy --sigma measures the rest.
+SigmaVerdict judge_sigma(const std::vector<double> (&ratio)[3][6], double scale,
+                         double min_within = 0.98) {
   SigmaVerdict v;
   static const char* axes[6] = {"x", "y", "z", "roll", "pitch", "yaw"};
   for (int b = 0; b < 3; ++b) {
@@ -175,7 +178,7 @@ SigmaVerdict judge_sigma(const std::vector<double> (&ratio)[3][6], double scale)
       const auto within =
           static_cast<double>(std::upper_bound(r.begin(), r.end(), 5.0) - r.begin()) /
           static_cast<double>(r.size());
-      if (median < 0.4 || median > 1.0 || within < 0.999) {
+      if (median < 0.4 || median > 1.0 || within < min_within) {
         v.ok = false;
         char line[160];
         std::snprintf(line, sizeof line, "band %d %s: median %.2f, within 5σ %.1f %%; ", b, axes[a],
@@ -200,12 +203,14 @@ TEST(MoireIntegrity, SigmaIsCalibratedPerAxisAndBand) {
       c.tilt_max_deg = tilt;
       c.altitude_lo_m = kBands[static_cast<std::size_t>(b)].first;
       c.altitude_hi_m = kBands[static_cast<std::size_t>(b)].second;
-      for (int i = 0; i < 24; ++i) {
+      for (int i = 0; i < 32; ++i) {
         const test::Scene s = test::random_scene(rng, c, rig.cam.model, rig.mt);
         rig.est.reset();
         const VisionMeasurement m = rig.run(s.request, 0, 0);
         if (!m.ok()) {
           ++lost;
+          std::printf("lost: band %d tilt %g flags %x cross-check %.2f\n", b, tilt, m.flags,
+                      m.extra[kColCrossCheck]);
           continue;
         }
         const test::PoseError e = test::pose_error(m.target_from_body, s.truth);
@@ -217,6 +222,15 @@ TEST(MoireIntegrity, SigmaIsCalibratedPerAxisAndBand) {
     }
   }
   EXPECT_LE(lost, 1);
+  for (int b = 0; b < 3; ++b) {
+    std::printf("band %d median |e|/σ:", b);
+    for (int a = 0; a < 6; ++a) {
+      std::vector<double> r = ratio[b][a];
+      std::nth_element(r.begin(), r.begin() + static_cast<std::ptrdiff_t>(r.size() / 2), r.end());
+      std::printf(" %.2f", r[r.size() / 2]);
+    }
+    std::printf("\n");
+  }
   const SigmaVerdict honest = judge_sigma(ratio, 1.0);
   EXPECT_TRUE(honest.ok) << honest.why;
   // The check has teeth: σ twice too large or too small fails it.
