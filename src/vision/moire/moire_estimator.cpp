@@ -674,8 +674,13 @@ VisionMeasurement MoireEstimator::State::solve(const ImageView& image, std::uint
       }
       const auto w = static_cast<std::size_t>(src == AttitudeSource::kFine ? (a == 0 ? kFx : kFy)
                                                                            : (a == 0 ? kCx : kCy));
+      // The larger of the white-noise σ and the measured block spread, plus the floor.
       const double white = sm.phase_correlation * d.phases[w].sigma_rad;
-      const double sig = det_sqrt(white * white + sm.phase_floor_rad * sm.phase_floor_rad);
+      const double spread = d.phases[w].block_sigma_rad;
+      const double meas = white > spread ? white : spread;
+      const double floor =
+          src == AttitudeSource::kFine ? sm.phase_floor_rad : sm.coarse_phase_floor_rad;
+      const double sig = det_sqrt(meas * meas + floor * floor);
       add_fringe_information(s.optics[w], d.model[w], cam, sig, &info);
     }
     d.cov_moire = body_covariance(invert6(info, &cov) ? cov : Mat6{}, cam, s.camera_from_body);

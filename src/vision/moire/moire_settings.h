@@ -37,6 +37,9 @@ struct SigmaModel {
   double centroid_prior_dof = 2;   // … worth this many residual degrees of freedom
   double phase_correlation = 1.5;  // white-noise phase σ × this: neighbouring samples correlate
   double phase_floor_rad = 0.004;  // added in quadrature: harmonic leak, what the fit can't see
+  // … for a coarse window standing in for a fine one: 0.6–2 fringes in the window, where the
+  // triangle wave's leak into the least-squares phase reaches 0.02 rad (docs/moire.md).
+  double coarse_phase_floor_rad = 0.02;
   // The lights-only PnP's σ × this: its errors are hotspot biases more than noise, with heavier
   // tails than the residual shows (a 4σ cross-check must not fire on them).
   double pnp_scale = 1.5;

@@ -151,6 +151,46 @@ void screen_blocks(const WindowPlan& plan, const SegmentSums& sums, WindowPhase*
   }
 }
 
+// The spread of fringe-long block phases about the window's phase, as the standard error of
+// their weighted mean: the frame's own measure of what the sinusoid fit cannot see (a backlight
+// gradient, harmonics, a carrier alias), which leaves the residual of the joint fit small while
+// the phase drifts along the window. 0 when fewer than three blocks can be judged.
+double block_phase_sigma(const WindowPlan& plan, const SegmentSums& sums, const WindowPhase& w,
+                         double phase) {
+  const int spl = plan.segments_per_line();
+  double swd2 = 0, sw = 0;
+  int nb = 0;
+  for (int l = 0; l < plan.lines; ++l) {
+    int first = 0;
+    while (first < spl) {
+      int last = first;
+      while (last + 1 < spl && std::abs(plan.geom_at(l, last + 1).theta_rad -
+                                        plan.geom_at(l, first).theta_rad) < 0.9 * 2.0 * kDetPi) {
+        ++last;
+      }
+      DftSums sum;
+      for (int k = first; k <= last; ++k) {
+        const auto i = static_cast<std::size_t>(l * spl + k);
+        if (w.kept[i]) {
+          sum.add(sums.sums[i]);
+        }
+      }
+      first = last + 1;
+      const FitQuality q = fit_quality(sum);
+      const Fit f = fit_sums(sum);
+      if (!f.ok || q.conditioning < 0.5 || sum.n < 3 * kSegmentSamples) {
+        continue;
+      }
+      const double d = std::remainder(std::atan2(-f.bs, f.bc) - phase, 2.0 * kDetPi);
+      const double n = static_cast<double>(sum.n);
+      swd2 += n * n * d * d;
+      sw += n;
+      ++nb;
+    }
+  }
+  return nb >= 3 && sw > 0 ? std::sqrt(swd2 / (nb - 1.0) * nb) / sw : 0.0;
+}
+
 }  // namespace
 
 void measure_window_phase(const WindowPlan& plan, const SegmentSums& sums,
@@ -242,6 +282,7 @@ void measure_window_phase(const WindowPlan& plan, const SegmentSums& sums,
   w.conditioning = q.conditioning;
   const double snr = q.residual_rms > 0 ? q.amplitude / q.residual_rms : 1e9;
   w.sigma_rad = q.phase_sigma_rad > 0 ? q.phase_sigma_rad : 1.0;
+  w.block_sigma_rad = block_phase_sigma(plan, sums, w, w.phase_rad);
   // Clipped segments are not evidence of an occluder: the kept fraction counts the rest.
   const int usable = w.segments_inside - w.segments_saturated;
   w.valid = r.valid && usable > 0 && w.segments_kept >= settings.min_kept_fraction * usable &&

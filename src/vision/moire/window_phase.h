@@ -31,7 +31,8 @@ struct WindowPhase {
   double phase_rad = 0;
   double amplitude = 0;
   double residual_rms = 0;
-  double sigma_rad = 0;  // phase noise estimate from the fit
+  double sigma_rad = 0;        // phase 1σ for white noise, from the fit's residual and Gram
+  double block_sigma_rad = 0;  // the spread of fringe-long block phases (standard error)
   double conditioning = 0;
   int segments_total = 0;
   int segments_inside = 0;
