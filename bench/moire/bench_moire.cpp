@@ -94,6 +94,52 @@ void BM_FrameTracking(benchmark::State& st) {
 }
 BENCHMARK(BM_FrameTracking)->Arg(33)->Arg(60)->Arg(90)->Unit(benchmark::kMicrosecond);
 
+// What issue 18's integrity adds to a frame: both poses' covariances from the frame's noise
+// (lights-only PnP and moiré: light Jacobians, fringe rows, two 6×6 inversions, the body
+// Jacobians) and the per-axis cross-check — the same calls process() makes, on its results.
+void BM_IntegrityCheck(benchmark::State& st) {
+  Setup s(altitude_of(st));
+  const VisionMeasurement m = s.est->process(s.view, 0, 0);
+  const auto& d = s.est->detail();
+  const MoireTarget& mt = test::moire_of(s.tf);
+  PlanarPoints pts;
+  for (int i = 0; i < kLightCount; ++i) {
+    if (d.lights.present[static_cast<std::size_t>(i)]) {
+      pts.add(mt.lights[static_cast<std::size_t>(i)].position_m,
+              d.lights.normalized[static_cast<std::size_t>(i)]);
+    }
+  }
+  const Pose cfb = invert(CameraMount::spec_default().body_from_camera);
+  const double f = s.cam.model.intrinsics().fx;
+  for (auto _ : st) {
+    const LightInformation lp = light_information(pts, d.pnp.pose);
+    Mat6 info = lp.jtj, cov{};
+    const double vp = pooled_variance(lp.rss, lp.rows - 6, 0.45 / f, 8);
+    for (auto& row : info) {
+      for (double& v : row) {
+        v /= vp;
+      }
+    }
+    invert6(info, &cov);
+    const Mat6 cov_pnp = body_covariance(cov, d.pnp.pose, cfb);
+    const LightInformation lm = light_information(pts, d.camera);
+    const double vm = pooled_variance(lm.rss, lm.rows - 4, 0.15 / f, 2);
+    info = lm.jtj;
+    for (auto& row : info) {
+      for (double& v : row) {
+        v /= vm;
+      }
+    }
+    add_fringe_information(s.est->optics()[kFx], d.model[kFx], d.camera, 0.01, &info);
+    add_fringe_information(s.est->optics()[kFy], d.model[kFy], d.camera, 0.01, &info);
+    invert6(info, &cov);
+    const Mat6 cov_m = body_covariance(cov, d.camera, cfb);
+    const Pose pnp_body = compose(Pose{d.pnp.pose.R_TC(), d.pnp.pose.camera_in_target()}, cfb);
+    benchmark::DoNotOptimize(cross_check(m.target_from_body, cov_m, pnp_body, cov_pnp, 4.0));
+  }
+}
+BENCHMARK(BM_IntegrityCheck)->Arg(33)->Arg(60)->Arg(90)->Unit(benchmark::kMicrosecond);
+
 void BM_FrameLightsOnlyTracking(benchmark::State& st) {
   Setup s(altitude_of(st), MoireMode::kLightsOnly);
   s.est->process(s.view, 0, 0);
