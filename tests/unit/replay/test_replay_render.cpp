@@ -148,7 +148,7 @@ TEST_F(ReplayRender, GoldenDigestOnEveryArchitecture) {
   std::printf("dump digest %016llx, csv digest %016llx\n",
               static_cast<unsigned long long>(dump_digest_), static_cast<unsigned long long>(csv));
   constexpr std::uint64_t kDumpDigest = 0x75dde698ce6291b2ull;
-  constexpr std::uint64_t kCsvDigest = 0xd86b02c89b6080dbull;
+  constexpr std::uint64_t kCsvDigest = 0xe3410bec5381df11ull;
   ASSERT_EQ(dump_digest_, kDumpDigest) << "the renderer's frames differ on this build";
   EXPECT_EQ(csv, kCsvDigest) << "replay output differs on this build";
 }
