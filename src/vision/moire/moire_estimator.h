@@ -12,6 +12,12 @@
 //
 // In lights-only mode the PnP pose is the output (the baseline the moiré must beat).
 //
+// Integrity (issue 18, docs/moire.md): every piece of history is used only inside its validity
+// (history_prior.h, the [moire] motion bounds), else the frame is a first frame; the moiré pose
+// is cross-checked against the lights-only PnP pose of the same frame, each with its σ from the
+// frame's measured noise (pose_covariance.h), and a disagreement beyond 4σ is re-solved from the
+// frame (no history; fine wraps from the lights) or the frame is lost — never a confident ok.
+//
 // Thread model: thread-bound to the vision thread (PoseEstimator). The constructor allocates
 // every buffer; process() does not allocate, lock or block.
 #include <array>
