@@ -8,6 +8,7 @@
 // Prints the markdown section of docs/accuracy.md; with --write FILE replaces the section
 // between the moire markers in FILE (one command regenerates the table:
 //   build/release/bench/moire_accuracy --write docs/accuracy.md).
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -172,11 +173,130 @@ int measure_options(int frames, std::uint64_t seed) {
   return 0;
 }
 
+// --sigma: does the reported 1σ keep its promise (issue 18)? Per altitude band and axis, the
+// median |error|/σ (an honest Gaussian σ gives 0.67; the goal band is 0.4–1.0) and the share of
+// errors within 5σ (goal ≥ 99.9 %), over the same random scenes as the Table 1 sweep, every
+// tilt class, the frames replayed in a seeded random order through one estimator (history on)
+// and again each alone.
+int measure_sigma(int frames, std::uint64_t seed) {
+  const CameraFile cam = test::cam_moire(PixelFormat::kYuyv);
+  const TargetFile tf = test::mt1();
+  const MoireTarget& mt = test::moire_of(tf);
+  render::Renderer renderer(cam, tf);
+  MoireEstimator est(cam.model, cam.sensor, mt, CameraMount::spec_default(), MoireSettings{});
+  std::vector<std::uint8_t> frame(renderer.frame_bytes());
+  const ImageView view =
+      make_view(frame, cam.model.pixel_format(), cam.model.width(), cam.model.height());
+  std::mt19937_64 rng(seed);
+  struct Item {
+    test::Scene scene;
+    int band;
+  };
+  std::vector<Item> items;
+  for (int t = 0; t < 2; ++t) {
+    for (int b = 0; b < 3; ++b) {
+      test::SceneClass c;
+      c.altitude_lo_m = kBands[b].lo;
+      c.altitude_hi_m = kBands[b].hi;
+      c.tilt_max_deg = kTilts[t];
+      for (int i = 0; i < frames; ++i) {
+        items.push_back({test::random_scene(rng, c, cam.model, mt), b});
+      }
+    }
+  }
+  std::shuffle(items.begin(), items.end(), rng);
+  std::vector<double> ratio[2][4][6];  // [history][band, 3 = all][axis]
+  int lost[2] = {0, 0}, flagged[2] = {0, 0};
+  std::vector<double> pnp_ratio[6];
+  double worst_check = 0;
+  for (int pass = 0; pass < 2; ++pass) {
+    est.reset();
+    for (std::size_t i = 0; i < items.size(); ++i) {
+      renderer.render_into(items[i].scene.request, frame);
+      if (pass == 1) {
+        est.reset();
+      }
+      const VisionMeasurement m = est.process(view, i, static_cast<std::int64_t>(i) * 33'333'333);
+      if (!m.ok()) {
+        ++lost[pass];
+        continue;
+      }
+      flagged[pass] += (m.flags & (kFlagCrossCheckResolved | kFlagHistoryDropped)) != 0 ? 1 : 0;
+      const test::PoseError e = test::pose_error(m.target_from_body, items[i].scene.truth);
+      for (int a = 0; a < 6; ++a) {
+        const double err = a < 3 ? e.e[a] : deg_to_rad(e.e[a]);
+        const double sig = std::sqrt(m.covariance(a, a));
+        const double r = std::abs(err) / sig;
+        ratio[pass][items[i].band][a].push_back(r);
+        ratio[pass][3][a].push_back(r);
+      }
+      if (pass == 1) {
+        // The lights-only PnP pose against its own σ (the cross-check's other side).
+        Pose pnp;
+        pnp.p = Vec3(m.extra[kColPnpX], m.extra[kColPnpY], m.extra[kColPnpZ]);
+        pnp.R = rotation_from_euler({deg_to_rad(m.extra[kColPnpRoll]),
+                                     deg_to_rad(m.extra[kColPnpPitch]),
+                                     deg_to_rad(m.extra[kColPnpYaw])});
+        const test::PoseError ep = test::pose_error(pnp, items[i].scene.truth);
+        for (int a = 0; a < 6; ++a) {
+          const double err = a < 3 ? ep.e[a] : deg_to_rad(ep.e[a]);
+          const double sig = std::sqrt(
+              est.detail().cov_pnp[static_cast<std::size_t>(a)][static_cast<std::size_t>(a)]);
+          pnp_ratio[a].push_back(std::abs(err) / sig);
+        }
+        worst_check = std::max(worst_check, m.extra[kColCrossCheck]);
+      }
+    }
+  }
+  auto median = [](std::vector<double> v) {
+    if (v.empty())
+      return std::nan("");
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
+  auto within = [](const std::vector<double>& v, double k) {
+    std::size_t n = 0;
+    for (double r : v)
+      n += r <= k ? 1 : 0;
+    return v.empty() ? std::nan("") : 100.0 * n / v.size();
+  };
+  for (int pass = 0; pass < 2; ++pass) {
+    std::printf("\n%s, %zu frames (lost %d, flagged %d)\n\n",
+                pass == 0 ? "history on, frames in random order" : "each frame alone", items.size(),
+                lost[pass], flagged[pass]);
+    std::printf(
+        "| band | figure | x | y | z | roll | pitch | yaw |\n|---|---|---|---|---|---|---|---|\n");
+    for (int b = 0; b < 4; ++b) {
+      const char* name = b < 3 ? kBands[b].name : "all";
+      std::printf("| %s | median \\|e\\|/σ |", name);
+      for (int a = 0; a < 6; ++a)
+        std::printf(" %.2f |", median(ratio[pass][b][a]));
+      std::printf("\n| | within 5σ |");
+      for (int a = 0; a < 6; ++a)
+        std::printf(" %.2f %% |", within(ratio[pass][b][a], 5.0));
+      std::printf("\n| | max \\|e\\|/σ |");
+      for (int a = 0; a < 6; ++a) {
+        const auto& v = ratio[pass][b][a];
+        std::printf(" %.1f |", v.empty() ? std::nan("") : *std::max_element(v.begin(), v.end()));
+      }
+      std::printf("\n");
+    }
+  }
+  std::printf("\nlights-only PnP against its own σ (each frame alone): median |e|/σ");
+  for (int a = 0; a < 6; ++a)
+    std::printf(" %.2f", median(pnp_ratio[a]));
+  std::printf("; within 4σ %%");
+  for (int a = 0; a < 6; ++a)
+    std::printf(" %.2f", within(pnp_ratio[a], 4.0));
+  std::printf("\nworst cross-check ratio (each frame alone): %.2f\n", worst_check);
+  return 0;
+}
+
 int main(int argc, char** argv) {
   int frames = 100;
   std::string write_path;
   std::uint64_t seed = 2024;
-  bool options = false;
+  bool options = false, sigma = false;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--frames") && i + 1 < argc)
       frames = std::atoi(argv[++i]);
@@ -186,16 +306,22 @@ int main(int argc, char** argv) {
       seed = std::strtoull(argv[++i], nullptr, 10);
     else if (!std::strcmp(argv[i], "--options"))
       options = true;
+    else if (!std::strcmp(argv[i], "--sigma"))
+      sigma = true;
     else {
       std::fprintf(
           stderr,
-          "usage: %s [--frames N per cell] [--seed S] [--write docs/accuracy.md] [--options]\n",
+          "usage: %s [--frames N per cell] [--seed S] [--write docs/accuracy.md] [--options] "
+          "[--sigma]\n",
           argv[0]);
       return 2;
     }
   }
   if (options) {
     return measure_options(frames, seed);
+  }
+  if (sigma) {
+    return measure_sigma(frames, seed);
   }
   const CameraFile cam = test::cam_moire(PixelFormat::kYuyv);
   const TargetFile tf = test::mt1();
@@ -207,6 +333,13 @@ int main(int argc, char** argv) {
       make_view(frame, cam.model.pixel_format(), cam.model.width(), cam.model.height());
 
   Stats cells[3][2][3];  // [method][tilt][band]
+  Stats tracked[2];      // [tilt]: the product with history, frames in a seeded random order
+  struct Kept {
+    render::RenderRequest request;
+    Pose truth;
+    int tilt;
+  };
+  std::vector<Kept> kept;
   std::mt19937_64 rng(seed);
   for (int t = 0; t < 2; ++t) {
     for (int b = 0; b < 3; ++b) {
@@ -217,6 +350,7 @@ int main(int argc, char** argv) {
       c.realistic = true;
       for (int i = 0; i < frames; ++i) {
         const test::Scene s = test::random_scene(rng, c, cam.model, mt);
+        kept.push_back({s.request, s.truth, t});
         renderer.render_into(s.request, frame);
         est.reset();  // single frames: no history helps any method
         const VisionMeasurement m = est.process(view, static_cast<std::uint64_t>(i), 0);
@@ -254,6 +388,23 @@ int main(int argc, char** argv) {
     }
   }
 
+  // History on (issue 18): the same frames shuffled, 33 ms apart, through one estimator.
+  std::shuffle(kept.begin(), kept.end(), rng);
+  int tracked_lost[2] = {0, 0}, tracked_frames[2] = {0, 0};
+  est.reset();
+  for (std::size_t i = 0; i < kept.size(); ++i) {
+    renderer.render_into(kept[i].request, frame);
+    const VisionMeasurement m = est.process(view, i, static_cast<std::int64_t>(i) * 33'333'333);
+    ++tracked_frames[kept[i].tilt];
+    if (!m.ok()) {
+      ++tracked_lost[kept[i].tilt];
+      continue;
+    }
+    double e[6];
+    errors_of(m.target_from_body, kept[i].truth, e);
+    tracked[kept[i].tilt].add(e);
+  }
+
   std::ostringstream o;
   o << "<!-- moire:begin (generated by build/release/bench/moire_accuracy --write "
        "docs/accuracy.md) -->\n";
@@ -267,7 +418,9 @@ int main(int argc, char** argv) {
        "lights "
        "in view. "
     << frames << " frames per cell, seed " << seed
-    << ", each frame alone (no tracking history). Error **variance** as in the paper's Table 1: "
+    << ", each frame alone (no tracking history); the RMSE table repeats the product with "
+       "history on, the same frames in a seeded random order 33 ms apart through one estimator "
+       "(every frame a jump: issue 18). Error **variance** as in the paper's Table 1: "
        "X, Y, Z in cm², angles in deg². `paper` and `goal` are the paper's Table 1 value and a "
        "quarter of it; ✓ marks a cell at or under the goal.\n\n";
   const char* methods[3] = {"moiré", "lights-only PnP", "paper eqs. 1, 10, 17"};
@@ -313,6 +466,14 @@ int main(int argc, char** argv) {
       o << "| ±" << kTilts[t] << "° | " << methods[k] << " | " << fmt(lat, 2) << " | "
         << (k == 2 ? "–" : fmt(tilt, 3)) << " | " << fmt(all.rms(2) * 10.0, 2) << " | "
         << fmt(all.rms(5), 3) << " | " << lost << "/" << n << " |\n";
+      if (k == 0) {
+        const Stats& h = tracked[t];
+        o << "| ±" << kTilts[t] << "° | moiré, history on (frames shuffled) | "
+          << fmt(std::hypot(h.rms(0), h.rms(1)) * 10.0, 2) << " | "
+          << fmt(std::hypot(h.rms(3), h.rms(4)) / std::sqrt(2.0), 3) << " | "
+          << fmt(h.rms(2) * 10.0, 2) << " | " << fmt(h.rms(5), 3) << " | " << tracked_lost[t] << "/"
+          << tracked_frames[t] << " |\n";
+      }
     }
   }
   o << "\nLateral RMSE is √(RMSE_x² + RMSE_y²); roll/pitch RMSE is the RMS of both angles. "

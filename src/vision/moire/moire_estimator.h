@@ -12,6 +12,12 @@
 //
 // In lights-only mode the PnP pose is the output (the baseline the moiré must beat).
 //
+// Integrity (issue 18, docs/moire.md): every piece of history is used only inside its validity
+// (history_prior.h, the [moire] motion bounds), else the frame is a first frame; the moiré pose
+// is cross-checked against the lights-only PnP pose of the same frame, each with its σ from the
+// frame's measured noise (pose_covariance.h), and a disagreement beyond 4σ is re-solved from the
+// frame (no history; fine wraps from the lights) or the frame is lost — never a confident ok.
+//
 // Thread model: thread-bound to the vision thread (PoseEstimator). The constructor allocates
 // every buffer; process() does not allocate, lock or block.
 #include <array>
@@ -21,11 +27,13 @@
 
 #include "geometry/camera_file.h"
 #include "targets/target_file.h"
+#include "vision/moire/history_prior.h"
 #include "vision/moire/light_detector.h"
 #include "vision/moire/light_identify.h"
 #include "vision/moire/moire_attitude.h"
 #include "vision/moire/moire_settings.h"
 #include "vision/moire/planar_pose.h"
+#include "vision/moire/pose_covariance.h"
 #include "vision/moire/unwrap.h"
 #include "vision/moire/window_phase.h"
 #include "vision/moire/window_sampler.h"
@@ -89,6 +97,14 @@ class MoireEstimator final : public PoseEstimator {
     std::array<int, 2> paper_fine_wrap{};
     std::array<bool, 2> paper_valid{};
     CameraPoseCT camera;  // final camera pose
+    // Integrity (issue 18): whether a decision came from history, the two poses' covariances
+    // (body x, y, z, roll, pitch, yaw; m², rad²) and their cross-check.
+    HistoryPrior prior;  // what of the history this frame could use
+    bool used_history = false;
+    bool branch_from_fringes = false;  // the fringes chose the 4-light planar branch
+    Mat6 cov_pnp{};
+    Mat6 cov_moire{};
+    CrossCheck check;
     bool ok = false;
   };
   const Detail& detail() const noexcept;
@@ -128,6 +144,7 @@ enum MoireColumn : int {
   kColPnpPitch,
   kColPnpYaw,
   kColLightRms,
+  kColCrossCheck,  // the cross-check's worst |moiré − PnP| / combined σ over the six axes
   kColCount
 };
 
