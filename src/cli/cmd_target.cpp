@@ -7,11 +7,13 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "artwork/artwork.h"
+#include "artwork/nested_artwork.h"
 #include "cli/atomic_file.h"
 #include "cli/command_registry.h"
 #include "config/toml_reader.h"
@@ -32,7 +34,13 @@ int run_artwork(const ArtworkOptions& o) {
   std::filesystem::create_directories(o.out_dir);
   const std::string stem = std::filesystem::path(o.target).stem().string();
   std::vector<std::pair<std::string, std::string>> files;
-  if (const auto* m = std::get_if<MoireTarget>(&t.target)) {
+  if (t.is_nested()) {
+    try {
+      files = artwork::nested_sheets(t, stem, o.scale);  // SPEC §8, §9 (issue 20)
+    } catch (const std::invalid_argument& e) {
+      throw ConfigError(e.what());
+    }
+  } else if (const auto* m = std::get_if<MoireTarget>(&t.target)) {
     if (o.scale != 1.0) {
       throw ConfigError(
           "--scale: the moire rulings are printed at 1:1 only (lambda and d are "

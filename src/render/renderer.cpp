@@ -8,6 +8,7 @@
 #include <string>
 
 #include "render/det_math.h"
+#include "render/nested_shaders.h"
 #include "render/polygon.h"
 #include "render/pose_math.h"
 #include "render/random.h"
@@ -401,6 +402,7 @@ struct Renderer::Impl {
     s.gradient_per_m = req.moire.backlight_gradient / s.half;
     s.optics = RulingOptics(camera.sensor.psf_sigma_px, S);
     s.pixel_optics = RulingOptics(camera.sensor.psf_sigma_px, 1);
+    s.light_rgb = light_rgb_for(m.light_colour);
     return s;
   }
 
@@ -689,7 +691,13 @@ struct Renderer::Impl {
       const FrameGeometry g = geometry_of(body, req.mount);
       std::fill(centres.begin(), centres.end(), CentreHit{});
       if (target.is_moire()) {
-        rasterize(moire_shader(req, g), g, weight);
+        if (target.inner) {
+          rasterize(nested_moire_shader(moire_shader(req, g), *target.inner), g, weight);
+        } else {
+          rasterize(moire_shader(req, g), g, weight);
+        }
+      } else if (target.inner) {
+        rasterize(nested_h_shader(h_shader(req, g), *target.inner), g, weight);
       } else {
         rasterize(h_shader(req, g), g, weight);
       }

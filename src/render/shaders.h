@@ -196,6 +196,7 @@ struct MoireShader {
   double gradient_per_m = 0;
   RulingOptics optics;        // per sub-pixel (footprint of one sub-pixel step)
   RulingOptics pixel_optics;  // per pixel (footprint of the whole pixel)
+  Rgb light_rgb = kLightRgb;  // the lights' colour (a nested cell's are blue: nested_shaders.h)
 
   bool classify(const Ray& r, Sample& s) const noexcept {
     if (!hit_plane(g, r.x, r.y, 0.0, s.h)) {
@@ -310,7 +311,7 @@ struct MoireShader {
       s *=
           static_cast<float>(det::exp(l.kappa * ((x - l.cx) * l.ux + (y - l.cy) * l.uy) * l.inv_r));
     }
-    return {kLightRgb.r * s, kLightRgb.g * s, kLightRgb.b * s};
+    return {light_rgb.r * s, light_rgb.g * s, light_rgb.b * s};
   }
 
   static Rgb grey(float v) noexcept { return {v, v, v}; }

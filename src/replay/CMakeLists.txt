@@ -10,7 +10,7 @@ deckhand_library(deckhand_replay
   truth.cpp
   plot.cpp
 )
-target_link_libraries(deckhand_replay PUBLIC deckhand_vision_tof deckhand_vision_moire deckhand_vision_hmarker deckhand_vision deckhand_config
+target_link_libraries(deckhand_replay PUBLIC deckhand_vision_nested deckhand_vision_tof deckhand_vision_moire deckhand_vision_hmarker deckhand_vision deckhand_config
                       deckhand_geometry deckhand_targets deckhand_core)
 # --plot: the scripts' place in this source tree, the last place plot.cpp looks.
 target_compile_definitions(deckhand_replay PRIVATE

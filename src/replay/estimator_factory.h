@@ -1,6 +1,7 @@
 #pragma once
 // Builds the PoseEstimator a target file calls for. One branch per target kind: moiré targets
-// get the MoireEstimator, H markers the HMarkerEstimator.
+// get the MoireEstimator, H markers the HMarkerEstimator; a nested target (an [inner] table)
+// gets the NestedEstimator of its family (vision/nested/nested_factory.h).
 //
 // Settings come from the daemon config's estimator sections ([moire], [hmarker]); absent sections
 // mean defaults. Free functions; reentrant.
@@ -13,6 +14,7 @@
 #include "targets/target_file.h"
 #include "vision/hmarker/hmarker_settings.h"
 #include "vision/moire/moire_settings.h"
+#include "vision/nested/nested_settings.h"
 #include "vision/pose_estimator.h"
 
 namespace deckhand::replay {
@@ -20,6 +22,7 @@ namespace deckhand::replay {
 struct EstimatorSettings {
   moire::MoireSettings moire;
   hmarker::HMarkerSettings hmarker;
+  nested::NestedConfig nested;  // [nested]: a nested target's handover (issue 20)
 };
 
 // Reads the estimator sections of a daemon config and leaves the rest to its reader: call

@@ -1,2 +1,2 @@
-deckhand_library(deckhand_targets target_file.cpp)
+deckhand_library(deckhand_targets target_file.cpp nested_target.cpp)
 target_link_libraries(deckhand_targets PUBLIC deckhand_geometry deckhand_config)

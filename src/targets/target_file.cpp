@@ -2,6 +2,8 @@
 
 #include <stdexcept>
 
+#include "targets/nested_target.h"
+
 namespace deckhand {
 
 const MoireLight& MoireTarget::light(char id) const {
@@ -83,6 +85,9 @@ MoireTarget read_moire(TableReader& root) {
     }
     m.windows.push_back(w);
   }
+  m.light_colour = root.choice_or("light_colour", "red", {"red", "blue"}) == "red"
+                       ? LightColour::kRed
+                       : LightColour::kBlue;
   return m;
 }
 
@@ -113,6 +118,14 @@ HMarkerTarget read_h(TableReader& root) {
 
 }  // namespace
 
+MoireTarget read_moire_target(TableReader& table) {
+  return read_moire(table);
+}
+
+HMarkerTarget read_h_marker_target(TableReader& table) {
+  return read_h(table);
+}
+
 TargetFile read_target_file(TableReader& root) {
   TargetFile f;
   f.source = root.source();
@@ -121,6 +134,9 @@ TargetFile read_target_file(TableReader& root) {
     f.target = read_moire(root);
   } else {
     f.target = read_h(root);
+  }
+  if (auto inner = root.optional_table("inner")) {
+    f.inner = read_inner_marker(*inner, f.target);
   }
   root.finish();
   return f;

@@ -3,6 +3,7 @@
 // is a file parameter, so a user's own build of a target (or a different marker) is a new
 // file, not new code. All coordinates in the target frame T, metres. Value types; reentrant.
 #include <array>
+#include <optional>
 #include <string>
 #include <variant>
 #include <vector>
@@ -20,6 +21,9 @@ struct MoireLight {
 };
 
 enum class MoireAxis { kX, kY };
+// Colour of a moiré target's lights. MT-1's are red (SPEC §3); a nested inner cell's lights have
+// the other colour, so neither marker's light detector sees the other's lights (SPEC §8).
+enum class LightColour { kRed, kBlue };
 
 struct MoireWindow {
   std::string name;         // FX, CX, FY, CY
@@ -39,6 +43,7 @@ struct MoireTarget {
   double refractive_index = 1.49;      // of the gap filler (acrylic)
   std::array<MoireLight, 5> lights{};  // A, B, C, D, E in that order
   std::vector<MoireWindow> windows;    // FX, CX, FY, CY
+  LightColour light_colour = LightColour::kRed;
   const MoireLight& light(char id) const;
   const MoireWindow* window(const std::string& name) const;
 };
@@ -65,14 +70,30 @@ struct HMarkerTarget {
 
 using TargetDefinition = std::variant<MoireTarget, HMarkerTarget>;
 
+// A nested inner marker (SPEC §8, §9; targets/nested_target.h): a small marker of the same
+// family inside the outer one, seen where the outer leaves the view. Its own frame I lies in
+// the plane of T, turned by yaw about z_T and shifted by offset.
+struct InnerMarker {
+  TargetDefinition target;  // same kind as the outer
+  Vec2 offset_m = Vec2::Zero();
+  double yaw_rad = 0;
+  Pose target_from_inner;  // R_TI (about z), p_TI = (offset, 0)
+};
+
 struct TargetFile {
-  TargetDefinition target;
+  TargetDefinition target;  // the outer (or only) marker
   std::string source;
+  std::optional<InnerMarker> inner;  // [inner] of a nested target file
   bool is_moire() const { return std::holds_alternative<MoireTarget>(target); }
   bool is_h_marker() const { return std::holds_alternative<HMarkerTarget>(target); }
+  bool is_nested() const { return inner.has_value(); }
 };
 
 TargetFile load_target_file(const std::string& path);
 TargetFile read_target_file(TableReader& root);
+// The keys of one marker of each kind (what read_target_file reads at the top level; a nested
+// file's [inner] table holds the same keys).
+MoireTarget read_moire_target(TableReader& table);
+HMarkerTarget read_h_marker_target(TableReader& table);
 
 }  // namespace deckhand

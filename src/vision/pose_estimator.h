@@ -42,7 +42,9 @@ enum VisionFlag : std::uint32_t {
   kFlagCrossCheckFailed = 1u << 13,    // cross-check disagreed beyond 4σ, unresolved: `lost`
   kFlagHistoryDropped = 1u << 14,      // history past its validity dropped: a first frame
   kFlagRingDropped = 1u << 15,         // described ring did not fit this image: ignored
-  kFlagInnerMarker = 1u << 16,         // pose from the nested inner marker (close range)
+  // Pose from a nested target's inner marker (issue 20; SPEC §8, §9). Bit 31, not 16: bits
+  // 16–22 are the moiré estimator's own flags (MoireFlag, docs/replay.md), and 16 was taken.
+  kFlagInnerMarker = 1u << 31,
 };
 // A pose with any of these has a yaw that was (or could be) 180° off: filters must not read a
 // half-turn innovation as a real one.

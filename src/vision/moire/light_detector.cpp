@@ -20,15 +20,22 @@ bool boxes_touch(const PixelRect& a, const PixelRect& b) {
 
 LightDetector::LightDetector(int width, int height, PixelFormat format,
                              LightDetectorSettings settings)
-    : width_(width), height_(height), format_(format), settings_(settings) {}
+    : width_(width),
+      height_(height),
+      format_(format),
+      settings_(settings),
+      chroma_byte_(settings.colour == LightColour::kBlue ? 1 : 3),
+      chroma_shift_(settings.colour == LightColour::kBlue ? 16 : 0),
+      rgb_channel_(settings.colour == LightColour::kBlue ? 2 : 0) {}
 
 int LightDetector::redness_at(const ImageView& image, int x, int y) const noexcept {
   const std::uint8_t* row = image.row(y);
   if (format_ == PixelFormat::kYuyv) {
-    return static_cast<int>(row[4 * (x >> 1) + 3]) - 128;
+    return static_cast<int>(row[4 * (x >> 1) + chroma_byte_]) - 128;
   }
   const std::uint8_t* p = row + 3 * x;
-  return static_cast<int>(p[0]) - static_cast<int>(std::max(p[1], p[2]));
+  const int c = rgb_channel_;
+  return static_cast<int>(p[c]) - static_cast<int>(std::max(p[(c + 1) % 3], p[(c + 2) % 3]));
 }
 
 int LightDetector::detect(const ImageView& image, PixelRect roi, std::span<LightBlob> out,
@@ -89,7 +96,8 @@ int LightDetector::detect(const ImageView& image, PixelRect roi, std::span<Light
     const int p0 = roi.x0 >> 1, p1 = (roi.x1 + 1) >> 1;
     const int vthr = std::clamp(128 + thr, 0, 255);
     // Little-endian Y0 U Y1 V: V is the top byte of the pair's 32-bit word, so "V > thr" is one
-    // unsigned compare, and a block of 16 pairs is rejected with a vectorisable OR.
+    // unsigned compare, and a block of 16 pairs is rejected with a vectorisable OR. (Blue
+    // lights: U, byte 1, shifted up to the top byte.)
     const std::uint32_t lim = (static_cast<std::uint32_t>(vthr + 1) << 24) - 1u;
     static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__, "YUYV word trick assumes LE");
     for (int y = roi.y0; y < roi.y1; y += step) {
@@ -100,18 +108,18 @@ int LightDetector::detect(const ImageView& image, PixelRect roi, std::span<Light
         std::memcpy(w, row + 4 * p, sizeof w);
         unsigned any = 0;
         for (int k = 0; k < 16; ++k) {
-          any |= w[k] > lim ? 1u : 0u;
+          any |= (w[k] << chroma_shift_) > lim ? 1u : 0u;
         }
         if (any != 0) {
           for (int k = 0; k < 16; ++k) {
-            if (w[k] > lim) {
+            if ((w[k] << chroma_shift_) > lim) {
               add_hit(2 * (p + k), y);
             }
           }
         }
       }
       for (; p < p1; ++p) {
-        if (row[4 * p + 3] > vthr) {
+        if (row[4 * p + chroma_byte_] > vthr) {
           add_hit(2 * p, y);
         }
       }
@@ -121,7 +129,9 @@ int LightDetector::detect(const ImageView& image, PixelRect roi, std::span<Light
       const std::uint8_t* row = image.row(y);
       for (int x = roi.x0; x < roi.x1; x += 2) {
         const std::uint8_t* p = row + 3 * x;
-        if (static_cast<int>(p[0]) - static_cast<int>(std::max(p[1], p[2])) > thr) {
+        const int c = rgb_channel_;
+        if (static_cast<int>(p[c]) - static_cast<int>(std::max(p[(c + 1) % 3], p[(c + 2) % 3])) >
+            thr) {
           add_hit(x, y);
         }
       }
@@ -184,7 +194,7 @@ void LightDetector::refine(const ImageView& image, LightBlob& b) const noexcept 
     // One chroma sample per pixel pair, centred between the two pixels.
     const int p0 = b.box.x0 >> 1, p1 = (b.box.x1 + 1) >> 1;
     for (int y = b.box.y0; y < b.box.y1; ++y) {
-      const std::uint8_t* v = image.row(y) + 3;
+      const std::uint8_t* v = image.row(y) + chroma_byte_;
       for (int p = p0; p < p1; ++p) {
         const int r = static_cast<int>(v[4 * p]) - 128;
         if (r > thr) {

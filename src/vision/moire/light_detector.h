@@ -1,5 +1,6 @@
 #pragma once
-// Finds the target's red lights in a YUYV or RGB24 frame (paper §IV: "finds the red dots").
+// Finds the target's red (or blue) lights in a YUYV or RGB24 frame (paper §IV: "finds the red
+// dots").
 //
 // Redness is chroma, not brightness, so the white grating windows and the black board never
 // trigger it: YUYV uses V − 128 (one value per pixel pair, which is what the sensor delivers),
@@ -15,6 +16,7 @@
 
 #include "core/image.h"
 #include "geometry/pose.h"
+#include "targets/target_file.h"
 
 namespace deckhand::moire {
 
@@ -38,6 +40,9 @@ struct LightDetectorSettings {
   int min_area_px = 4;
   int max_area_px = 6000;
   int coarse_step_rows = 2;  // rows skipped by the coarse pass (lights are ≥ 6 px across)
+  // The lights' colour (the target file's light_colour): red is V − 128 / R − max(G, B), blue
+  // U − 128 / B − max(R, G) — a nested target's inner cell has blue lights (SPEC §8).
+  LightColour colour = LightColour::kRed;
 };
 
 class LightDetector {
@@ -62,6 +67,9 @@ class LightDetector {
   int height_;
   PixelFormat format_;
   LightDetectorSettings settings_;
+  int chroma_byte_ = 3;   // YUYV: V (red) or U (blue) in the Y0 U Y1 V pair
+  int chroma_shift_ = 0;  // ... moved to the top byte of the pair's 32-bit word
+  int rgb_channel_ = 0;   // RGB24: R (red) or B (blue)
 };
 
 }  // namespace deckhand::moire

@@ -29,6 +29,13 @@ constexpr double rad2deg(double r) {
   return r * (180.0 / kDetPi);
 }
 
+// The detector looks for the target's own light colour (a nested cell's are blue).
+LightDetectorSettings lights_of(const MoireSettings& set, const MoireTarget& target) {
+  LightDetectorSettings l = set.lights;
+  l.colour = target.light_colour;
+  return l;
+}
+
 }  // namespace
 
 struct MoireEstimator::State {
@@ -45,6 +52,7 @@ struct MoireEstimator::State {
   PaperUnwrapper paper_x;
   PaperUnwrapper paper_y;
   std::array<Vec2, kLightCount> layout;
+  double light_span_m;  // mean of |BC| and |CD|: the lights' lever arm for tilt and yaw (σ)
   Detail detail;
 
   // Tracking state.
@@ -64,13 +72,15 @@ struct MoireEstimator::State {
         mount(mnt),
         camera_from_body(invert(mnt.body_from_camera)),
         settings(set),
-        detector(cam.width(), cam.height(), cam.pixel_format(), set.lights),
+        detector(cam.width(), cam.height(), cam.pixel_format(), lights_of(set, tgt)),
         lut(ChannelLut::make(sen.gamma, set.linearize_gamma, cam.pixel_format())),
         windows(w),
         optics(o),
         paper_x(o[kFx], w[kFx]->start_m, o[kCx], w[kCx]->start_m),
         paper_y(o[kFy], w[kFy]->start_m, o[kCy], w[kCy]->start_m),
-        layout(light_layout(tgt)) {}
+        layout(light_layout(tgt)),
+        light_span_m(0.5 * ((tgt.lights[2].position_m - tgt.lights[1].position_m).norm() +
+                            (tgt.lights[3].position_m - tgt.lights[2].position_m).norm())) {}
 };
 
 namespace {
@@ -535,7 +545,7 @@ VisionMeasurement MoireEstimator::process(const ImageView& image, std::uint64_t 
   m.covariance.setZero();
   m.covariance(0, 0) = m.covariance(1, 1) = px_m * px_m;
   m.covariance(2, 2) = (2 * px_m) * (2 * px_m);
-  const double tilt_lights = 4.0 * px_m / 0.24;
+  const double tilt_lights = 4.0 * px_m / s.light_span_m;
   for (int a = 0; a < 2; ++a) {
     double var = tilt_lights * tilt_lights;
     if (set.mode == MoireMode::kMoire &&
@@ -550,7 +560,7 @@ VisionMeasurement MoireEstimator::process(const ImageView& image, std::uint64_t 
     }
     m.covariance(3 + a, 3 + a) = var;
   }
-  m.covariance(5, 5) = (1.5 * px_m / 0.24) * (1.5 * px_m / 0.24);
+  m.covariance(5, 5) = (1.5 * px_m / s.light_span_m) * (1.5 * px_m / s.light_span_m);
   stage_done(kStageAttitude);
 
   // ---- tracking state ----

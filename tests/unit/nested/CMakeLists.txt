@@ -1,0 +1,15 @@
+# Nested targets (issue 20): target files, renderer, handover and estimator on renders.
+# Developer tool (not a test): accuracy per altitude band, nested or one marker alone.
+add_executable(nested_devtool nested_devtool.cpp)
+target_link_libraries(nested_devtool PRIVATE deckhand_replay deckhand_vision_nested deckhand_render)
+target_compile_definitions(nested_devtool PRIVATE DECKHAND_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The parts without images: target files, frames, handover, the estimator's choices.
+deckhand_add_test(NAME test_nested
+  SOURCES test_nested.cpp
+  LIBS deckhand_vision_nested deckhand_alloc_counter)
+
+# On renders: the inner marker drawn, the markers ignoring each other, no allocation, goldens.
+deckhand_add_test(NAME test_nested_render
+  SOURCES test_nested_render.cpp
+  LIBS deckhand_replay deckhand_vision_nested deckhand_render deckhand_alloc_counter)
