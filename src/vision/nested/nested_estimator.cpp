@@ -95,7 +95,9 @@ void NestedEstimator::failed(Source s, std::int64_t t_ns) noexcept {
 VisionMeasurement NestedEstimator::run(Source s, const ImageView& image, std::uint64_t frame,
                                        std::int64_t t_ns, const VisionMeasurement* ref) {
   Marker& mk = marker(s);
-  if (mk.has_run) {
+  if (mk.spec.stateless) {
+    mk.spec.estimator->reset();
+  } else if (mk.has_run) {
     const std::int64_t dt = t_ns > mk.last_run_ns ? t_ns - mk.last_run_ns : mk.last_run_ns - t_ns;
     if (static_cast<double>(dt) > settings_.history_max_gap_s * 1e9) {
       mk.spec.estimator->reset();

@@ -8,7 +8,8 @@
 //   1. choose   from the last output (if at most prediction_max_age_s old) the marker the
 //               handover rule prefers (nested_handover.h); without one, the outer;
 //   2. run it   an estimator not run for history_max_gap_s is reset first, so a stale history
-//               (a gap, frames out of order) never stands in for the frame;
+//               (a gap, frames out of order) never stands in for the frame (a stateless
+//               marker is reset before every run);
 //   3. check    the measured pose decides: if it says the other marker is preferred (the rule,
 //               with the current choice as its state), the other runs too and its pose is
 //               taken when it has one; if the first found nothing, the other runs. A marker
@@ -49,6 +50,10 @@ struct MarkerSpec {
   Pose target_from_marker;         // identity for the outer marker; a rotation about z_T
   std::vector<Vec3> key_points_T;  // where its features are, in T (handover)
   bool half_turn_symmetric = false;
+  // Reset before every run: the marker is read from each frame alone. (The moiré inner cell:
+  // its lights predict every wrap at its altitudes, while a history can carry a wrong fine
+  // wrap from frame to frame where its coarse windows leave the view — issue 18.)
+  bool stateless = false;
 };
 
 struct NestedStats {

@@ -15,10 +15,11 @@ struct FamilyDefaults {
   double leave, ret, min_size;
 };
 // Measured on renders (docs/close-range.md): MT-1's lights must all be in view, and the inner
-// cell reads as well as MT-1 wherever both are seen, so it takes over early; the H is read with
+// cell reads as well as MT-1 wherever both are seen once its lights span 60 px (above ~0.5 m
+// their PnP can seed a wrong coarse wrap), so it takes over early from there; the H is read with
 // vertices up to ~170 px out of view, and as accurately as when whole, while the inner H's tilt
 // is poor until it is large: the H is kept as long as it is seen.
-constexpr FamilyDefaults kMoireDefaults{25.0, 60.0, 30.0};
+constexpr FamilyDefaults kMoireDefaults{25.0, 60.0, 60.0};
 constexpr FamilyDefaults kHDefaults{-150.0, -100.0, 40.0};
 
 std::vector<Vec3> light_points(const MoireTarget& m, const Pose& T_M) {
@@ -107,6 +108,7 @@ std::unique_ptr<NestedEstimator> make_nested_estimator(
         std::make_unique<moire::MoireEstimator>(camera.model, camera.sensor, mi, mount, moire);
     outer.key_points_T = light_points(*m, Pose{});
     inner.key_points_T = light_points(mi, in.target_from_inner);
+    inner.stateless = !config.inner_history.value_or(false);
   } else {
     const auto& h = std::get<HMarkerTarget>(target.target);
     const auto& hi = std::get<HMarkerTarget>(in.target);
@@ -116,6 +118,7 @@ std::unique_ptr<NestedEstimator> make_nested_estimator(
     outer.key_points_T = vertex_points(h, Pose{});
     inner.key_points_T = vertex_points(hi, in.target_from_inner);
     outer.half_turn_symmetric = inner.half_turn_symmetric = true;
+    inner.stateless = !config.inner_history.value_or(true);
   }
   return std::make_unique<NestedEstimator>(camera.model, mount, std::move(outer), std::move(inner),
                                            nested_settings_for(target, config));

@@ -3,7 +3,10 @@
 // estimator twice, each with its own target model, and the family's handover defaults.
 //
 //   moiré  two MoireEstimators (the inner cell's finds its own light colour); key points: the
-//          five lights of each. Defaults: leave at 25 px, return at 60 px, inner ≥ 30 px.
+//          five lights of each. Defaults: leave at 25 px, return at 60 px, inner ≥ 60 px; the
+//          inner cell is read from each frame alone (inner_history = false: with a history,
+//          a wrong fine wrap was carried over tens of frames below 0.15 m, where its coarse
+//          windows leave the view; each frame alone, its lights predict the wrap: 100 %).
 //   H      two HMarkerEstimators; the inner one with the [hmarker] settings except its distance
 //          limits ([nested] inner_min/max_altitude_m, default 0.04–1.5 m), no ring cue (it has
 //          no ring) and the cascade constants of an H that size: the outer's curves with the

@@ -82,13 +82,17 @@ Visibility Handover::visibility(const Pose& target_from_body) const noexcept {
 }
 
 Source Handover::preferred(const Visibility& v, Source current) const noexcept {
-  const bool inner_resolvable = v.inner_size_px >= settings_.inner_min_size_px;
   if (current == Source::kOuter) {
-    return v.outer_margin_px < settings_.leave_margin_px && inner_resolvable ? Source::kInner
-                                                                             : Source::kOuter;
+    return v.outer_margin_px < settings_.leave_margin_px &&
+                   v.inner_size_px >= settings_.inner_min_size_px
+               ? Source::kInner
+               : Source::kOuter;
   }
-  return v.outer_margin_px >= settings_.return_margin_px || !inner_resolvable ? Source::kOuter
-                                                                              : Source::kInner;
+  // The size has its own hysteresis: back to the outer only when the inner is 15 % smaller.
+  return v.outer_margin_px >= settings_.return_margin_px ||
+                 v.inner_size_px < kSizeHysteresis * settings_.inner_min_size_px
+             ? Source::kOuter
+             : Source::kInner;
 }
 
 }  // namespace deckhand::nested

@@ -12,7 +12,7 @@
 // Rule (outer_margin m, inner size s, the current choice):
 //   outer → inner  when m < leave_margin_px and s >= inner_min_size_px;
 //   inner → outer  when m >= return_margin_px (> leave_margin_px: the hysteresis band), or
-//                  s < inner_min_size_px.
+//                  s < 0.85 × inner_min_size_px.
 //
 // Value type; reentrant (const after construction); no allocation.
 #include <array>
@@ -41,6 +41,7 @@ struct Visibility {
 class Handover {
  public:
   static constexpr std::size_t kMaxPoints = 16;
+  static constexpr double kSizeHysteresis = 0.85;
 
   Handover(const CameraModel& camera, const CameraMount& mount, std::span<const Vec3> outer_T,
            std::span<const Vec3> inner_T, const HandoverSettings& settings);

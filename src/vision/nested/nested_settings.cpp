@@ -22,6 +22,9 @@ NestedConfig read_nested_settings(TableReader& t) {
   c.history_max_gap_s = t.number_or("history_max_gap_s", c.history_max_gap_s, 0.0, 10.0);
   c.retry_after_failure_s =
       t.number_or("retry_after_failure_s", c.retry_after_failure_s, 0.0, 10.0);
+  if (t.has("inner_history")) {
+    c.inner_history = t.boolean("inner_history");
+  }
   if (t.has("inner_min_altitude_m")) {
     c.inner_min_altitude_m = t.number("inner_min_altitude_m", 0.01, 100.0);
   }

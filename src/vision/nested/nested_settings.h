@@ -7,10 +7,12 @@
 //   leave_margin_px = 25           # outer → inner when an outer key point is this close to the
 //                                  # image border (negative: that far outside it)
 //   return_margin_px = 60          # inner → outer when all are this far inside again
-//   inner_min_size_px = 30         # the inner marker is never preferred smaller than this
+//   inner_min_size_px = 60         # the inner marker is never preferred smaller than this
 //   prediction_max_age_s = 0.5     # the last output predicts this frame's marker this long
 //   history_max_gap_s = 0.5        # an estimator not run this long is reset before it runs
 //   retry_after_failure_s = 0.3    # a marker that failed where preferred waits this long
+//   inner_history = false          # the inner estimator keeps its history between frames
+//                                  # (default: moiré false — read each frame alone —, H true)
 //   inner_min_altitude_m = 0.04    # H family: the inner H's distance limits (the outer's are
 //   inner_max_altitude_m = 1.5     # [hmarker] min/max_altitude_m)
 //   inner_cascade_file = "..."     # H family: cascade constants measured for the inner H
@@ -29,6 +31,7 @@ struct NestedConfig {
   double prediction_max_age_s = 0.5;
   double history_max_gap_s = 0.5;
   double retry_after_failure_s = 0.3;
+  std::optional<bool> inner_history;
   std::optional<double> inner_min_altitude_m, inner_max_altitude_m;
   std::optional<hmarker::CascadeParams> inner_cascade;
 };

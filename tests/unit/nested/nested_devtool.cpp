@@ -96,6 +96,21 @@ int main(int argc, char** argv) {
         m.target_from_body = rig->to_target(m.target_from_body);
       }
       st.add(m, s.truth, mod_pi, marker_of(*rig, m));
+      if (std::getenv("NESTED_VERBOSE") != nullptr) {
+        BandStats one;
+        one.add(m, s.truth, mod_pi, 0);
+        std::printf("  %d h %.3f ok %d marker %g err x %.2f y %.2f mm roll %.3f |", i, h,
+                    m.ok() ? 1 : 0, marker_of(*rig, m), 1e3 * one.rms(0), 1e3 * one.rms(1),
+                    one.rms(3));
+        const auto names = rig->est->extra_column_names();
+        for (std::size_t k = 0; k < names.size(); ++k) {
+          if (!std::isnan(m.extra[k])) {
+            std::printf(" %.*s=%g", static_cast<int>(names[k].size()), names[k].data(),
+                        m.extra[k]);
+          }
+        }
+        std::printf(" flags=%x\n", m.flags);
+      }
     }
     std::printf("%s\n", st.line().c_str());
     return 0;

@@ -307,6 +307,8 @@ TEST(NestedHandover, HysteresisBand) {
   v.outer_margin_px = -100;
   v.inner_size_px = 29;
   EXPECT_EQ(h.preferred(v, Source::kOuter), Source::kOuter);
+  EXPECT_EQ(h.preferred(v, Source::kInner), Source::kInner);  // not 15 % below: still the inner
+  v.inner_size_px = 25;
   EXPECT_EQ(h.preferred(v, Source::kInner), Source::kOuter);
   EXPECT_THROW(r.make({40, 8, 30}), std::invalid_argument);
 }
