@@ -50,9 +50,10 @@ struct MarkerSpec {
   Pose target_from_marker;         // identity for the outer marker; a rotation about z_T
   std::vector<Vec3> key_points_T;  // where its features are, in T (handover)
   bool half_turn_symmetric = false;
-  // Reset before every run: the marker is read from each frame alone. (The moiré inner cell:
-  // its lights predict every wrap at its altitudes, while a history can carry a wrong fine
-  // wrap from frame to frame where its coarse windows leave the view — issue 18.)
+  // Reset before every run: the marker is read from each frame alone (the inner markers by
+  // default: the moiré cell's lights predict every wrap at its altitudes while a history
+  // carried a wrong fine wrap from frame to frame where its coarse windows leave the view —
+  // issue 18 —, and the small H is read better afresh than tracked; docs/close-range.md).
   bool stateless = false;
 };
 

@@ -118,7 +118,7 @@ std::unique_ptr<NestedEstimator> make_nested_estimator(
     outer.key_points_T = vertex_points(h, Pose{});
     inner.key_points_T = vertex_points(hi, in.target_from_inner);
     outer.half_turn_symmetric = inner.half_turn_symmetric = true;
-    inner.stateless = !config.inner_history.value_or(true);
+    inner.stateless = !config.inner_history.value_or(false);
   }
   return std::make_unique<NestedEstimator>(camera.model, mount, std::move(outer), std::move(inner),
                                            nested_settings_for(target, config));

@@ -14,7 +14,9 @@
 //          outer at h/k), unless inner_cascade_file gives measured ones. Key points: the 12
 //          vertices of each; the H's half-turn symmetry is declared. Defaults: leave at −150 px
 //          (the outer H is still read, as well as whole, with two vertices that far out of
-//          view), return at −100 px, inner ≥ 40 px.
+//          view), return at −100 px, inner ≥ 40 px; the inner H is read from each frame
+//          alone too (inner_history = false: 1.7 mm lateral RMS at 0.2–0.3 m against 2.7 mm
+//          tracked, worst 5 mm against 21 mm, for 1.4× the time).
 //
 // Free functions; reentrant.
 #include <memory>

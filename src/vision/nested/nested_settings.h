@@ -12,7 +12,7 @@
 //   history_max_gap_s = 0.5        # an estimator not run this long is reset before it runs
 //   retry_after_failure_s = 0.3    # a marker that failed where preferred waits this long
 //   inner_history = false          # the inner estimator keeps its history between frames
-//                                  # (default: moiré false — read each frame alone —, H true)
+//                                  # (default false: each frame read alone, docs/close-range.md)
 //   inner_min_altitude_m = 0.04    # H family: the inner H's distance limits (the outer's are
 //   inner_max_altitude_m = 1.5     # [hmarker] min/max_altitude_m)
 //   inner_cascade_file = "..."     # H family: cascade constants measured for the inner H

@@ -13,3 +13,8 @@ deckhand_add_test(NAME test_nested
 deckhand_add_test(NAME test_nested_render
   SOURCES test_nested_render.cpp
   LIBS deckhand_replay deckhand_vision_nested deckhand_render deckhand_alloc_counter)
+
+# The accuracy sweeps, the handover crossed down and up, shuffled frames (renders: slow).
+deckhand_add_test(NAME test_nested_accuracy LABELS unit slow TIMEOUT 900
+  SOURCES test_nested_accuracy.cpp
+  LIBS deckhand_replay deckhand_vision_nested deckhand_render)

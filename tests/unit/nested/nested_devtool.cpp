@@ -17,14 +17,26 @@ using namespace deckhand::nested::test;
 
 namespace {
 
+// NESTED_LEAVE / NESTED_RETURN (px) override the family's handover margins, NESTED_INNER_HISTORY
+// (0/1) its inner_history.
 std::unique_ptr<Rig> make_rig(Family f, const std::string& mode) {
+  replay::EstimatorSettings set;
+  if (const char* v = std::getenv("NESTED_LEAVE")) {
+    set.nested.leave_margin_px = std::atof(v);
+  }
+  if (const char* v = std::getenv("NESTED_RETURN")) {
+    set.nested.return_margin_px = std::atof(v);
+  }
+  if (const char* v = std::getenv("NESTED_INNER_HISTORY")) {
+    set.nested.inner_history = std::string(v) == "1";
+  }
   if (mode == "reference") {
-    return std::make_unique<Rig>(f, Mode::kNested, reference_target(f));
+    return std::make_unique<Rig>(f, Mode::kNested, reference_target(f), set);
   }
   const Mode m = mode == "outer"   ? Mode::kOuterOnly
                  : mode == "inner" ? Mode::kInnerOnly
                                    : Mode::kNested;
-  return std::make_unique<Rig>(f, m, nested_target(f));
+  return std::make_unique<Rig>(f, m, nested_target(f), set);
 }
 
 double marker_of(const Rig& rig, const VisionMeasurement& m) {
@@ -105,11 +117,14 @@ int main(int argc, char** argv) {
         const auto names = rig->est->extra_column_names();
         for (std::size_t k = 0; k < names.size(); ++k) {
           if (!std::isnan(m.extra[k])) {
-            std::printf(" %.*s=%g", static_cast<int>(names[k].size()), names[k].data(),
-                        m.extra[k]);
+            std::printf(" %.*s=%g", static_cast<int>(names[k].size()), names[k].data(), m.extra[k]);
           }
         }
-        std::printf(" flags=%x\n", m.flags);
+        std::int64_t ns = 0;
+        for (auto v : m.stage_ns) {
+          ns += v;
+        }
+        std::printf(" flags=%x t_us=%.0f\n", m.flags, 1e-3 * static_cast<double>(ns));
       }
     }
     std::printf("%s\n", st.line().c_str());

@@ -158,7 +158,7 @@ TEST(NestedRender, MoireMarkersIgnoreEachOther) {
     }
   }
   EXPECT_GE(outer_ok, 4);  // 0.32 m at some yaws is out of its reach
-  EXPECT_GE(inner_ok, 8);   // 0.72 and 0.82 m are beyond its own
+  EXPECT_GE(inner_ok, 8);  // 0.72 and 0.82 m are beyond its own
 }
 
 // The nested estimator allocates nothing per frame after start-up, in every path: the outer,
