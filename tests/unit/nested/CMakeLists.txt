@@ -4,10 +4,10 @@ add_executable(nested_devtool nested_devtool.cpp)
 target_link_libraries(nested_devtool PRIVATE deckhand_replay deckhand_vision_nested deckhand_render)
 target_compile_definitions(nested_devtool PRIVATE DECKHAND_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-# The parts without images: target files, frames, handover, the estimator's choices.
+# The parts without images: target files, frames, handover, the estimator's choices, artwork.
 deckhand_add_test(NAME test_nested
-  SOURCES test_nested.cpp
-  LIBS deckhand_vision_nested deckhand_alloc_counter)
+  SOURCES test_nested.cpp test_nested_artwork.cpp
+  LIBS deckhand_vision_nested deckhand_artwork deckhand_alloc_counter)
 
 # On renders: the inner marker drawn, the markers ignoring each other, no allocation, goldens.
 deckhand_add_test(NAME test_nested_render
@@ -18,3 +18,9 @@ deckhand_add_test(NAME test_nested_render
 deckhand_add_test(NAME test_nested_accuracy LABELS unit slow TIMEOUT 900
   SOURCES test_nested_accuracy.cpp
   LIBS deckhand_replay deckhand_vision_nested deckhand_render)
+
+# The command line: reference targets' dumps and replays against digests recorded on main,
+# the nested targets replayed end to end, the artwork (host only: the H estimator's libm calls
+# are not promised to give the same bits under every emulated flavour).
+deckhand_add_cli_test(NAME nested_cli SCRIPT nested_cli.cmake DIR nested_cli
+                      LABELS integration host-only TIMEOUT 600)
