@@ -139,7 +139,7 @@ std::string nested_assembly_svg(const MoireTarget& outer, const InnerMarker& in)
            "Board " + label(board_mm) + " x " + label(board_mm) +
                ", origin at the centre, x to the front edge (up), y right");
   ty += 7;
-  auto light_lines = [&](const MoireTarget& t, const char* who, const Vec2 offset, double yaw) {
+  auto light_lines = [&](const MoireTarget& t, const char* who, const Vec2& offset, double yaw) {
     for (const MoireLight& l : t.lights) {
       svg.text(tx, ty, 3.2,
                std::string(who) + " light " + l.id + " (" + colour_name(t.light_colour) +

@@ -319,7 +319,7 @@ inline NestedHShader nested_h_shader(const HShader& outer, const InnerMarker& in
   s.draw_marker = true;
   s.draw_ring = false;
   s.band = std::min(outer.band, 0.45 * std::min(h.stroke_m, h.crossbar_height_m));
-  const double reach = std::hypot(s.L, s.W) + 2 * s.band;
+  const double reach = std::sqrt(s.L * s.L + s.W * s.W) + 2 * s.band;
   n.inner_reach2 = reach * reach;
   n.ink = outer.deck;
   return n;

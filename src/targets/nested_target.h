@@ -20,7 +20,7 @@
 
 namespace deckhand {
 
-InnerMarker read_inner_marker(TableReader& inner, const TargetDefinition& outer);
+InnerMarker read_inner_marker(TableReader& t, const TargetDefinition& outer);
 
 // cos and sin of an angle in degrees with the same bits on every architecture (only + − × /):
 // exact at multiples of 90°. Reentrant.

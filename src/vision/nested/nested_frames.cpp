@@ -2,10 +2,10 @@
 
 namespace deckhand::nested {
 
-void map_to_target(const Pose& T_TM, Pose& pose, Mat6& covariance) noexcept {
-  pose = T_TM * pose;
+void map_to_target(const Pose& target_from_marker, Pose& pose, Mat6& covariance) noexcept {
+  pose = target_from_marker * pose;
   Mat6 J = Mat6::Identity();
-  J.topLeftCorner<3, 3>() = T_TM.R;
+  J.topLeftCorner<3, 3>() = target_from_marker.R;
   covariance = J * covariance * J.transpose();
 }
 

@@ -414,7 +414,7 @@ struct EstRig {
   Scripted* outer = nullptr;
   Scripted* inner = nullptr;
   std::unique_ptr<NestedEstimator> est;
-  explicit EstRig(bool half_turn = false, Pose T_I = Pose{}) {
+  explicit EstRig(bool half_turn = false, const Pose& T_I = Pose{}) {
     MarkerSpec o, i;
     auto a = std::make_unique<Scripted>("outer");
     auto b = std::make_unique<Scripted>("inner");

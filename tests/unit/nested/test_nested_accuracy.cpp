@@ -225,6 +225,7 @@ void shuffled(Family f) {
   std::mt19937_64 rng(f == Family::kMoire ? 41 : 42);
   const double top = f == Family::kMoire ? 0.6 : 0.8;
   std::vector<Scene> scenes;
+  scenes.reserve(24);
   for (int i = 0; i < 24; ++i) {
     scenes.push_back(landing_scene(rng, top - (top - 0.08) * i / 23.0, SceneOptions{}));
   }

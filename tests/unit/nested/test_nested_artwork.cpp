@@ -158,10 +158,11 @@ TEST(NestedArtwork, H1nInnerHOnTheCrossbarAtAnyScale) {
     ASSERT_EQ(ih.size(), 1u);
     EXPECT_NE(ih[0].attr.at("style").find("fill:#000"), std::string::npos);
     // The 12 vertices: page centre c, T's +x up and +y right, in mm × scale.
-    const double c = 20.0 + std::max(outer.ring_outer_radius_m,
-                                     0.5 * std::hypot(outer.length_m, outer.width_m)) *
-                                1000 * scale +
-                     10.0;
+    const double c =
+        20.0 +
+        std::max(outer.ring_outer_radius_m, 0.5 * std::hypot(outer.length_m, outer.width_m)) *
+            1000 * scale +
+        10.0;
     std::vector<double> v;
     std::string pts = ih[0].attr.at("points");
     for (char& ch : pts) {

@@ -34,7 +34,7 @@ Diff diff(const std::vector<std::uint8_t>& a, const std::vector<std::uint8_t>& b
   for (std::size_t i = 0; i < a.size(); ++i) {
     if (a[i] != b[i]) {
       const int px = static_cast<int>(i / static_cast<std::size_t>(bytes_per_px));
-      const double dx = px % width - c.x(), dy = px / width - c.y();
+      const double dx = (px % width) - c.x(), dy = static_cast<double>(px / width) - c.y();
       d.reach_px = std::max(d.reach_px, std::hypot(dx, dy));
       ++d.count;
     }
