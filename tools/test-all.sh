@@ -56,7 +56,7 @@ format_check() {
 tsan_tests=(test_core test_daemon test_daemon_pipeline test_daemon_cli test_recorder test_drv_ppm
             test_imu_driver test_serial test_camera test_dronecan)
 cross_tests=(test_core test_geometry test_render test_moire test_hmarker test_replay
-             test_replay_render test_estimation test_rc test_tof)
+             test_replay_render test_estimation test_rc test_tof test_nested)
 cross_cli_tests=(replay_cli sample_replay deckhand_is_static deckhand_self_check deckhand_help
                  deckhand_check_config src_includes_no_drivers)
 aarch64_tests=("${cross_tests[@]}" test_daemon test_daemon_pipeline test_daemon_cli test_recorder

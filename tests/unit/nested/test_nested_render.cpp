@@ -2,7 +2,8 @@
 // differs from the reference target; the outer estimator reads the nested target exactly as it
 // reads the reference one (MT-1N: the same bits; H-1N: the same accuracy) and the inner one is
 // not disturbed by the outer's features; the nested estimator allocates nothing per frame, in
-// any path; and the reference targets keep their golden digests.
+// any path. (The nested frames' golden hashes: test_nested_golden.cpp; the reference targets'
+// digests: nested_cli.cmake.)
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -15,14 +16,6 @@
 namespace deckhand::nested::test {
 namespace {
 
-std::uint64_t fnv1a(std::span<const std::uint8_t> bytes) {
-  std::uint64_t h = 1469598103934665603ull;
-  for (std::uint8_t b : bytes) {
-    h = (h ^ b) * 1099511628211ull;
-  }
-  return h;
-}
-
 // Pixels of two frames that differ, and the largest distance (px) of such a pixel from `c`.
 struct Diff {
   int count = 0;
@@ -34,7 +27,8 @@ Diff diff(const std::vector<std::uint8_t>& a, const std::vector<std::uint8_t>& b
   for (std::size_t i = 0; i < a.size(); ++i) {
     if (a[i] != b[i]) {
       const int px = static_cast<int>(i / static_cast<std::size_t>(bytes_per_px));
-      const double dx = (px % width) - c.x(), dy = static_cast<double>(px / width) - c.y();
+      const int row = px / width, col = px % width;
+      const double dx = col - c.x(), dy = row - c.y();
       d.reach_px = std::max(d.reach_px, std::hypot(dx, dy));
       ++d.count;
     }
@@ -96,22 +90,6 @@ TEST(NestedRender, InnerLightsAreBlueAndMt1sStayRed) {
     EXPECT_GT(chroma_at(l.position_m, 3), 30) << "MT-1 light " << l.id << ": V";
     EXPECT_LT(chroma_at(l.position_m, 1), 0) << "MT-1 light " << l.id << ": U";
   }
-}
-
-// Recorded on x86-64; every flavour must reproduce them (the renderer's own golden frames are
-// in test_render; these add the nested shaders).
-TEST(NestedRender, GoldenFramesOnEveryArchitecture) {
-  Rig m(Family::kMoire, Mode::kNested, nested_target(Family::kMoire));
-  std::mt19937_64 rng(5);
-  const Scene sm = landing_scene(rng, 0.22, SceneOptions{});
-  m.renderer.render_into(sm.request, m.frame);
-  Rig h(Family::kH, Mode::kNested, nested_target(Family::kH));
-  const Scene sh = landing_scene(rng, 0.35, SceneOptions{});
-  h.renderer.render_into(sh.request, h.frame);
-  std::printf("golden: moire %llu, h %llu\n", static_cast<unsigned long long>(fnv1a(m.frame)),
-              static_cast<unsigned long long>(fnv1a(h.frame)));
-  EXPECT_EQ(fnv1a(m.frame), 13726904100378611047ull) << "MT-1N frame hash";
-  EXPECT_EQ(fnv1a(h.frame), 2932979897142695091ull) << "H-1N frame hash";
 }
 
 // MT-1's estimator reads only red lights and its own windows, so on MT-1N it gives the same
