@@ -131,6 +131,52 @@ TEST(NestedAccuracy, OuterReadsH1nAsItReadsH1) {
   EXPECT_LT(worst_pair_mm, 0.5);
 }
 
+// And the reverse: the inner H's estimator reads H-1N — its ink among H-1's edges, the
+// crossbar's and the uprights' — as well as the inner H drawn alone (dark on a light textured
+// deck: no H-1 around it), on the same poses in the inner H's band.
+TEST(NestedAccuracy, InnerHReadsH1nAsItReadsTheInnerHAlone) {
+  const TargetFile tf = nested_target(Family::kH);
+  Rig nested(Family::kH, Mode::kInnerOnly, tf);
+  TargetFile alone = tf;
+  alone.target = tf.inner->target;
+  alone.inner.reset();
+  Rig single(Family::kH, Mode::kInnerOnly, tf);  // the same estimator, fed the frames below
+  render::Renderer renderer(single.cam, alone);
+  std::mt19937_64 rng(24);
+  BandStats a, b;
+  for (int i = 0; i < 16; ++i) {
+    const double h = 0.1 + 0.3 * i / 15.0;
+    Scene s = landing_scene(rng, h, SceneOptions{});
+    nested.est->reset();
+    VisionMeasurement mn = nested.run(s.request, static_cast<std::uint64_t>(i), 0);
+    // The inner H drawn alone (dark-on-light: the renderer inks it at deck_dn on a "deck" of
+    // paint_dn, that deck's texture).
+    // The same view: the body's pose in the inner frame I, which is the alone target's own.
+    render::RenderRequest r = s.request;
+    const Pose I_T = tf.inner->target_from_inner.inverse();
+    r.target_from_body = I_T * s.request.target_from_body;
+    if (r.target_from_body_end) {
+      r.target_from_body_end = I_T * *s.request.target_from_body_end;
+    }
+    renderer.render_into(r, single.frame);
+    single.est->reset();
+    VisionMeasurement ms = single.est->process(single.view(), static_cast<std::uint64_t>(i), 0);
+    for (VisionMeasurement* m : {&mn, &ms}) {
+      if (m->ok()) {
+        m->target_from_body = nested.to_target(m->target_from_body);
+      }
+    }
+    a.add(mn, s.truth, true, 1);
+    b.add(ms, s.truth, true, 1);
+  }
+  std::printf("inner H on H-1N %s\ninner H alone   %s\n", a.line().c_str(), b.line().c_str());
+  EXPECT_GE(a.found, b.found);
+  EXPECT_GE(a.found, 15);
+  for (int axis = 0; axis < 6; ++axis) {
+    EXPECT_LT(a.rms(axis), 1.5 * b.rms(axis) + (axis < 3 ? 5e-4 : 0.1)) << "axis " << axis;
+  }
+}
+
 // Rises and falls through the handover band at 0.2 m/s, 30 fps: every frame read, both
 // switches made, and at each switch the step of the pose (minus the truth's) within the noise
 // of the frames around it.
