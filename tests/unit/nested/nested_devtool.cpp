@@ -18,7 +18,7 @@ using namespace deckhand::nested::test;
 namespace {
 
 // NESTED_LEAVE / NESTED_RETURN (px) override the family's handover margins, NESTED_INNER_HISTORY
-// (0/1) its inner_history.
+// (0/1) its inner_history; NESTED_TILT (deg) the sweep's roll/pitch range.
 std::unique_ptr<Rig> make_rig(Family f, const std::string& mode) {
   replay::EstimatorSettings set;
   if (const char* v = std::getenv("NESTED_LEAVE")) {
@@ -68,7 +68,11 @@ int main(int argc, char** argv) {
       st.hi = lo + (hi - lo) * (b + 1) / bands;
       std::uniform_real_distribution<double> uh(st.lo, st.hi);
       for (int i = 0; i < frames; ++i) {
-        const Scene s = landing_scene(rng, uh(rng), SceneOptions{});
+        SceneOptions o;
+        if (const char* v = std::getenv("NESTED_TILT")) {
+          o.tilt_max_deg = std::atof(v);
+        }
+        const Scene s = landing_scene(rng, uh(rng), o);
         rig->est->reset();
         VisionMeasurement m = rig->run(s.request, static_cast<std::uint64_t>(i), 1000000000LL * i);
         if (inner_only && m.ok()) {
