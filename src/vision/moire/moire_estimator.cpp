@@ -30,6 +30,13 @@ constexpr double rad2deg(double r) {
   return r * (180.0 / kDetPi);
 }
 
+// The detector looks for the target's own light colour (a nested cell's are blue).
+LightDetectorSettings lights_of(const MoireSettings& set, const MoireTarget& target) {
+  LightDetectorSettings l = set.lights;
+  l.colour = target.light_colour;
+  return l;
+}
+
 }  // namespace
 
 struct MoireEstimator::State {
@@ -46,6 +53,7 @@ struct MoireEstimator::State {
   PaperUnwrapper paper_x;
   PaperUnwrapper paper_y;
   std::array<Vec2, kLightCount> layout;
+  double light_span_m;  // mean of |BC| and |CD|: the lights' lever arm for tilt and yaw (σ)
   Detail detail;
 
   VisionMeasurement solve(const ImageView& image, std::uint64_t frame, std::int64_t t_capture_ns,
@@ -69,13 +77,15 @@ struct MoireEstimator::State {
         mount(mnt),
         camera_from_body(invert(mnt.body_from_camera)),
         settings(set),
-        detector(cam.width(), cam.height(), cam.pixel_format(), set.lights),
+        detector(cam.width(), cam.height(), cam.pixel_format(), lights_of(set, tgt)),
         lut(ChannelLut::make(sen.gamma, set.linearize_gamma, cam.pixel_format())),
         windows(w),
         optics(o),
         paper_x(o[kFx], w[kFx]->start_m, o[kCx], w[kCx]->start_m),
         paper_y(o[kFy], w[kFy]->start_m, o[kCy], w[kCy]->start_m),
-        layout(light_layout(tgt)) {}
+        layout(light_layout(tgt)),
+        light_span_m(0.5 * ((tgt.lights[2].position_m - tgt.lights[1].position_m).norm() +
+                            (tgt.lights[3].position_m - tgt.lights[2].position_m).norm())) {}
 };
 
 namespace {
