@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "render/loop_renderer.h"
 #include "render/renderer.h"
 #include "replay/estimator_factory.h"
 #include "sim/scenario_file.h"
@@ -24,9 +25,11 @@ using namespace deckhand;
 constexpr double kSimSeconds = 3.0;
 
 // Benchmark argument → scenario: 0 hover-moire (MT-1, cam-moire 640×480 YUYV), 1 hover-h (H-1,
-// cam-pelican 752×480 GREY).
+// cam-pelican 752×480 GREY), 2 campaign-mt1, 3 campaign-h1, 4 campaign-deck (issue 20).
 sim::Scenario scenario(std::int64_t which) {
-  const char* name = which == 0 ? "hover-moire" : "hover-h";
+  static const char* const kNames[] = {"hover-moire", "hover-h", "campaign-mt1", "campaign-h1",
+                                       "campaign-deck"};
+  const char* name = kNames[which];
   return sim::load_scenario_file(std::string(DECKHAND_SOURCE_DIR "/config/scenarios/") + name +
                                  ".toml");
 }
@@ -145,6 +148,37 @@ void BM_SimRenderFrame(benchmark::State& state) {
   state.counters["time_samples"] = st.time_samples;
 }
 BENCHMARK(BM_SimRenderFrame)->ArgName("scenario")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
+// The loop renderer (issue 20: the loop's camera path) on the same request, the vehicle moved to
+// height_mm over the target (the release pose's attitude), 0.1 m/s lateral motion over the
+// exposure.
+void BM_SimLoopRenderFrame(benchmark::State& state) {
+  const sim::SimSettings s = scenario(state.range(0)).settings;
+  render::LoopRenderer r(s.camera, s.target);
+  std::vector<std::uint8_t> out(r.frame_bytes());
+  render::RenderRequest req = first_request(s);
+  req.target_from_body.p = Vec3(0.01, 0.02, -1e-3 * static_cast<double>(state.range(1)));
+  req.target_from_body_end = req.target_from_body;
+  req.target_from_body_end->p.x() += 0.1 * 0.5 * s.exposure_s;
+  std::uint64_t seed = req.seed;
+  for (auto _ : state) {
+    req.seed = ++seed;
+    benchmark::DoNotOptimize(r.render_into(req, out));
+  }
+  state.counters["fps"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["interior_tiles"] =
+      static_cast<double>(r.interior_tiles()) / static_cast<double>(r.tiles());
+}
+BENCHMARK(BM_SimLoopRenderFrame)
+    ->ArgNames({"scenario", "height_mm"})
+    ->Args({2, 1000})
+    ->Args({2, 500})
+    ->Args({2, 350})
+    ->Args({3, 2500})
+    ->Args({3, 1000})
+    ->Args({3, 500})
+    ->Unit(benchmark::kMillisecond);
 
 // The scenario's vision estimator on that frame, tracking from the previous call as in the loop.
 void BM_SimVisionFrame(benchmark::State& state) {

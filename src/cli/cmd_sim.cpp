@@ -1,15 +1,20 @@
 // deckhand sim --scenario FILE [--csv FILE] [--duration S] [--plot DIR]
+// deckhand sim --scenario FILE --runs N [--jobs J] [--seed S] [--summary-json OUT]
+//              [--csv-dir DIR] [--plot DIR]       (a campaign: cmd_sim_campaign.cpp)
 //
 // The closed loop (issue 9, docs/simulation.md): the daemon's flight core flies the simulated
 // quadrotor through the simulated trainer path, seeing the renderer's frames through the real
 // vision estimator. Deterministic: the same scenario gives the same bytes.
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "cli/atomic_file.h"
 #include "cli/command_registry.h"
+#include "cli/sim_campaign.h"
 #include "replay/plot.h"
 #include "sim/scenario_file.h"
 #include "sim/sim_metrics.h"
@@ -20,7 +25,32 @@ namespace {
 struct SimOptions {
   std::string scenario, csv, plot_dir;
   double duration_s = 0.0;  // 0: the scenario's
+  // A campaign (--runs): cmd_sim_campaign.cpp.
+  int runs = 0;
+  int jobs = 1;
+  std::optional<std::uint64_t> seed;
+  std::string summary_json, csv_dir;
 };
+
+// The options that only mean something in a campaign, and --csv that does not.
+int sim_check_campaign_options(const SimOptions& o) {
+  const char* needs_runs = !o.summary_json.empty() ? "--summary-json"
+                           : !o.csv_dir.empty()    ? "--csv-dir"
+                           : o.jobs != 1           ? "--jobs"
+                                                   : nullptr;
+  if (o.runs == 0 && needs_runs != nullptr) {
+    std::fprintf(stderr, "deckhand sim: %s needs --runs N (a campaign of N landings)\n",
+                 needs_runs);
+    return kExitBadInput;
+  }
+  if (o.runs > 0 && !o.csv.empty()) {
+    std::fprintf(stderr,
+                 "deckhand sim: --csv writes one flight; a campaign writes one CSV per run "
+                 "with --csv-dir DIR\n");
+    return kExitBadInput;
+  }
+  return kExitOk;
+}
 
 // What --plot needs, checked before the run: a long flight should not end in "no matplotlib".
 int sim_check_plot_tools() {
@@ -37,6 +67,13 @@ int sim_check_plot_tools() {
 }
 
 int run_sim_command(const SimOptions& o) {
+  if (const int rc = sim_check_campaign_options(o); rc != kExitOk) {
+    return rc;
+  }
+  if (o.runs > 0) {
+    return run_sim_campaign(
+        {o.scenario, o.runs, o.jobs, o.seed, o.duration_s, o.summary_json, o.csv_dir, o.plot_dir});
+  }
   if (!o.plot_dir.empty()) {
     if (const int rc = sim_check_plot_tools(); rc != kExitOk) {
       return rc;
@@ -46,12 +83,15 @@ int run_sim_command(const SimOptions& o) {
   if (o.duration_s > 0.0) {
     sc.settings.duration_s = o.duration_s;
   }
+  if (o.seed) {
+    sc.settings.seed = *o.seed;
+  }
   const sim::SimResult r = sim::run_sim(sc.settings);
   const sim::SimMetrics m =
       sim::compute_metrics(r, sc.metrics_from_s, sc.settings.daemon.flight.hover_height_m);
   std::printf("scenario               %s (%.1f s simulated)\n", sc.name.c_str(),
               sc.settings.duration_s);
-  std::fputs(sim::format_metrics(m, r).c_str(), stdout);
+  std::fputs(sim::format_metrics(m, r, &sc.goals).c_str(), stdout);
   // The script reads the CSV, so --plot alone still writes one, beside the plots.
   std::string csv = o.csv;
   if (csv.empty() && !o.plot_dir.empty()) {
@@ -90,7 +130,23 @@ const CommandRegistration sim_registration{
                       "Simulated seconds (default: the scenario's duration_s)");
       sub->add_option("--plot", o->plot_dir,
                       "Write position, attitude, commands and modes PNG plots to DIR "
-                      "(python3-matplotlib; the CSV goes to DIR/sim.csv unless --csv is given)");
+                      "(python3-matplotlib; the CSV goes to DIR/sim.csv unless --csv is given); "
+                      "with --runs: the touchdown points over the target and the offset's CDF");
+      sub->add_option("--runs", o->runs,
+                      "Fly a campaign of N landings, each with the scenario's [dispersion] "
+                      "drawn from the seed and the run's index")
+          ->check(CLI::Range(1, 100000).description("a count from 1 to 100000"));
+      sub->add_option("--jobs", o->jobs, "Campaign: fly J runs at a time (threads; default 1)")
+          ->check(CLI::Range(1, 256).description("a count from 1 to 256"));
+      sub->add_option("--seed", o->seed,
+                      "Seed (default: the scenario's): a campaign's runs derive theirs from it, "
+                      "the same for any --jobs");
+      sub->add_option("--summary-json", o->summary_json,
+                      "Campaign: write the summary (counts, touchdown p50/p95/max, goals, "
+                      "sim_speed_x) as JSON to OUT");
+      sub->add_option("--csv-dir", o->csv_dir,
+                      "Campaign: write DIR/runs.csv (one row per run: draws and touchdown) and "
+                      "DIR/run-NNNN.csv (each run's cycles)");
       return [o] { return run_sim_command(*o); };
     }};
 

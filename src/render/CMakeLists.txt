@@ -2,9 +2,12 @@
 deckhand_library(deckhand_render
   depth_renderer.cpp
   det_math.cpp
+  light_profile.cpp
   polygon.cpp
   pose_math.cpp
   random.cpp
+  ray_table.cpp
+  loop_renderer.cpp
   render_job.cpp
   renderer.cpp
   sensor.cpp
@@ -16,3 +19,7 @@ target_link_libraries(deckhand_render PUBLIC deckhand_geometry deckhand_targets)
 # output bits do not change. (Not for the string-handling files: GCC 12's -O3 -Wrestrict false
 # positive on std::string concatenation.)
 set_source_files_properties(renderer.cpp sensor.cpp PROPERTIES COMPILE_OPTIONS -O3)
+# The loop renderer's per-pixel loops are branch-free clamps and selects; GCC if-converts (and
+# then vectorises) floating-point compares only without -ftrapping-math. FP exception flags are
+# never read here, so the results are the same bits.
+set_source_files_properties(loop_renderer.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fno-trapping-math")

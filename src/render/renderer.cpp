@@ -3,14 +3,15 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <mutex>
 #include <stdexcept>
 #include <string>
 
 #include "render/det_math.h"
+#include "render/light_profile.h"
 #include "render/polygon.h"
 #include "render/pose_math.h"
 #include "render/random.h"
+#include "render/ray_table.h"
 #include "render/sensor.h"
 #include "render/shaders.h"
 #include "render/texture.h"
@@ -36,38 +37,6 @@ FrameGeometry geometry_of(const Pose& target_from_body, const CameraMount& mount
 std::optional<Vec2> project_point(const CameraModel& cam, const Pose& T_TC, const Vec3& p_T) {
   const Vec3 rel(p_T.x() - T_TC.p.x(), p_T.y() - T_TC.p.y(), p_T.z() - T_TC.p.z());
   return cam.project(rotate_transposed(T_TC.R, rel));
-}
-
-// Centroid (as a fraction of the radius) and mean of exp(κ·s) over the unit disc, where s is
-// the coordinate along the tilt: the disc's marginal along s has weight sqrt(1 − s²).
-void tilt_moments(double kappa, double& centroid, double& mean) {
-  constexpr int kN = 256;
-  double w_sum = 0, e_sum = 0, se_sum = 0;
-  for (int i = 0; i < kN; ++i) {
-    const double s = -1.0 + (i + 0.5) * (2.0 / kN);
-    const double w = std::sqrt(1.0 - s * s);
-    const double e = det::exp(kappa * s);
-    w_sum += w;
-    e_sum += w * e;
-    se_sum += w * e * s;
-  }
-  centroid = se_sum / e_sum;
-  mean = e_sum / w_sum;
-}
-
-// κ whose tilted profile puts the brightness centroid at `fraction` of the radius.
-double kappa_for_centroid(double fraction) {
-  if (fraction <= 0) {
-    return 0;
-  }
-  double lo = 0, hi = 200;
-  for (int i = 0; i < 80; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    double c = 0, m = 0;
-    tilt_moments(mid, c, m);
-    (c < fraction ? lo : hi) = mid;
-  }
-  return 0.5 * (lo + hi);
 }
 
 void check_request(const RenderRequest& req) {
@@ -105,51 +74,6 @@ void check_request(const RenderRequest& req) {
       bad("light brightness must be >= 0");
     }
   }
-}
-
-// The sub-pixel ray table depends only on the camera and the supersampling factor, and costs
-// ~0.1 s to build, so renderers of the same camera share one (tests and simulators make many).
-// Construction time only, hence the lock.
-std::shared_ptr<const std::vector<Ray>> shared_ray_table(const CameraModel& cam, int S) {
-  struct Key {
-    Intrinsics k;
-    Distortion d;
-    int w, h, s;
-    bool operator==(const Key& o) const {
-      return k.fx == o.k.fx && k.fy == o.k.fy && k.cx == o.k.cx && k.cy == o.k.cy &&
-             d.k1 == o.d.k1 && d.k2 == o.d.k2 && d.p1 == o.d.p1 && d.p2 == o.d.p2 &&
-             d.k3 == o.d.k3 && w == o.w && h == o.h && s == o.s;
-    }
-  };
-  static std::mutex mutex;
-  static std::vector<std::pair<Key, std::weak_ptr<const std::vector<Ray>>>> cache;
-  const Key key{cam.intrinsics(), cam.distortion(), cam.width(), cam.height(), S};
-  std::lock_guard<std::mutex> lock(mutex);
-  for (auto it = cache.begin(); it != cache.end();) {
-    if (auto table = it->second.lock()) {
-      if (it->first == key) {
-        return table;
-      }
-      ++it;
-    } else {
-      it = cache.erase(it);
-    }
-  }
-  const int SW = cam.width() * S, SH = cam.height() * S;
-  auto table = std::make_shared<std::vector<Ray>>(static_cast<std::size_t>(SW) *
-                                                  static_cast<std::size_t>(SH));
-  const float nan = std::numeric_limits<float>::quiet_NaN();
-  for (int sy = 0; sy < SH; ++sy) {
-    const double py = (sy + 0.5) / S - 0.5;
-    for (int sx = 0; sx < SW; ++sx) {
-      const double px = (sx + 0.5) / S - 0.5;
-      const auto xn = cam.undistort_pixel(Vec2(px, py));
-      (*table)[static_cast<std::size_t>(sy) * SW + static_cast<std::size_t>(sx)] =
-          xn ? Ray{static_cast<float>(xn->x()), static_cast<float>(xn->y())} : Ray{nan, nan};
-    }
-  }
-  cache.emplace_back(key, table);
-  return table;
 }
 
 }  // namespace

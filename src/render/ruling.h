@@ -112,6 +112,9 @@ struct RulingOptics {
   static constexpr double kSharpSigmaPx = 0.3;
   double cut2 = 0;            // |f|² [cycles²/px²] above which a harmonic is invisible
   double two_pi2_sigma2 = 0;  // 2π²σ²
+  // No image-space PSF follows (the loop renderer, loop_renderer.h): every harmonic carries the
+  // lens's whole attenuation exp(−2π²σ²|f|²) here, below Nyquist as above it.
+  bool lens_only = false;
 
   RulingOptics() = default;
   RulingOptics(double sigma_px, int s) : psf_sigma_px(sigma_px), supersample(s) {
@@ -141,8 +144,10 @@ inline double ruling_pair_filtered(double u, double phi, double a, double b,
   if (f2 >= o.cut2) {
     return w;  // the lens removes every harmonic: only the fringe (the mean) is left
   }
-  const int n_max = static_cast<int>(std::sqrt(o.cut2 / f2));
-  if (n_max > 16) {
+  int n_max = static_cast<int>(std::sqrt(o.cut2 / f2));
+  if (o.lens_only) {
+    n_max = n_max < 64 ? n_max : 64;  // beyond that the harmonics' amplitudes are below 1 %
+  } else if (n_max > 16) {
     // A coarse, well-resolved carrier: nothing near Nyquist survives, the box average is exact.
     return ruling_pair_transmission(u, phi, a, b);
   }
@@ -166,7 +171,9 @@ inline double ruling_pair_filtered(double u, double phi, double a, double b,
     const double box_b = b > 1e-9 ? sb_n / (kPiLocal * dn * b) : 1.0;
     double k = 1.0;
     const double fxn = dn * fx, fyn = dn * fy;
-    if (fxn > 0.5 || fyn > 0.5) {
+    if (o.lens_only) {
+      k = ruling_detail::neg_exp(o.two_pi2_sigma2 * (fxn * fxn + fyn * fyn));
+    } else if (fxn > 0.5 || fyn > 0.5) {
       const double ax = fxn - det::floor_fast(fxn + 0.5), ay = fyn - det::floor_fast(fyn + 0.5);
       k = ruling_detail::neg_exp(o.two_pi2_sigma2 *
                                  ((fxn * fxn + fyn * fyn) - (ax * ax + ay * ay)));

@@ -40,6 +40,10 @@ class SensorChain {
   double encode_value(double linear) const noexcept;
   double linear_from_dn(double dn) const noexcept;
   int psf_radius() const noexcept { return radius_; }
+  // The ADC level (0 … kAdcLevels − 1) → output DN (unrounded) and → noise σ in DN tables that
+  // encode() uses: the loop renderer (loop_renderer.h) encodes with the same curve and noise.
+  const float* dn_of_level() const noexcept { return enc_.data(); }
+  const float* sigma_of_level() const noexcept { return sigma_.data(); }
 
  private:
   SensorModel sensor_;

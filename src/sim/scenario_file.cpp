@@ -93,6 +93,11 @@ Scenario read_scenario(TableReader& root, const std::string& dir) {
     s.camera_latency_s = c->number_or("latency_s", s.camera_latency_s, 0.0, 1.0);
     s.exposure_s = c->number_or("exposure_s", s.exposure_s, 0.0, 0.1);
     s.camera_noise = c->boolean_or("noise", s.camera_noise);
+    s.camera_latency_jitter_s = c->number_or("latency_jitter_s", 0.0, 0.0, 0.5);
+    s.exposure_gain = c->number_or("exposure_gain", s.exposure_gain, 0.01, 100.0);
+    s.camera_path = c->choice_or("renderer", "loop", {"loop", "full"}) == "full"
+                        ? CameraPath::kFull
+                        : CameraPath::kLoop;
     c->finish();
   }
   if (auto m = root.optional_table("imu_model")) {
@@ -136,6 +141,13 @@ Scenario read_scenario(TableReader& root, const std::string& dir) {
     d->finish();
   }
   s.wind_T = read_vec3_or(root, "wind_m_s", s.wind_T, -30.0, 30.0);
+  if (auto d = root.optional_table("dispersion")) {
+    sc.dispersion = read_dispersion(*d);
+    sc.has_dispersion = true;
+  }
+  if (auto g = root.optional_table("goals")) {
+    sc.goals = Goals::read(*g);
+  }
   for (TableReader& e : root.tables("event")) {
     SimEvent ev;
     ev.t_s = e.number("t_s", 0.0, s.duration_s);
@@ -153,7 +165,9 @@ Scenario read_scenario(TableReader& root, const std::string& dir) {
 Scenario load_scenario_file(const std::string& path) {
   TomlDocument doc = TomlDocument::load(path);
   TableReader root = doc.root();
-  return read_scenario(root, std::filesystem::path(path).parent_path().string());
+  Scenario sc = read_scenario(root, std::filesystem::path(path).parent_path().string());
+  sc.path = path;
+  return sc;
 }
 
 }  // namespace deckhand::sim

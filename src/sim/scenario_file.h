@@ -8,14 +8,20 @@
 #include <string>
 
 #include "config/toml_reader.h"
+#include "sim/dispersion.h"
+#include "sim/goals.h"
 #include "sim/sim_loop.h"
 
 namespace deckhand::sim {
 
 struct Scenario {
   std::string name;
+  std::string path;  // the file it came from (empty when parsed from text)
   SimSettings settings;
   double metrics_from_s = 0.0;  // hover metrics over [metrics_from_s, duration]
+  Dispersion dispersion;        // [dispersion]: what a campaign varies from run to run
+  bool has_dispersion = false;
+  Goals goals;  // [goals]: the figures the scenario is judged by
 };
 
 Scenario read_scenario(TableReader& root, const std::string& dir);

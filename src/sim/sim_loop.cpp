@@ -8,6 +8,8 @@
 #include "core/clock.h"
 #include "pipeline/flight_core.h"
 #include "rc/stick_mapper.h"
+#include "render/loop_renderer.h"
+#include "render/random.h"
 #include "render/renderer.h"
 
 namespace deckhand::sim {
@@ -91,9 +93,40 @@ void validate(const SimSettings& s) {
   positive(s.duration_s, "duration_s");
   positive(s.daemon.ekf.imu_rate_hz, "ekf.imu_rate_hz");
   positive(s.daemon.ppm.frame_period_us, "ppm.frame_period_us");
-  if (s.camera_latency_s < 0.0 || s.exposure_s < 0.0) {
-    throw std::invalid_argument("simulation: camera latency and exposure must be >= 0");
+  if (s.camera_latency_s < 0.0 || s.exposure_s < 0.0 || s.camera_latency_jitter_s < 0.0) {
+    throw std::invalid_argument("simulation: camera latency, its jitter and exposure must be >= 0");
   }
+  positive(s.exposure_gain, "exposure_gain");
+}
+
+// The camera: the loop renderer where it knows the target, else the full renderer.
+class SimCamera {
+ public:
+  SimCamera(const SimSettings& s) {
+    if (s.camera_path == CameraPath::kLoop && render::LoopRenderer::supports(s.target)) {
+      loop_ = std::make_unique<render::LoopRenderer>(s.camera, s.target);
+    } else {
+      full_ = std::make_unique<render::Renderer>(s.camera, s.target);
+    }
+  }
+  std::size_t frame_bytes() const { return loop_ ? loop_->frame_bytes() : full_->frame_bytes(); }
+  void render(const render::RenderRequest& req, std::span<std::uint8_t> out) {
+    if (loop_) {
+      loop_->render_into(req, out);
+    } else {
+      full_->render_into(req, out);
+    }
+  }
+  bool full() const { return full_ != nullptr; }
+
+ private:
+  std::unique_ptr<render::LoopRenderer> loop_;
+  std::unique_ptr<render::Renderer> full_;
+};
+
+// The angle between the body's z axis and the deck's normal (the deck frame's z).
+double tilt_from_deck(const Mat3& R_TB) {
+  return std::acos(std::clamp(R_TB(2, 2), -1.0, 1.0));
 }
 
 }  // namespace
@@ -112,8 +145,11 @@ SimResult run_sim(const SimSettings& s) {
   ImuWire wire(device, s.imu_rate_hz);
   TimedQueue<est::ImuSample, 8> imu_in_flight;
   DeckMotion deck(s.deck);
-  render::Renderer renderer(s.camera, s.target);
+  SimCamera renderer(s);
+  out.full_renderer = renderer.full();
   std::vector<std::uint8_t> frame(renderer.frame_bytes());
+  GustModel gusts(s.gusts, s.seed);
+  render::Xoshiro256 jitter(render::mix64(s.seed ^ 0x6a6974746572ULL));
   std::unique_ptr<PoseEstimator> vision = replay::make_estimator(s.camera, s.target, s.estimator);
   StickMapper mapper(s.daemon.ppm);
   TrainerLink link(s.daemon.ppm, s.trainer);
@@ -125,6 +161,9 @@ SimResult run_sim(const SimSettings& s) {
   const std::int64_t end_ns = ns_of(s.duration_s);
   const std::int64_t latency_ns = ns_of(s.camera_latency_s);
   bool occluded = false, stalled = false, imu_out = false, flown = false;
+  const std::int64_t stop_after_ns =
+      s.stop_after_landing_s >= 0.0 ? ns_of(s.stop_after_landing_s) : -1;
+  std::int64_t disarmed_ns = -1;
   std::size_t next_event = 0;
   pipeline::CoreCommand command;
   std::uint64_t frame_no = 0;
@@ -179,17 +218,24 @@ SimResult run_sim(const SimSettings& s) {
         req.seed = s.seed * 1'000'003ULL + frame_no;
         req.scene_seed = s.seed;
         req.noise = s.camera_noise;
+        req.exposure_gain = s.exposure_gain;
+        req.moire.lights = s.moire_lights;
         if (occluded) {
           std::fill(frame.begin(), frame.end(), std::uint8_t{0});  // a covered lens
         } else {
-          renderer.render_into(req, frame);
+          renderer.render(req, frame);
         }
         const VisionMeasurement m =
             vision->process(make_view(frame, format, width, height), frame_no, now);
         ++frame_no;
         ++out.counters.frames;
         out.counters.poses += m.ok() ? 1 : 0;
-        (void)deliveries.push(m, now + latency_ns);
+        std::int64_t delay_ns = latency_ns;
+        if (s.camera_latency_jitter_s > 0.0) {
+          delay_ns = std::max<std::int64_t>(
+              0, latency_ns + ns_of(jitter.uniform(-1.0, 1.0) * s.camera_latency_jitter_s));
+        }
+        (void)deliveries.push(m, now + delay_ns);
       }
     }
     while (const VisionMeasurement* m = deliveries.due(now)) {
@@ -208,6 +254,11 @@ SimResult run_sim(const SimSettings& s) {
       if (flown && command.mode == flight::FlightMode::kDisarmed) {
         StickCommand idle = StickCommand::neutral(0.0);  // landed: the pilot closes the throttle
         link.set_pilot_sticks(idle);
+        if (disarmed_ns < 0 &&
+            core.modes().last_transition().event == flight::FlightEvent::kTouchdown) {
+          disarmed_ns = t;
+          out.disarmed_s = t_s;
+        }
       }
 
       SimRecord rec;
@@ -227,6 +278,7 @@ SimResult run_sim(const SimSettings& s) {
       rec.trainer_active = link.trainer_active();
       rec.deck_heave_m = ds.heave_m;
       rec.deck_att = ds.attitude;
+      rec.on_ground = vs.on_ground;
       out.records.push_back(rec);
     }
     if (ppm_due.due(t)) {
@@ -250,14 +302,20 @@ SimResult run_sim(const SimSettings& s) {
 
     const std::uint64_t touchdowns = vehicle.touchdowns();
     const double ground_z = deck.surface_z(t_s, vs.p_TB.x(), vs.p_TB.y());
-    vehicle.step(link.sticks_at(now), s.physics_step_s, s.wind_T, ground_z);
+    const Vec3 wind = s.wind_T + gusts.step(s.physics_step_s);
+    vehicle.step(link.sticks_at(now), s.physics_step_s, wind, ground_z);
     if (vehicle.touchdowns() > touchdowns && out.touchdown_t_s < 0.0) {
       const VehicleState& after = vehicle.state();
       out.touchdown_t_s = t_s;
       out.touchdown_speed_m_s =
           vehicle.touchdown_speed_m_s() - deck.surface_rate(t_s, after.p_TB.x(), after.p_TB.y());
-      out.touchdown_p = (deck_from_world * pose_of(after)).p;
+      const Pose tb = deck_from_world * pose_of(after);
+      out.touchdown_p = tb.p;
       out.touchdown_deck_att = ds.attitude;
+      out.touchdown_tilt_rad = tilt_from_deck(tb.R);
+    }
+    if (stop_after_ns >= 0 && disarmed_ns >= 0 && t - disarmed_ns >= stop_after_ns) {
+      break;
     }
   }
   out.counters.touchdowns = vehicle.touchdowns();

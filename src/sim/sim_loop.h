@@ -8,6 +8,7 @@
 // with motion blur, delivered to the flight core after the capture-to-delivery latency), flight
 // core cycle, PPM frame (StickMapper → ChannelFrame → TrainerLink) and the scenario's events.
 // One thread, fixed order, integer nanoseconds: a rerun gives the same bits.
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -15,8 +16,10 @@
 #include "config/daemon_config.h"
 #include "flight/flight_modes.h"
 #include "geometry/camera_file.h"
+#include "render/renderer.h"
 #include "replay/estimator_factory.h"
 #include "sim/deck_motion.h"
+#include "sim/gust_model.h"
 #include "sim/imu_model.h"
 #include "sim/imu_wire.h"
 #include "sim/trainer_link.h"
@@ -40,6 +43,11 @@ struct SimEvent {
   SimEventKind kind = SimEventKind::kOcclusionStart;
 };
 
+// Which renderer makes the loop's frames: the loop renderer (render/loop_renderer.h, the
+// default: an order of magnitude cheaper) or the full one (replay's and the vision tests').
+// Targets the loop renderer does not know are rendered by the full one either way.
+enum class CameraPath : std::uint8_t { kLoop, kFull };
+
 struct SimSettings {
   DaemonConfig daemon = default_daemon_config();
   CameraFile camera;
@@ -58,15 +66,22 @@ struct SimSettings {
   double camera_latency_s = 0.05;  // capture (mid-exposure) to delivery to the flight core
   double exposure_s = 0.004;       // motion blur over the exposure
   bool camera_noise = true;
+  double camera_latency_jitter_s = 0.0;  // each frame's latency: latency_s ± this (uniform)
+  double exposure_gain = 1.0;            // the scene's brightness at the sensor (lighting)
+  std::array<render::LightAppearance, 5> moire_lights{};  // MT-1 lights' hotspots, brightness
+  CameraPath camera_path = CameraPath::kLoop;
   TrainerLinkParams trainer;
   DeckMotionParams deck;
-  Vec3 wind_T = Vec3::Zero();
+  Vec3 wind_T = Vec3::Zero();  // mean wind (the air's velocity in T)
+  GustParams gusts;            // turbulence on top of it (off by default)
   double physics_step_s = 0.001;
   double duration_s = 10.0;
   double engage_at_s = 0.0;  // arm and engage (no pilot receiver in the loop)
   double land_at_s = -1.0;   // request the landing (< 0: never)
   std::vector<SimEvent> events;
   std::uint64_t seed = 1;
+  // End the run this long after the land detector disarmed (< 0: run to duration_s).
+  double stop_after_landing_s = -1.0;
 };
 
 // One flight-core cycle: truth, estimate, command.
@@ -85,6 +100,7 @@ struct SimRecord {
   bool trainer_active = false;
   double deck_heave_m = 0.0;
   EulerZyx deck_att;
+  bool on_ground = false;  // the skids on the deck (the vehicle's contact model)
 };
 
 struct SimCounters {
@@ -107,6 +123,9 @@ struct SimResult {
   double touchdown_t_s = -1.0;
   Vec3 touchdown_p = Vec3::Zero();
   EulerZyx touchdown_deck_att;
+  double touchdown_tilt_rad = 0.0;  // the vehicle's z axis from the deck's normal at touchdown
+  double disarmed_s = -1.0;         // the land detector's DISARMED after flying (< 0: never)
+  bool full_renderer = false;       // the frames came from the full renderer
 };
 
 // Runs one scenario to its end. Throws std::invalid_argument for settings it cannot run.

@@ -20,7 +20,7 @@ double lateral(const Vec3& p) {
 SimMetrics compute_metrics(const SimResult& r, double from_s, double hover_height_m) {
   SimMetrics m;
   m.from_s = from_s;
-  m.to_s = r.records.empty() ? 0.0 : r.records.back().t_s;
+  m.to_s = from_s - 1.0;
   double lat2 = 0.0, h2 = 0.0, yaw2 = 0.0, est2 = 0.0;
   std::size_t n = 0;
   m.first_event_s = r.first_event_s;
@@ -51,6 +51,11 @@ SimMetrics compute_metrics(const SimResult& r, double from_s, double hover_heigh
     if (m.first_lost_s < 0.0 && rec.mode == flight::FlightMode::kTargetLost) {
       m.first_lost_s = rec.t_s;
     }
+    // Airborne: up to the first touchdown (then the vehicle rests on the deck, disarmed).
+    const bool airborne = !rec.on_ground && (r.touchdown_t_s < 0.0 || rec.t_s < r.touchdown_t_s);
+    if (!airborne) {
+      continue;
+    }
     const double e = lateral(rec.p_level);
     if (e >= kSettledM) {
       m.settle_s = -1.0;
@@ -61,6 +66,7 @@ SimMetrics compute_metrics(const SimResult& r, double from_s, double hover_heigh
       continue;
     }
     ++n;
+    m.to_s = rec.t_s;
     lat2 += e * e;
     m.lateral_max_m = std::max(m.lateral_max_m, e);
     const double dz = rec.p_level.z() + hover_height_m;
@@ -70,6 +76,7 @@ SimMetrics compute_metrics(const SimResult& r, double from_s, double hover_heigh
     const double de = lateral(rec.p_est - (r.level_frame ? rec.p_level : rec.p_true));
     est2 += de * de;
   }
+  m.samples = n;
   if (n > 0) {
     const double k = 1.0 / static_cast<double>(n);
     m.lateral_rms_m = std::sqrt(lat2 * k);
@@ -95,42 +102,71 @@ SimMetrics compute_metrics(const SimResult& r, double from_s, double hover_heigh
   return m;
 }
 
-std::string format_metrics(const SimMetrics& m, const SimResult& r) {
+std::string format_metrics(const SimMetrics& m, const SimResult& r, const Goals* goals) {
+  const Goals none;
+  const Goals& g = goals != nullptr ? *goals : none;
   std::string out;
-  char line[160];
-  auto add = [&](const char* name, double v, const char* unit) {
-    std::snprintf(line, sizeof line, "%-22s %.4f %s\n", name, v, unit);
+  char line[200];
+  // A figure, its unit and the goal the scenario states for it (in the same unit).
+  auto add = [&](const char* name, double v, double scale, const char* unit,
+                 const char* goal_key = nullptr) {
+    const std::string goal = goal_key != nullptr ? g.describe(goal_key, scale, unit, v) : "";
+    std::snprintf(line, sizeof line, "%-22s %.4f %s%s\n", name, v * scale, unit, goal.c_str());
     out += line;
   };
-  std::snprintf(line, sizeof line, "window                 %.2f .. %.2f s\n", m.from_s, m.to_s);
-  out += line;
-  add("lateral_rms", m.lateral_rms_m * 100.0, "cm");
-  add("lateral_max", m.lateral_max_m * 100.0, "cm");
-  add("height_rms", m.height_rms_m * 100.0, "cm");
-  add("yaw_rms", rad_to_deg(m.yaw_rms_rad), "deg");
-  add("estimate_rms", m.estimate_rms_m * 100.0, "cm");
-  add("settle", m.settle_s, "s (lateral < 2 cm to the end; -1: never)");
-  add("first_hover", m.first_hover_s, "s");
-  add("first_target_lost", m.first_lost_s, "s");
-  add("first_failsafe", m.first_failsafe_s, "s");
+  // A time that may not have happened: "never" instead of a number.
+  auto when = [&](const char* name, double t, const char* note = "",
+                  const char* goal_key = nullptr) {
+    if (t < 0.0) {
+      const std::string goal = goal_key != nullptr ? g.describe(goal_key, 1.0, "s") : "";
+      std::snprintf(line, sizeof line, "%-22s never%s%s\n", name, note, goal.c_str());
+      out += line;
+    } else {
+      const std::string goal = goal_key != nullptr ? g.describe(goal_key, 1.0, "s", t) : "";
+      std::snprintf(line, sizeof line, "%-22s %.4f s%s%s\n", name, t, note, goal.c_str());
+      out += line;
+    }
+  };
+  if (m.samples == 0) {
+    std::snprintf(line, sizeof line, "window                 %.2f s .. (no airborne cycle)\n",
+                  m.from_s);
+    out += line;
+  } else {
+    std::snprintf(line, sizeof line, "window                 %.2f .. %.2f s (airborne)\n", m.from_s,
+                  m.to_s);
+    out += line;
+    add("lateral_rms", m.lateral_rms_m, 100.0, "cm", "lateral_rms_m");
+    add("lateral_max", m.lateral_max_m, 100.0, "cm", "lateral_max_m");
+    add("height_rms", m.height_rms_m, 100.0, "cm", "height_rms_m");
+    add("yaw_rms", rad_to_deg(m.yaw_rms_rad), 1.0, "deg", "yaw_rms_deg");
+    add("estimate_rms", m.estimate_rms_m, 100.0, "cm", "estimate_rms_m");
+  }
+  when("settle", m.settle_s, " (lateral < 2 cm from then on)", "settle_s");
+  when("first_hover", m.first_hover_s);
+  when("first_target_lost", m.first_lost_s);
+  when("first_failsafe", m.first_failsafe_s);
   if (m.first_event_s >= 0.0) {
-    add("first_event", m.first_event_s, "s");
-    add("time_to_failsafe", m.time_to_failsafe_s, "s (from the event before FAILSAFE/hand-back)");
-    add("reacquired", m.reacquired_s, "s (first HOVER after TARGET_LOST)");
-    add("lost_lateral_max", m.lost_lateral_max_m * 100.0, "cm (while lost or in failsafe)");
-    add("first_handback", m.first_handback_s, "s");
-    add("trainer_released", m.trainer_released_s, "s");
+    when("first_event", m.first_event_s);
+    when("time_to_failsafe", m.time_to_failsafe_s, " (from the event before FAILSAFE/hand-back)",
+         "time_to_failsafe_s");
+    when("reacquired", m.reacquired_s, " (first HOVER after TARGET_LOST)");
+    add("lost_lateral_max", m.lost_lateral_max_m, 100.0, "cm (while lost or in failsafe)");
+    when("first_handback", m.first_handback_s);
+    when("trainer_released", m.trainer_released_s);
   }
   std::snprintf(line, sizeof line, "final_mode             %s\n", flight::to_string(m.final_mode));
   out += line;
+  when("touchdown_t", r.touchdown_t_s);
   if (r.touchdown_t_s >= 0.0) {
-    add("touchdown_t", r.touchdown_t_s, "s");
-    add("touchdown_offset", lateral(r.touchdown_p) * 100.0, "cm");
-    add("touchdown_speed", r.touchdown_speed_m_s, "m/s relative to the deck");
+    add("touchdown_offset", lateral(r.touchdown_p), 100.0, "cm", "touchdown_offset_m");
+    add("touchdown_speed", r.touchdown_speed_m_s, 1.0, "m/s relative to the deck",
+        "touchdown_speed_m_s");
+    add("touchdown_tilt", rad_to_deg(r.touchdown_tilt_rad), 1.0, "deg from the deck's normal",
+        "touchdown_tilt_deg");
     add("touchdown_deck_tilt",
         rad_to_deg(std::max(std::abs(r.touchdown_deck_att.roll_rad),
                             std::abs(r.touchdown_deck_att.pitch_rad))),
-        "deg");
+        1.0, "deg");
   }
   std::snprintf(line, sizeof line, "frames                 %llu (poses %llu)\n",
                 static_cast<unsigned long long>(r.counters.frames),
@@ -144,12 +180,12 @@ std::string records_csv(const SimResult& r) {
       "t_s,x_m,y_m,z_m,roll_rad,pitch_rad,yaw_rad,vx_m_s,vy_m_s,vz_m_s,x_est_m,y_est_m,z_est_m,"
       "roll_est_rad,pitch_est_rad,yaw_est_rad,nav_status,mode,command_valid,trainer_active,"
       "collective,roll_stick,pitch_stick,yaw_stick,deck_heave_m,deck_roll_rad,deck_pitch_rad,"
-      "x_level_m,y_level_m,z_level_m\n";
+      "x_level_m,y_level_m,z_level_m,on_ground\n";
   char line[512];
   for (const SimRecord& q : r.records) {
     std::snprintf(line, sizeof line,
                   "%.3f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,"
-                  "%u,%s,%d,%d,%.5f,%.5f,%.5f,%.5f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f\n",
+                  "%u,%s,%d,%d,%.5f,%.5f,%.5f,%.5f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%d\n",
                   q.t_s, q.p_true.x(), q.p_true.y(), q.p_true.z(), q.att_true.roll_rad,
                   q.att_true.pitch_rad, q.att_true.yaw_rad, q.v_true.x(), q.v_true.y(),
                   q.v_true.z(), q.p_est.x(), q.p_est.y(), q.p_est.z(), q.att_est.roll_rad,
@@ -157,7 +193,7 @@ std::string records_csv(const SimResult& r) {
                   flight::to_string(q.mode), q.command_valid ? 1 : 0, q.trainer_active ? 1 : 0,
                   q.sticks.collective, q.sticks.roll, q.sticks.pitch, q.sticks.yaw, q.deck_heave_m,
                   q.deck_att.roll_rad, q.deck_att.pitch_rad, q.p_level.x(), q.p_level.y(),
-                  q.p_level.z());
+                  q.p_level.z(), q.on_ground ? 1 : 0);
     out += line;
   }
   return out;

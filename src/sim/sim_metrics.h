@@ -4,12 +4,17 @@
 // SimResult; reentrant.
 #include <string>
 
+#include "sim/goals.h"
 #include "sim/sim_loop.h"
 
 namespace deckhand::sim {
 
+// Times of things that did not happen are < 0 here ("never" in the text, null in JSON).
 struct SimMetrics {
-  double from_s = 0.0, to_s = 0.0;  // window of the hover figures
+  // Window of the hover figures: [from_s, to_s] while airborne (up to the first touchdown; the
+  // seconds resting on the deck after a landing are not hovering). to_s < from_s: empty.
+  double from_s = 0.0, to_s = 0.0;
+  std::size_t samples = 0;  // flight-core cycles in the window
   // Truth, in the level frame at the deck centre (= the deck frame on a still, level deck).
   double lateral_rms_m = 0.0;  // from the deck centre's vertical
   double lateral_max_m = 0.0;
@@ -32,8 +37,9 @@ struct SimMetrics {
 };
 
 SimMetrics compute_metrics(const SimResult& r, double from_s, double hover_height_m);
-// Lines of "name value" for the terminal.
-std::string format_metrics(const SimMetrics& m, const SimResult& r);
+// Lines of "name value unit" for the terminal; "never" for what did not happen, and the goal
+// beside each figure the scenario's [goals] states.
+std::string format_metrics(const SimMetrics& m, const SimResult& r, const Goals* goals = nullptr);
 // One row per flight-core cycle: truth, estimate, mode, sticks, deck.
 std::string records_csv(const SimResult& r);
 

@@ -17,3 +17,9 @@ deckhand_add_test(NAME test_sim_scenarios SOURCES test_sim_scenarios.cpp LIBS de
 # The moving deck on H-1: hover over the pitching deck, landing in a predicted lull.
 deckhand_add_test(NAME test_sim_deck SOURCES test_sim_deck.cpp LIBS deckhand_sim
   LABELS unit slow TIMEOUT 900)
+# Campaigns (issue 20): gusts, dispersion draws, percentiles, goals, the summary's formats.
+deckhand_add_test(NAME test_campaign SOURCES test_campaign.cpp LIBS deckhand_sim)
+# `deckhand sim --runs`: a 4-run campaign on 1 and 2 jobs gives byte-identical summaries and
+# CSVs; bad option combinations are refused before the work.
+deckhand_add_cli_test(NAME campaign_cli SCRIPT campaign_cli.cmake DIR campaign_cli
+                      LABELS integration slow TIMEOUT 600)
