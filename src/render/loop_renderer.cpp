@@ -210,6 +210,57 @@ struct TileRuling {
     }
     return t;
   }
+
+  // sin and cos of 2πr as polynomials (the reduction and the quadrant folding are selects), so
+  // that a row of them vectorises. Error < 4e-8.
+  static void sincos_2pi(double r, double& s, double& c) noexcept {
+    double t = static_cast<double>(static_cast<int>(r + 0.5));
+    t = t > r + 0.5 ? t - 1.0 : t;
+    const double z0 = 2.0 * (r - t);  // [−1, 1)
+    const bool fold = z0 > 0.5 || z0 < -0.5;
+    const double z = fold ? (z0 > 0.0 ? 1.0 : -1.0) - z0 : z0;  // [−1/2, 1/2]
+    const double x = kPi * z, x2 = x * x;
+    s = x * (1.0 + x2 * (-1.0 / 6 +
+                         x2 * (1.0 / 120 +
+                               x2 * (-1.0 / 5040 + x2 * (1.0 / 362880 + x2 * (-1.0 / 39916800))))));
+    const double cz =
+        1.0 + x2 * (-0.5 + x2 * (1.0 / 24 +
+                                 x2 * (-1.0 / 720 + x2 * (1.0 / 40320 + x2 * (-1.0 / 3628800 +
+                                                                              x2 / 479001600.0)))));
+    c = fold ? -cz : cz;
+  }
+
+  // `scale` × the transmission of n pixels whose phases run linearly from (u0, phi0) to
+  // (u1, phi1) over kT pixels, starting at pixel i0; four at a time.
+  void row(double u0, double u1, double phi0, double phi1, int i0, int n, float scale,
+           float* __restrict out) const noexcept {
+    double t[kT];
+    for (int i = 0; i < n; ++i) {
+      const double f = static_cast<double>(i0 + i) * (1.0 / kT);
+      const double phi = phi0 + f * (phi1 - phi0), u = u0 + f * (u1 - u0);
+      double rp = static_cast<double>(static_cast<int>(phi + 0.5 + 64.0)) - 64.0;
+      rp = rp > phi + 0.5 ? rp - 1.0 : rp;
+      const double pw = phi - rp;
+      const double w = 0.5 - std::fabs(pw);
+      double s_t = 0, c_t = 0, s_w = 0, c_w = 0;
+      sincos_2pi(u + 0.5 * pw, s_t, c_t);
+      sincos_2pi(0.5 * w, s_w, c_w);
+      double cos_n1 = 1.0, cos_n = c_t, sw_n1 = 0.0, sw_n = s_w, acc = w;
+      for (int h = 1; h <= n_max; ++h) {
+        acc += weight[h] * sw_n * cos_n;
+        const double cos_next = 2.0 * c_t * cos_n - cos_n1;
+        cos_n1 = cos_n;
+        cos_n = cos_next;
+        const double sw_next = 2.0 * c_w * sw_n - sw_n1;
+        sw_n1 = sw_n;
+        sw_n = sw_next;
+      }
+      t[i] = w > 0.0 ? acc : 0.0;
+    }
+    for (int i = 0; i < n; ++i) {
+      out[i] = scale * static_cast<float>(t[i]);
+    }
+  }
 };
 
 // H-1: the H as three rectangles (uprights and crossbar, disjoint: their blurred indicators
@@ -244,6 +295,10 @@ struct HScene {
   int region_layer(int region) const noexcept { return region == HShader::kPaint ? 0 : 1; }
   Rgb interior_pixel(int, const PlaneHit&, const TileBlur&, const Prep&) const noexcept {
     return {};
+  }
+  bool interior_row(int, const PlaneHit&, const PlaneHit&, int, int, const TileBlur&, const Prep&,
+                    float*) const noexcept {
+    return false;
   }
   void prepare(const PlaneHit& c, double rho, const TileBlur& b, Prep& p) const noexcept {
     const double reach = kReachSigma * std::sqrt(b.cov.xx + b.cov.yy);
@@ -352,6 +407,37 @@ struct MoireScene {
     }
   }
 
+  // The carrier's and the fringe's phase (periods) of window w at a hit (window_radiance's).
+  void phases(const MoireShader::Window& w, const PlaneHit& h, double& u,
+              double& phi) const noexcept {
+    const double dperp2 = h.dx * h.dx + h.dy * h.dy;
+    const double denom = std::sqrt(s->n2 * h.dz * h.dz + s->n2m1 * dperp2);
+    const double ds = w.axis == 0 ? h.dx : h.dy;
+    const double pos = w.axis == 0 ? h.x : h.y;
+    phi = (s->gap * ds / denom - w.delta) * w.inv_lambda;
+    u = (pos - w.s0) * w.inv_lambda;
+  }
+
+  // A row of a block inside a window: the phases at the tile row's two ends, linear between
+  // (the refraction's phase bends over the window, not over 16 pixels).
+  bool interior_row(int region, const PlaneHit& left, const PlaneHit& right, int i0, int n,
+                    const TileBlur&, const Prep& p, float* out) const noexcept {
+    if (region < MoireShader::kWindow) {
+      return false;
+    }
+    for (int k = 0; k < p.window_count; ++k) {
+      if (p.windows[k] == region - MoireShader::kWindow && !p.ruling[k].exact) {
+        const MoireShader::Window& w = s->windows[static_cast<std::size_t>(p.windows[k])];
+        double u0 = 0, u1 = 0, phi0 = 0, phi1 = 0;
+        phases(w, left, u0, phi0);
+        phases(w, right, u1, phi1);
+        p.ruling[k].row(u0, u1, phi0, phi1, i0, n, static_cast<float>(s->backlight), out);
+        return true;
+      }
+    }
+    return false;
+  }
+
   // The window's radiance at a pixel (MoireShader::window_radiance with the tile's ruling).
   float window(int slot, const PlaneHit& h, const TileBlur& b, const Prep& p) const noexcept {
     const MoireShader::Window& w = s->windows[static_cast<std::size_t>(p.windows[slot])];
@@ -458,8 +544,9 @@ struct LoopRenderer::Impl {
   NormalCdf cdf;
   SinTable sin_table;
   const std::vector<float>& noise = noise_table();
-  double sigma_eff2;  // pixel aperture and PSF, px²
-  bool linear_curve;  // γ = 1: the sensor's curve is computed, not looked up
+  double sigma_eff2;              // pixel aperture and PSF, px²
+  bool linear_curve;              // γ = 1: the sensor's curve is computed, not looked up
+  float read2 = 0, shot_dn2 = 0;  // read noise², shot noise² per unit of full scale [DN²]
   struct Node {
     PlaneHit h;
     double mx, my;  // the plane point's sweep over the exposure (motion)
@@ -499,10 +586,15 @@ struct LoopRenderer::Impl {
       }
     }
     nodes.resize(node_rays.size());
+    LX = NX * kLayerPerTile + 1;
+    LY = NY * kLayerPerTile + 1;
+    layer_grid.resize(static_cast<std::size_t>(LX) * LY * kMaxLayers * kLayerValues);
     lin.resize(static_cast<std::size_t>(C) * kT * kT);
     const double psf = cam.sensor.psf_sigma_px;
     sigma_eff2 = psf * psf + 1.0 / 12.0;
     linear_curve = cam.sensor.gamma == 1.0;
+    read2 = static_cast<float>(cam.sensor.read_noise_dn * cam.sensor.read_noise_dn);
+    shot_dn2 = static_cast<float>(255.0 * 255.0 / cam.sensor.full_well_e);
   }
 
   void check(const RenderRequest& req) const {
@@ -635,6 +727,7 @@ struct LoopRenderer::Impl {
   // ~0.01 px of the exact hit for the reference cameras, tests/unit/render/test_loop_renderer).
   struct TileMap {
     const Node* q[4];
+    bool valid() const noexcept { return q[0]->valid && q[1]->valid && q[2]->valid && q[3]->valid; }
     // Row j's left and right ends, then along the row.
     void row(int j, PlaneHit& left, PlaneHit& right) const noexcept {
       const double fb = static_cast<double>(j) / kT;
@@ -662,179 +755,283 @@ struct LoopRenderer::Impl {
     }
   };
 
-  // The smooth layers on a grid of `step` pixels (1, 2 or 4) across the tile, and per pixel
-  // by bilinear interpolation, a row at a time.
-  struct LayerGrid {
-    static constexpr int kMaxN = kT + 1;
-    int shift = 0, n = kT;
-    float g[kMaxLayers][kMaxN * kMaxN];
-    float row[kMaxLayers][kMaxN];
-    template <class Scene>
-    __attribute__((noinline)) void build(const Scene& sc, const TileMap& m, unsigned mask,
-                                         int step) noexcept {
-      shift = step == 4 ? 2 : (step == 2 ? 1 : 0);
-      n = kT >> shift;
-      PlaneHit l{}, r{}, h{};
-      float v[kMaxLayers] = {0, 0};
-      for (int gj = 0; gj <= n; ++gj) {
-        m.row(gj << shift, l, r);
-        for (int gi = 0; gi <= n; ++gi) {
-          TileMap::at(l, r, gi << shift, false, h);
-          sc.layers_at(h.x, h.y, mask, v);
+  // The smooth layers (the textured surfaces) are evaluated once per frame on a grid of
+  // kLayerStep pixels and interpolated bilinearly: texture detail finer than that (8 px: 2 cm on
+  // H-1's deck from 2.5 m, 5 mm from 0.6 m) is smoothed away. The texture's finest octave has
+  // 1 cm cells and a fifth of its amplitude (±3.5 DN on H-1's deck, under the read noise). Each
+  // grid point keeps the layer's radiance and, through the sensor's curve at this frame's gain,
+  // its DN and noise σ: a tile inside one surface is interpolated and encoded in DN directly.
+  static constexpr int kLayerStep = 8;
+  static constexpr int kLayerPerTile = kT / kLayerStep;
+  static constexpr int kLayerValues = 3;  // radiance, DN, σ
+  int LX = 0, LY = 0;                     // layer grid points per row, per column
+  std::vector<float> layer_grid;          // LX × LY × kMaxLayers × kLayerValues
+
+  template <class Scene>
+  void build_layers(const Scene& sc, double gain) {
+    PlaneHit l{}, r{}, h{};
+    for (int gj = 0; gj < LY; ++gj) {
+      for (int gi = 0; gi < LX; ++gi) {
+        float* out =
+            &layer_grid[(static_cast<std::size_t>(gj) * LX + gi) * kMaxLayers * kLayerValues];
+        float v[kMaxLayers] = {0, 0};
+        // From a tile that has the point on its border or inside and reaches the plane.
+        for (int cand = 0; cand < 4; ++cand) {
+          const int tx = std::min(gi / kLayerPerTile, NX - 1) - (cand & 1);
+          const int ty = std::min(gj / kLayerPerTile, NY - 1) - (cand >> 1);
+          if (tx < 0 || ty < 0) {
+            continue;
+          }
+          const TileMap m = tile_map(tx, ty);
+          const int i = gi * kLayerStep - tx * kT, j = gj * kLayerStep - ty * kT;
+          if (!m.valid() || i < 0 || i > kT || j < 0 || j > kT) {
+            continue;
+          }
+          m.row(j, l, r);
+          TileMap::at(l, r, i, false, h);
+          sc.layers_at(h.x, h.y, 3u, v);
+          break;
+        }
+        for (int k = 0; k < kMaxLayers; ++k) {
+          std::uint32_t clip = 0;
+          out[k * kLayerValues] = v[k];
+          to_dn(&v[k], 1, gain, &out[k * kLayerValues + 1], &out[k * kLayerValues + 2], clip);
+        }
+      }
+    }
+  }
+
+  TileMap tile_map(int tx, int ty) const noexcept {
+    const std::size_t n00 = static_cast<std::size_t>(ty) * (NX + 1) + static_cast<std::size_t>(tx);
+    return TileMap{{&nodes[n00], &nodes[n00 + 1], &nodes[n00 + NX + 1], &nodes[n00 + NX + 2]}};
+  }
+
+  // One tile's rows of a layer value, interpolated from the frame's layer grid.
+  struct LayerRows {
+    static constexpr int kN = kLayerPerTile + 1;
+    float g[kMaxLayers][kLayerValues][kN * kN];
+    void load(const std::vector<float>& grid, int lx, int tx, int ty) noexcept {
+      for (int gj = 0; gj < kN; ++gj) {
+        for (int gi = 0; gi < kN; ++gi) {
+          const float* v = &grid[(static_cast<std::size_t>(ty * kLayerPerTile + gj) * lx +
+                                  static_cast<std::size_t>(tx * kLayerPerTile + gi)) *
+                                 kMaxLayers * kLayerValues];
           for (int k = 0; k < kMaxLayers; ++k) {
-            g[k][gj * kMaxN + gi] = v[k];
+            for (int q = 0; q < kLayerValues; ++q) {
+              g[k][q][gj * kN + gi] = v[k * kLayerValues + q];
+            }
           }
         }
       }
     }
-    // Row j of `layer`, tw pixels, into out.
-    __attribute__((noinline)) void expand(int j, int layer, int tw,
-                                          float* __restrict out) noexcept {
-      const int gj = j >> shift;
-      const int step = 1 << shift;
-      const float t = static_cast<float>(j - (gj << shift)) / static_cast<float>(step);
-      const float* a = &g[layer][gj * kMaxN];
-      const float* b = gj < n ? a + kMaxN : a;
-      float* rw = row[layer];
-      for (int k = 0; k <= n; ++k) {
-        rw[k] = a[k] + t * (b[k] - a[k]);
+    // Row j of value `q` (0 radiance, 1 DN, 2 σ) of `layer`, pixels [i0, i0 + n), into out.
+    void expand(int j, int layer, int q, int i0, int n, float* __restrict out) const noexcept {
+      const int gj = std::min(j / kLayerStep, kN - 2);
+      const float t = static_cast<float>(j - gj * kLayerStep) * (1.0f / kLayerStep);
+      const float* v = g[layer][q];
+      float rw[kN];
+      for (int k = 0; k < kN; ++k) {
+        const float a = v[gj * kN + k], b = v[(gj + 1) * kN + k];
+        rw[k] = a + t * (b - a);
       }
-      const float inv = 1.0f / static_cast<float>(step);
-      for (int gi = 0; gi < n; ++gi) {
-        const float r0 = rw[gi], d = rw[gi + 1] - rw[gi];
-        for (int k = 0; k < step; ++k) {
-          const int i = (gi << shift) + k;
-          if (i < tw) {
-            out[i] = r0 + static_cast<float>(k) * inv * d;
+      if (i0 == 0 && n == kT) {
+        for (int gi = 0; gi < kN - 1; ++gi) {
+          const float a = rw[gi], d = rw[gi + 1] - rw[gi];
+          for (int k = 0; k < kLayerStep; ++k) {
+            out[gi * kLayerStep + k] = a + static_cast<float>(k) * (1.0f / kLayerStep) * d;
           }
         }
+        return;
+      }
+      for (int i = 0; i < n; ++i) {
+        const int x = i0 + i;
+        const int gi = std::min(x / kLayerStep, kN - 2);
+        const float f = static_cast<float>(x - gi * kLayerStep) * (1.0f / kLayerStep);
+        out[i] = rw[gi] + f * (rw[gi + 1] - rw[gi]);
       }
     }
   };
 
-  // Grid step for the layers: at most 2.5 texels (12.5 mm) between grid points. The texture's
-  // finest octave has 2-texel cells and a fifth of its amplitude (±3.5 DN on H-1's deck, under
-  // the read noise); everything coarser is sampled several times per cell.
-  static int grid_step(double px_m) noexcept {
-    constexpr double kMaxSpacingM = 2.5 * TextureTile::kTexelM;
-    if (4.0 * px_m <= kMaxSpacingM) {
-      return 4;
+  struct TileSetup {
+    TileBlur blur;
+    double mx = 0, my = 0;  // the exposure's sweep, plane
+  };
+
+  TileSetup setup_tile(const TileMap& m) const noexcept {
+    TileSetup t;
+    TileBlur& b = t.blur;
+    b.eu[0] = (m.q[1]->h.x - m.q[0]->h.x) / kT;
+    b.eu[1] = (m.q[1]->h.y - m.q[0]->h.y) / kT;
+    b.ev[0] = (m.q[2]->h.x - m.q[0]->h.x) / kT;
+    b.ev[1] = (m.q[2]->h.y - m.q[0]->h.y) / kT;
+    t.mx = 0.25 * (m.q[0]->mx + m.q[1]->mx + m.q[2]->mx + m.q[3]->mx);
+    t.my = 0.25 * (m.q[0]->my + m.q[1]->my + m.q[2]->my + m.q[3]->my);
+    b.cov.xx = sigma_eff2 * (b.eu[0] * b.eu[0] + b.ev[0] * b.ev[0]) + t.mx * t.mx / 12.0;
+    b.cov.xy = sigma_eff2 * (b.eu[0] * b.eu[1] + b.ev[0] * b.ev[1]) + t.mx * t.my / 12.0;
+    b.cov.yy = sigma_eff2 * (b.eu[1] * b.eu[1] + b.ev[1] * b.ev[1]) + t.my * t.my / 12.0;
+    b.isx = 1.0 / std::sqrt(b.cov.xx);
+    b.isy = 1.0 / std::sqrt(b.cov.yy);
+    return t;
+  }
+
+  // The centre and reach (plane) of pixels [i0, i1] × [j0, j1] of a tile: the farthest corner,
+  // the blur's reach and half the exposure's sweep.
+  static void block_reach(const TileMap& m, const TileSetup& t, int i0, int i1, int j0, int j1,
+                          PlaneHit& c, double& rho) noexcept {
+    PlaneHit l{}, r{}, p[4];
+    m.row(j0, l, r);
+    TileMap::at(l, r, i0, false, p[0]);
+    TileMap::at(l, r, i1, false, p[1]);
+    m.row(j1, l, r);
+    TileMap::at(l, r, i0, false, p[2]);
+    TileMap::at(l, r, i1, false, p[3]);
+    c = PlaneHit{};
+    c.x = 0.25 * (p[0].x + p[1].x + p[2].x + p[3].x);
+    c.y = 0.25 * (p[0].y + p[1].y + p[2].y + p[3].y);
+    double d2 = 0.0;
+    for (const PlaneHit& q : p) {
+      d2 = std::max(d2, (q.x - c.x) * (q.x - c.x) + (q.y - c.y) * (q.y - c.y));
     }
-    return 2.0 * px_m <= kMaxSpacingM ? 2 : 1;
+    const Cov2& v = t.blur.cov;
+    rho = std::sqrt(d2) + kReachSigma * std::sqrt(v.xx + v.yy) +
+          0.5 * std::sqrt(t.mx * t.mx + t.my * t.my);
   }
 
   template <class Scene>
   void render_tiles(const Scene& sc, const FrameGeometry& g, double gain, bool noisy,
                     Xoshiro256& rng, std::span<std::uint8_t> out, std::uint32_t& clipped) {
     interior_tiles = 0;
-    LayerGrid grid;
-    const std::size_t plane = static_cast<std::size_t>(kT) * kT;
+    build_layers(sc, gain);
+    LayerRows grid;
+    constexpr int kHalf = kT / 2;
     for (int ty = 0; ty < NY; ++ty) {
       for (int tx = 0; tx < NX; ++tx) {
         const int x0 = tx * kT, y0 = ty * kT;
         const int tw = std::min(kT, W - x0), th = std::min(kT, H - y0);
-        const std::size_t n00 = static_cast<std::size_t>(ty) * (NX + 1) + tx;
-        TileMap m{{&nodes[n00], &nodes[n00 + 1], &nodes[n00 + NX + 1], &nodes[n00 + NX + 2]}};
+        const TileMap m = tile_map(tx, ty);
         const std::uint32_t noise_at =
-            noisy ? static_cast<std::uint32_t>(rng.next() >> 44) % (kNoiseMask - 4 * plane) : 0u;
-        if (!(m.q[0]->valid && m.q[1]->valid && m.q[2]->valid && m.q[3]->valid)) {
+            noisy ? static_cast<std::uint32_t>(rng.next() >> 44) % (kNoiseMask - 4 * kT * kT) : 0u;
+        const float* nz = noise.data() + noise_at;
+        if (!m.valid()) {
           // Near the horizon or the distortion's edge: every pixel on its own.
-          shade_exact(sc, g, x0, y0, tw, th, plane);
-          encode_tile(x0, y0, tw, th, gain, noisy, noise_at, false, out, clipped);
+          shade_exact(sc, g, x0, y0, tw, th);
+          encode_tile(x0, y0, tw, th, gain, noisy, nz, false, out, clipped);
           continue;
         }
-        TileBlur b;
-        b.eu[0] = (m.q[1]->h.x - m.q[0]->h.x) / kT;
-        b.eu[1] = (m.q[1]->h.y - m.q[0]->h.y) / kT;
-        b.ev[0] = (m.q[2]->h.x - m.q[0]->h.x) / kT;
-        b.ev[1] = (m.q[2]->h.y - m.q[0]->h.y) / kT;
-        const double mx = 0.25 * (m.q[0]->mx + m.q[1]->mx + m.q[2]->mx + m.q[3]->mx);
-        const double my = 0.25 * (m.q[0]->my + m.q[1]->my + m.q[2]->my + m.q[3]->my);
-        b.cov.xx = sigma_eff2 * (b.eu[0] * b.eu[0] + b.ev[0] * b.ev[0]) + mx * mx / 12.0;
-        b.cov.xy = sigma_eff2 * (b.eu[0] * b.eu[1] + b.ev[0] * b.ev[1]) + mx * my / 12.0;
-        b.cov.yy = sigma_eff2 * (b.eu[1] * b.eu[1] + b.ev[1] * b.ev[1]) + my * my / 12.0;
-        b.isx = 1.0 / std::sqrt(b.cov.xx);
-        b.isy = 1.0 / std::sqrt(b.cov.yy);
+        TileSetup t = setup_tile(m);
         PlaneHit c{};
-        c.x = 0.25 * (m.q[0]->h.x + m.q[1]->h.x + m.q[2]->h.x + m.q[3]->h.x);
-        c.y = 0.25 * (m.q[0]->h.y + m.q[1]->h.y + m.q[2]->h.y + m.q[3]->h.y);
         double rho = 0.0;
-        for (const Node* n : m.q) {
-          rho = std::max(
-              rho, std::sqrt((n->h.x - c.x) * (n->h.x - c.x) + (n->h.y - c.y) * (n->h.y - c.y)));
-        }
-        rho += kReachSigma * std::sqrt(b.cov.xx + b.cov.yy) + 0.5 * std::hypot(mx, my);
+        block_reach(m, t, 0, kT, 0, kT, c, rho);
         int region = -1;
         const bool inside = sc.interior(c, rho, region);
         const bool grey = sc.grey_tile(c, rho);
         // The ruling sees the exposure's sweep as a further spread along its axis.
-        const double eu0 = b.eu[0], eu1 = b.eu[1];
-        b.eu[0] = std::copysign(std::sqrt(eu0 * eu0 + mx * mx), eu0);
-        b.eu[1] = std::copysign(std::sqrt(eu1 * eu1 + my * my), eu1);
-        const double px_m =
-            std::sqrt(std::max(eu0 * eu0 + eu1 * eu1, b.ev[0] * b.ev[0] + b.ev[1] * b.ev[1]));
-        typename Scene::Prep prep;
-        sc.prepare(c, rho, b, prep);
-        const unsigned mask = sc.layers_for(inside ? region : -1);
-        if (mask != 0) {
-          grid.build(sc, m, mask, grid_step(px_m));
+        const double eu0 = t.blur.eu[0], eu1 = t.blur.eu[1];
+        t.blur.eu[0] = std::copysign(std::sqrt(eu0 * eu0 + t.mx * t.mx), eu0);
+        t.blur.eu[1] = std::copysign(std::sqrt(eu1 * eu1 + t.my * t.my), eu1);
+        grid.load(layer_grid, LX, tx, ty);
+        if (inside && sc.layer_region(region) && (grey || C == 1)) {
+          // One surface: interpolated and encoded in DN.
+          ++interior_tiles;
+          const int layer = sc.region_layer(region);
+          float dn[kT], sg[kT];
+          if (layer < 0) {
+            const Rgb k = sc.interior_pixel(region, c, t.blur, typename Scene::Prep{});
+            const float v = C == 1 ? (k.r + k.g + k.b) * (1.0f / 3.0f) : k.r;
+            to_dn(&v, 1, gain, dn, sg, clipped);
+            std::fill(dn + 1, dn + tw, dn[0]);
+            std::fill(sg + 1, sg + tw, sg[0]);
+          }
+          for (int j = 0; j < th; ++j) {
+            if (layer >= 0) {
+              grid.expand(j, layer, 1, 0, tw, dn);
+              grid.expand(j, layer, 2, 0, tw, sg);
+            }
+            grey_row(dn, sg, tw, noisy, nz + static_cast<std::size_t>(j) * 3 * kT,
+                     out_row(out, x0, y0 + j));
+          }
+          continue;
         }
-        PlaneHit l{}, r{}, h{};
+        typename Scene::Prep prep;
+        sc.prepare(c, rho, t.blur, prep);
         if (inside) {
           ++interior_tiles;
-          if (sc.layer_region(region)) {
-            // One surface: its layer, or a constant (the board).
-            const int layer = sc.region_layer(region);
-            const Rgb k = layer < 0 ? sc.interior_pixel(region, c, b, prep) : Rgb{};
-            for (int j = 0; j < th; ++j) {
-              float* row = &lin[static_cast<std::size_t>(j) * kT];
-              if (layer >= 0) {
-                grid.expand(j, layer, tw, row);
-              } else {
-                std::fill(row, row + tw, C == 1 ? (k.r + k.g + k.b) * (1.0f / 3.0f) : k.r);
-              }
-              if (C == 3 && !grey) {
-                std::copy(row, row + tw, row + plane);
-                std::copy(row, row + tw, row + 2 * plane);
-              }
-            }
-          } else {
-            for (int j = 0; j < th; ++j) {
-              m.row(j, l, r);
-              for (int i = 0; i < tw; ++i) {
-                TileMap::at(l, r, i, true, h);
-                store(sc.interior_pixel(region, h, b, prep), j * kT + i, plane, grey);
-              }
-            }
-          }
+          shade_block(sc, m, t, grid, prep, region, 0, 0, tw, th, grey);
         } else {
-          float rows[kMaxLayers][kT] = {};
-          float layer[kMaxLayers] = {0, 0};
-          for (int j = 0; j < th; ++j) {
-            m.row(j, l, r);
-            for (int k = 0; k < kMaxLayers; ++k) {
-              if ((mask & (1u << k)) != 0) {
-                grid.expand(j, k, tw, rows[k]);
-              }
-            }
-            for (int i = 0; i < tw; ++i) {
-              TileMap::at(l, r, i, true, h);
-              for (int k = 0; k < kMaxLayers; ++k) {
-                layer[k] = rows[k][i];
-              }
-              store(sc.edge_pixel(h, b, layer, prep), j * kT + i, plane, grey);
+          // An edge tile: each quarter tested again, its interior shaded as one surface.
+          for (int bj = 0; bj < th; bj += kHalf) {
+            for (int bi = 0; bi < tw; bi += kHalf) {
+              const int bw = std::min(kHalf, tw - bi), bh = std::min(kHalf, th - bj);
+              PlaneHit bc{};
+              double brho = 0.0;
+              block_reach(m, t, bi, bi + kHalf, bj, bj + kHalf, bc, brho);
+              int breg = -1;
+              const bool binside = sc.interior(bc, brho, breg);
+              shade_block(sc, m, t, grid, prep, binside ? breg : -1, bi, bj, bw, bh, grey);
             }
           }
         }
-        encode_tile(x0, y0, tw, th, gain, noisy, noise_at, grey, out, clipped);
+        encode_tile(x0, y0, tw, th, gain, noisy, nz, grey, out, clipped);
+      }
+    }
+  }
+
+  // Pixels [i0, i0 + bw) × [j0, j0 + bh) of a tile into lin: one region (≥ 0) or an edge block.
+  template <class Scene>
+  void shade_block(const Scene& sc, const TileMap& m, const TileSetup& t, const LayerRows& grid,
+                   const typename Scene::Prep& prep, int region, int i0, int j0, int bw, int bh,
+                   bool grey) noexcept {
+    const std::size_t plane = static_cast<std::size_t>(kT) * kT;
+    PlaneHit l{}, r{}, h{};
+    if (region >= 0 && sc.layer_region(region)) {
+      const int layer = sc.region_layer(region);
+      const Rgb k = layer < 0 ? sc.interior_pixel(region, h, t.blur, prep) : Rgb{};
+      float v[kT];
+      for (int j = j0; j < j0 + bh; ++j) {
+        if (layer >= 0) {
+          grid.expand(j, layer, 0, i0, bw, v);
+        }
+        for (int i = 0; i < bw; ++i) {
+          const float x = layer >= 0 ? v[i] : k.r;
+          store(Rgb{x, x, x}, j * kT + i0 + i, plane, grey);
+        }
+      }
+      return;
+    }
+    float rows[kMaxLayers][kT] = {};
+    float layer[kMaxLayers] = {0, 0};
+    for (int j = j0; j < j0 + bh; ++j) {
+      m.row(j, l, r);
+      if (region >= 0 && sc.interior_row(region, l, r, i0, bw, t.blur, prep, rows[0])) {
+        for (int i = 0; i < bw; ++i) {
+          store(Rgb{rows[0][i], rows[0][i], rows[0][i]}, j * kT + i0 + i, plane, grey);
+        }
+        continue;
+      }
+      if (region < 0) {
+        for (int k = 0; k < kMaxLayers; ++k) {
+          grid.expand(j, k, 0, i0, bw, rows[k]);
+        }
+      }
+      for (int i = 0; i < bw; ++i) {
+        TileMap::at(l, r, i0 + i, true, h);
+        const int px = j * kT + i0 + i;
+        if (region >= 0) {
+          store(sc.interior_pixel(region, h, t.blur, prep), px, plane, grey);
+        } else {
+          for (int k = 0; k < kMaxLayers; ++k) {
+            layer[k] = rows[k][i];
+          }
+          store(sc.edge_pixel(h, t.blur, layer, prep), px, plane, grey);
+        }
       }
     }
   }
 
   // A tile whose corners do not all reach the plane: each pixel's own ray and footprint.
   template <class Scene>
-  void shade_exact(const Scene& sc, const FrameGeometry& g, int x0, int y0, int tw, int th,
-                   std::size_t plane) {
+  void shade_exact(const Scene& sc, const FrameGeometry& g, int x0, int y0, int tw, int th) {
+    const std::size_t plane = static_cast<std::size_t>(kT) * kT;
     const Ray* table = rays->data();
     PlaneHit h{};
     for (int j = 0; j < th; ++j) {
@@ -878,57 +1075,47 @@ struct LoopRenderer::Impl {
     }
   }
 
-  // The full renderer's sensor chain for one tile (sensor.cpp's encode): ADC, curve, noise σ
-  // per level, 8-bit, then the pixel format. Two shortcuts that keep its statistics: a linear
-  // curve (γ = 1) is computed instead of looked up (vectorised), and a grey tile of a YUYV camera
-  // (R = G = B before noise, as everything but the lights) gets its luma and chroma noise at
-  // once — Y from the three channels' weighted noise, U and V from the pair's — instead of three
-  // noisy channels per pixel.
-  void encode_tile(int x0, int y0, int tw, int th, double gain, bool noisy, std::uint32_t offset,
-                   bool grey, std::span<std::uint8_t> out, std::uint32_t& clipped) noexcept {
-    if (C == 1 && linear_curve) {
-      encode_linear(x0, y0, tw, th, gain, noisy, offset, out, clipped);
-    } else if (grey && format == PixelFormat::kYuyv) {
-      encode_grey_yuyv(x0, y0, tw, th, gain, noisy, offset, out, clipped);
-    } else {
-      if (grey && C == 3) {
-        const std::size_t plane = static_cast<std::size_t>(kT) * kT;
-        std::copy(lin.begin(), lin.begin() + static_cast<std::ptrdiff_t>(plane),
-                  lin.begin() + static_cast<std::ptrdiff_t>(plane));
-        std::copy(lin.begin(), lin.begin() + static_cast<std::ptrdiff_t>(plane),
-                  lin.begin() + static_cast<std::ptrdiff_t>(2 * plane));
-      }
-      encode_table(x0, y0, tw, th, gain, noisy, offset, out, clipped);
-    }
+  std::uint8_t* out_row(std::span<std::uint8_t> out, int x, int y) const noexcept {
+    const std::size_t bpp = C == 1 ? 1 : (format == PixelFormat::kYuyv ? 2 : 3);
+    return out.data() + (static_cast<std::size_t>(y) * static_cast<std::size_t>(W) +
+                         static_cast<std::size_t>(x)) *
+                            bpp;
   }
 
-  __attribute__((noinline)) void encode_linear(int x0, int y0, int tw, int th, double gain,
-                                               bool noisy, std::uint32_t offset,
-                                               std::span<std::uint8_t> out,
-                                               std::uint32_t& clipped) const noexcept {
-    const float g = static_cast<float>(gain);
-    const float read2 =
-        static_cast<float>(camera.sensor.read_noise_dn * camera.sensor.read_noise_dn);
-    const float shot = static_cast<float>(255.0 * 255.0 / camera.sensor.full_well_e);
-    const float x_min = 0.5f / (SensorChain::kAdcLevels - 1);
-    const float clip_at = (SensorChain::kAdcLevels - 0.5f) / (SensorChain::kAdcLevels - 1);
-    const float noise_on = noisy ? 1.0f : 0.0f;
-    const float* nz = noise.data() + offset;
+  // ---- the sensor chain (sensor.cpp's encode), in two stages ----------------------------------
+  //
+  // 1. Linear radiance → DN before rounding and the noise σ there: the ADC (12 bits, clipped at
+  //    full scale and counted), the camera's curve. A linear curve (γ = 1) is computed, four
+  //    pixels at a time; any other is looked up in the SensorChain's tables.
+  // 2. DN and σ → the 8-bit codes of a grey pixel row with shot + read noise, in the camera's
+  //    format. A YUYV camera's grey pixels (R = G = B before noise: everything but the lights)
+  //    get their luma and chroma noise at once — Y from the three channels' weighted noise, U
+  //    and V from the pair's — instead of three noisy channels each.
+  // Coloured tiles (the lights) go through the full per-channel path (encode_colour).
+
+  void to_dn(const float* v, int n, double gain, float* __restrict dn, float* __restrict sg,
+             std::uint32_t& clipped) const noexcept {
     std::uint32_t clip = 0;
-    for (int j = 0; j < th; ++j) {
-      const float* __restrict v = &lin[static_cast<std::size_t>(j) * kT];
-      const float* __restrict n = nz + static_cast<std::size_t>(j) * kT;
-      std::uint8_t* __restrict o =
-          out.data() + static_cast<std::size_t>(y0 + j) * static_cast<std::size_t>(W) + x0;
-      // Branch-free, so that it vectorises (sqrt, conversions and clamps four at a time).
-      for (int i = 0; i < tw; ++i) {
+    if (linear_curve) {
+      const float g = static_cast<float>(gain);
+      const float clip_at = (SensorChain::kAdcLevels - 0.5f) / (SensorChain::kAdcLevels - 1);
+      const float x_min = 0.5f / (SensorChain::kAdcLevels - 1);
+      for (int i = 0; i < n; ++i) {
         const float raw = v[i] * g;
         clip += raw >= clip_at ? 1u : 0u;
         const float x = std::min(std::max(raw, 0.0f), 1.0f);
-        const float var = read2 + shot * std::max(x, x_min);
-        const float dn = 255.0f * x + noise_on * std::sqrt(var) * n[i];
-        const int q = static_cast<int>(dn + 256.5f) - 256;
-        o[i] = static_cast<std::uint8_t>(std::min(std::max(q, 0), 255));
+        dn[i] = 255.0f * x;
+        sg[i] = std::sqrt(read2 + shot_dn2 * std::max(x, x_min));
+      }
+    } else {
+      const float scale =
+          static_cast<float>(gain) * static_cast<float>(SensorChain::kAdcLevels - 1);
+      const float* enc = sensor.dn_of_level();
+      const float* sig = sensor.sigma_of_level();
+      for (int i = 0; i < n; ++i) {
+        const int level = adc_level(v[i], scale, clip);
+        dn[i] = enc[level];
+        sg[i] = sig[level];
       }
     }
     clipped += clip;
@@ -942,69 +1129,86 @@ struct LoopRenderer::Impl {
     return clip ? SensorChain::kAdcLevels - 1 : static_cast<int>(level_f);
   }
 
-  __attribute__((noinline)) void encode_grey_yuyv(int x0, int y0, int tw, int th, double gain,
-                                                  bool noisy, std::uint32_t offset,
-                                                  std::span<std::uint8_t> out,
-                                                  std::uint32_t& clipped) const noexcept {
-    const float scale = static_cast<float>(gain) * static_cast<float>(SensorChain::kAdcLevels - 1);
-    const float* enc = sensor.dn_of_level();
-    const float* sig = sensor.sigma_of_level();
-    const float* nz = noise.data() + offset;
+  // One row of grey pixels; `nz` holds 3·kT samples for it.
+  void grey_row(const float* __restrict dn, const float* __restrict sg, int tw, bool noisy,
+                const float* __restrict nz, std::uint8_t* __restrict o) const noexcept {
+    const float on = noisy ? 1.0f : 0.0f;
+    if (C == 1 && tw == kT) {
+      for (int i = 0; i < kT; ++i) {
+        const int q = static_cast<int>(dn[i] + on * sg[i] * nz[i] + 256.5f) - 256;
+        o[i] = static_cast<std::uint8_t>(std::min(std::max(q, 0), 255));
+      }
+      return;
+    }
+    if (C == 1 || format == PixelFormat::kRgb24) {
+      for (int c = 0; c < C; ++c) {
+        std::uint8_t codes[kT];
+        const float* n = nz + c * kT;
+        for (int i = 0; i < tw; ++i) {
+          // Round half up and clamp to 0..255 (the +256 keeps the truncation a floor).
+          const int q = static_cast<int>(dn[i] + on * sg[i] * n[i] + 256.5f) - 256;
+          codes[i] = static_cast<std::uint8_t>(std::min(std::max(q, 0), 255));
+        }
+        for (int i = 0; i < tw; ++i) {
+          o[i * C + c] = codes[i];
+        }
+      }
+      return;
+    }
     // BT.601 weights on three independent channel noises: luma 66, 129, 25 → √21622; a pair's
     // chroma −38, −74, 112 → √19464 and 112, −94, −18 → √21704 per unit σ of each pixel.
-    const float ky = noisy ? 147.0442f : 0.0f, ku = noisy ? 139.5134f : 0.0f,
-                kv = noisy ? 147.3228f : 0.0f;
-    for (int j = 0; j < th; ++j) {
-      const float* v = &lin[static_cast<std::size_t>(j) * kT];
-      const float* __restrict ny = nz + static_cast<std::size_t>(j) * kT * 2;  // luma
-      const float* __restrict nc = ny + kT;                                    // chroma
-      std::uint8_t* o = out.data() + (static_cast<std::size_t>(y0 + j) * W + x0) * 2;
-      // The table lookups first (scalar), then the arithmetic, which vectorises.
-      float dn[kT], sg[kT];
-      for (int i = 0; i < tw; ++i) {
-        const int level = adc_level(v[i], scale, clipped);
-        dn[i] = enc[level];
-        sg[i] = sig[level];
-      }
-      std::uint8_t yc[kT], uv[kT];
-      // floor(q / 256) as a truncation of a positive number (the offset is taken off after).
-      for (int i = 0; i < tw; ++i) {
-        const int y = static_cast<int>((220.0f * dn[i] + ky * sg[i] * ny[i] + (128.0f + 65536.0f)) *
-                                       (1.0f / 256.0f)) -
-                      240;
-        yc[i] = static_cast<std::uint8_t>(std::min(std::max(y, 16), 235));
-      }
-      for (int i = 0; i + 1 < tw; i += 2) {
-        const float pair = std::sqrt(sg[i] * sg[i] + sg[i + 1] * sg[i + 1]);
-        // floor((q + 256) / 512) + 128, the 128 from the offset (65536 / 512).
-        const int u = static_cast<int>((ku * pair * nc[i] + (256.0f + 65536.0f)) * (1.0f / 512.0f));
-        const int w =
-            static_cast<int>((kv * pair * nc[i + 1] + (256.0f + 65536.0f)) * (1.0f / 512.0f));
-        uv[i] = static_cast<std::uint8_t>(std::min(std::max(u, 16), 240));
-        uv[i + 1] = static_cast<std::uint8_t>(std::min(std::max(w, 16), 240));
-      }
-      for (int i = 0; i < tw; ++i) {
-        o[2 * i] = yc[i];
-        o[2 * i + 1] = uv[i];
-      }
+    const float ky = 147.0442f * on, ku = 139.5134f * on, kv = 147.3228f * on;
+    const float* ny = nz;
+    const float* nc = nz + kT;
+    std::uint8_t yc[kT], uv[kT];
+    // floor(q / 256) as a truncation of a positive number (the offset is taken off after).
+    for (int i = 0; i < tw; ++i) {
+      const int y = static_cast<int>((220.0f * dn[i] + ky * sg[i] * ny[i] + (128.0f + 65536.0f)) *
+                                     (1.0f / 256.0f)) -
+                    240;
+      yc[i] = static_cast<std::uint8_t>(std::min(std::max(y, 16), 235));
+    }
+    for (int i = 0; i + 1 < tw; i += 2) {
+      const float pair = std::sqrt(sg[i] * sg[i] + sg[i + 1] * sg[i + 1]);
+      // floor((q + 256) / 512) + 128, the 128 from the offset (65536 / 512).
+      const int u = static_cast<int>((ku * pair * nc[i] + (256.0f + 65536.0f)) * (1.0f / 512.0f));
+      const int w =
+          static_cast<int>((kv * pair * nc[i + 1] + (256.0f + 65536.0f)) * (1.0f / 512.0f));
+      uv[i] = static_cast<std::uint8_t>(std::min(std::max(u, 16), 240));
+      uv[i + 1] = static_cast<std::uint8_t>(std::min(std::max(w, 16), 240));
+    }
+    for (int i = 0; i < tw; ++i) {
+      o[2 * i] = yc[i];
+      o[2 * i + 1] = uv[i];
     }
   }
 
-  __attribute__((noinline)) void encode_table(int x0, int y0, int tw, int th, double gain,
-                                              bool noisy, std::uint32_t offset,
-                                              std::span<std::uint8_t> out,
-                                              std::uint32_t& clipped) const noexcept {
+  void encode_tile(int x0, int y0, int tw, int th, double gain, bool noisy, const float* nz,
+                   bool grey, std::span<std::uint8_t> out, std::uint32_t& clipped) noexcept {
+    if (grey || C == 1) {
+      float dn[kT], sg[kT];
+      for (int j = 0; j < th; ++j) {
+        to_dn(&lin[static_cast<std::size_t>(j) * kT], tw, gain, dn, sg, clipped);
+        grey_row(dn, sg, tw, noisy, nz + static_cast<std::size_t>(j) * 3 * kT,
+                 out_row(out, x0, y0 + j));
+      }
+      return;
+    }
+    encode_colour(x0, y0, tw, th, gain, noisy, nz, out, clipped);
+  }
+
+  // Three channels per pixel with their own noise, then the format (sensor.cpp's encode).
+  void encode_colour(int x0, int y0, int tw, int th, double gain, bool noisy, const float* nz,
+                     std::span<std::uint8_t> out, std::uint32_t& clipped) const noexcept {
     const float scale = static_cast<float>(gain) * static_cast<float>(SensorChain::kAdcLevels - 1);
     const float* enc = sensor.dn_of_level();
     const float* sig = sensor.sigma_of_level();
-    const float* nz = noise.data() + offset;
     const std::size_t plane = static_cast<std::size_t>(kT) * kT;
     std::size_t idx = 0;
     std::uint8_t codes[3 * kT];
     for (int j = 0; j < th; ++j) {
-      const std::size_t row = static_cast<std::size_t>(y0 + j) * static_cast<std::size_t>(W);
       for (int i = 0; i < tw; ++i) {
-        for (int c = 0; c < C; ++c) {
+        for (int c = 0; c < 3; ++c) {
           const float v = lin[static_cast<std::size_t>(c) * plane +
                               static_cast<std::size_t>(j) * kT + static_cast<std::size_t>(i)];
           const int level = adc_level(v, scale, clipped);
@@ -1014,15 +1218,13 @@ struct LoopRenderer::Impl {
           }
           int q = static_cast<int>(dn + 256.5f) - 256;
           q = q < 0 ? 0 : (q > 255 ? 255 : q);
-          codes[i * C + c] = static_cast<std::uint8_t>(q);
+          codes[i * 3 + c] = static_cast<std::uint8_t>(q);
         }
       }
-      if (C == 1) {
-        std::copy(codes, codes + tw, out.begin() + static_cast<std::ptrdiff_t>(row + x0));
-      } else if (format == PixelFormat::kRgb24) {
-        std::copy(codes, codes + 3 * tw, out.begin() + static_cast<std::ptrdiff_t>((row + x0) * 3));
+      std::uint8_t* o = out_row(out, x0, y0 + j);
+      if (format == PixelFormat::kRgb24) {
+        std::copy(codes, codes + 3 * tw, o);
       } else {
-        std::uint8_t* o = out.data() + (row + static_cast<std::size_t>(x0)) * 2;
         for (int x = 0; x + 1 < tw; x += 2) {
           const std::uint8_t* p = &codes[x * 3];
           const int r2 = p[0] + p[3], g2 = p[1] + p[4], b2 = p[2] + p[5];
