@@ -44,6 +44,11 @@ struct ControlConfig {
   // would answer with a standing error of g·offset/K (≈ 5 cm at 0.35°).
   double xy_ki_per_s3 = 0.0;
   double xy_integral_limit_m_s2 = 0.5;
+  // Feed the air's force forward (control/disturbance_observer.h): the accelerometer's body x/y
+  // specific force is drag, cancelled as it comes instead of after it has moved the vehicle.
+  bool xy_drag_feedforward = false;
+  double xy_drag_cutoff_hz = 2.0;   // its low-pass
+  double xy_drag_limit_m_s2 = 2.0;  // the most it answers
   // ... and (rate mode) lead from attitude error [rad] to body rate [rad/s].
   LeadGains attitude{8.0, 15.0, 60.0};
 
@@ -106,6 +111,9 @@ inline ControlConfig read_control_config(TableReader& t) {
     c.xy_ki_per_s3 = xy->number_or("ki_per_s3", c.xy_ki_per_s3, 0.0, 100.0);
     c.xy_integral_limit_m_s2 =
         xy->number_or("integral_limit_m_s2", c.xy_integral_limit_m_s2, 0.0, 5.0);
+    c.xy_drag_feedforward = xy->boolean_or("drag_feedforward", c.xy_drag_feedforward);
+    c.xy_drag_cutoff_hz = xy->number_or("drag_cutoff_hz", c.xy_drag_cutoff_hz, 0.05, 50.0);
+    c.xy_drag_limit_m_s2 = xy->number_or("drag_limit_m_s2", c.xy_drag_limit_m_s2, 0.0, 10.0);
     c.position = detail::read_lead(*xy, c.position, "gain_per_s2");
   }
   if (auto at = t.optional_table("attitude")) {

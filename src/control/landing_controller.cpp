@@ -52,7 +52,6 @@ StickCommand LandingController::step(const est::NavState& nav, const Setpoint& s
   double roll_ref = 0.0, pitch_ref = 0.0;
   if (sp.hold_position) {
     const double ex = sp.p_T(0) - nav.p_TB(0), ey = sp.p_T(1) - nav.p_TB(1);
-    const double ex_h = cy * ex + sy * ey, ey_h = -sy * ex + cy * ey;
     if (c.xy_ki_per_s3 > 0.0) {
       xy_integral_T_ += c.xy_ki_per_s3 / c.loop_rate_hz * Vec2(ex, ey);
       const double n = xy_integral_T_.norm();
@@ -61,8 +60,14 @@ StickCommand LandingController::step(const est::NavState& nav, const Setpoint& s
       }
     }
     const Vec2& i_T = xy_integral_T_;  // frozen while the position is not held
-    const double ax = lead_x_.step(ex_h) + cy * i_T.x() + sy * i_T.y();
-    const double ay = lead_y_.step(ey_h) - sy * i_T.x() + cy * i_T.y();
+    // The leads filter the error in the target's axes, where the position dynamics are; the
+    // command is turned into the heading frame after. (Filtered in the heading frame, a yaw
+    // turn during the approach rotates the leads' memory with it: a 90° turn at the yaw rate
+    // limit threw the lateral loop into a 40 cm overshoot.)
+    const double ax_T = lead_x_.step(ex) + i_T.x() + sp.accel_ff_T.x();
+    const double ay_T = lead_y_.step(ey) + i_T.y() + sp.accel_ff_T.y();
+    const double ax = cy * ax_T + sy * ay_T;
+    const double ay = -sy * ax_T + cy * ay_T;
     diag_.accel_cmd_H(0) = ax;
     diag_.accel_cmd_H(1) = ay;
     pitch_ref = std::clamp(-ax / g_, -c.max_tilt_rad, c.max_tilt_rad);

@@ -2,7 +2,7 @@
 // The moiré paper's loops (§V): PID on z and on yaw, lead compensators on x–θ and y–φ using the
 // filtered attitude, all in the vehicle's heading frame, producing normalised stick commands.
 //
-//   x–θ:  e_x (heading frame) → K_x lead → a_x → θ_ref = −a_x/g (clamped to max tilt)
+//   x–θ:  e_x (target axes) → K_x lead → a → heading frame a_x → θ_ref = −a_x/g (clamped)
 //         rate mode:  θ_ref − θ → K_θ lead → pitch rate → stick = −rate / full-stick rate
 //         angle mode: stick = −θ_ref / full-stick angle (the vehicle closes attitude)
 //   y–φ:  the same with φ_ref = +a_y/g (FRD: rolling right accelerates right).
@@ -25,6 +25,8 @@ struct Setpoint {
   double vz_m_s = 0.0;  // feed-forward vertical speed (descent > 0, z down)
   // false: no usable position (failsafe "hold"): x/y loops off, level attitude commanded.
   bool hold_position = true;
+  // Horizontal acceleration fed forward [m/s², target axes] (the air's force, cancelled).
+  Vec2 accel_ff_T = Vec2::Zero();
 };
 
 // Intermediate values of the last step, for telemetry and tests.

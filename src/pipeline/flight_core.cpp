@@ -20,6 +20,9 @@ FlightCore::FlightCore(const DaemonConfig& config, LogChannel* log)
       deck_(config.deck_motion),
       modes_(config.flight, config.realtime.bench_mode, log),
       controller_(config.control),
+      drag_(config.control.xy_drag_cutoff_hz, config.control.xy_drag_limit_m_s2),
+      drag_feedforward_(config.control.xy_drag_feedforward),
+      bias_in_target_axes_(config.ekf.filter == FilterKind::kPerAxis),
       pilot_(config.pilot, config.ppm),
       last_sticks_(StickCommand::neutral(config.control.hover_collective)) {}
 
@@ -29,6 +32,12 @@ void FlightCore::add_imu(const est::ImuSample& s) noexcept {
     deck_.add_attitude(s.t_ns, s.attitude);
   }
   state_.add_imu(s);
+  const est::NavState& nav = state_.nav();
+  if (drag_feedforward_ && nav.valid()) {
+    const Vec3 bias_B =
+        bias_in_target_axes_ ? Vec3(nav.R_TB.transpose() * nav.accel_bias) : nav.accel_bias;
+    drag_.add(s.t_ns, s.accel_m_s2, bias_B, nav.R_TB);
+  }
 }
 
 bool FlightCore::add_vision(const VisionMeasurement& m) noexcept {
@@ -108,6 +117,9 @@ control::Setpoint FlightCore::setpoint_for(FlightMode mode, std::int64_t now_ns)
     default: break;
   }
   sp.p_T = Vec3(setpoint_xy_.x(), setpoint_xy_.y(), descent_z_m_);
+  if (drag_feedforward_ && sp.hold_position) {
+    sp.accel_ff_T = -drag_.estimate_T();
+  }
   return sp;
 }
 

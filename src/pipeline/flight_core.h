@@ -7,6 +7,7 @@
 #include <cstdint>
 
 #include "config/daemon_config.h"
+#include "control/disturbance_observer.h"
 #include "control/landing_controller.h"
 #include "core/log.h"
 #include "estimation/deck_observer.h"
@@ -59,6 +60,8 @@ class FlightCore {
   const flight::FlightModeMachine& modes() const noexcept { return modes_; }
   const flight::PilotInterpreter& pilot() const noexcept { return pilot_; }
   const est::DeckObserver& deck() const noexcept { return deck_; }
+  // The air's horizontal acceleration of the vehicle as the accelerometer sees it [m/s², T].
+  const Vec2& drag_estimate() const noexcept { return drag_.estimate_T(); }
   std::uint64_t vision_unlevelled() const noexcept { return vision_unlevelled_; }
   // LAND on a moving deck: whether the final descent has been started (a lull was predicted).
   bool final_descent() const noexcept { return final_descent_; }
@@ -81,6 +84,9 @@ class FlightCore {
   est::DeckObserver deck_;
   flight::FlightModeMachine modes_;
   control::LandingController controller_;
+  control::DisturbanceObserver drag_;  // [control.xy] drag_feedforward
+  bool drag_feedforward_ = false;
+  bool bias_in_target_axes_ = false;  // the per-axis filter keeps its accel bias in T
   flight::PilotInterpreter pilot_;
   StickCommand last_sticks_;
   bool was_flying_ = false;

@@ -178,10 +178,25 @@ SimSettings disperse(const SimSettings& base, const Dispersion& d, std::uint64_t
   if (s.vehicle.hover_collective() >= 0.95) {
     s.vehicle.max_thrust_n = s.vehicle.mass_kg * 9.80665 / 0.9;  // must still fly
   }
-  // Released flying: the rotors at the thrust that holds this run's weight; the pilot's hands
-  // (and the daemon's bumpless start) at its hover collective.
-  s.initial.rotor_n.fill(0.25 * s.vehicle.mass_kg * 9.80665);
-  s.trainer.pilot_sticks = StickCommand::neutral(s.vehicle.hover_collective());
+  // Released as a pilot holds it: leaning into the mean wind so that the thrust's horizontal
+  // part balances the drag at zero ground speed (in rate mode centred sticks then keep that
+  // attitude), the rotors at the thrust that holds this run's weight at that lean, the pilot's
+  // collective (and the daemon's bumpless start) there too.
+  // The acceleration that cancels the drag is a = −D·wind; in the heading frame the controller's
+  // own convention (landing_controller.h) makes that pitch = −a_x/g, roll = a_y/g.
+  const Vec2 drag(s.vehicle.drag_per_s.x() * s.wind_T.x(), s.vehicle.drag_per_s.y() * s.wind_T.y());
+  EulerZyx trim = euler_from_rotation(s.initial.q_TB.toRotationMatrix());
+  {
+    const double cy = std::cos(trim.yaw_rad), sy = std::sin(trim.yaw_rad);
+    const double ax = -(cy * drag.x() + sy * drag.y()), ay = -(-sy * drag.x() + cy * drag.y());
+    trim.pitch_rad += std::atan2(-ax, 9.80665);
+    trim.roll_rad += std::atan2(ay, 9.80665);
+  }
+  s.initial.q_TB = Eigen::Quaterniond(rotation_from_euler(trim));
+  const double lean = std::acos(std::cos(trim.roll_rad) * std::cos(trim.pitch_rad));
+  s.initial.rotor_n.fill(0.25 * s.vehicle.mass_kg * 9.80665 / std::cos(lean));
+  s.trainer.pilot_sticks =
+      StickCommand::neutral(std::min(0.95, s.vehicle.hover_collective() / std::cos(lean)));
 
   if (draw != nullptr) {
     draw->position_m = s.initial.p_TB;

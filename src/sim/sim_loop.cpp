@@ -303,6 +303,7 @@ SimResult run_sim(const SimSettings& s) {
     const std::uint64_t touchdowns = vehicle.touchdowns();
     const double ground_z = deck.surface_z(t_s, vs.p_TB.x(), vs.p_TB.y());
     const Vec3 wind = s.wind_T + gusts.step(s.physics_step_s);
+    const Eigen::Quaterniond q_before = vs.q_TB;  // the contact levels the vehicle
     vehicle.step(link.sticks_at(now), s.physics_step_s, wind, ground_z);
     if (vehicle.touchdowns() > touchdowns && out.touchdown_t_s < 0.0) {
       const VehicleState& after = vehicle.state();
@@ -312,7 +313,7 @@ SimResult run_sim(const SimSettings& s) {
       const Pose tb = deck_from_world * pose_of(after);
       out.touchdown_p = tb.p;
       out.touchdown_deck_att = ds.attitude;
-      out.touchdown_tilt_rad = tilt_from_deck(tb.R);
+      out.touchdown_tilt_rad = tilt_from_deck(deck_from_world.R * q_before.toRotationMatrix());
     }
     if (stop_after_ns >= 0 && disarmed_ns >= 0 && t - disarmed_ns >= stop_after_ns) {
       break;

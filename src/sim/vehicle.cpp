@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace deckhand::sim {
 namespace {
@@ -79,15 +80,32 @@ double Vehicle::ground_effect(double height_m) const noexcept {
 }
 
 std::array<double, 4> Vehicle::mix(double thrust_n, const Vec3& torque_nm) const noexcept {
-  const double yaw = torque_nm.z() / p_.yaw_torque_per_thrust_m;
-  const double fb = 0.5 * (thrust_n + yaw);  // front + back
-  const double rl = 0.5 * (thrust_n - yaw);  // right + left
-  std::array<double, 4> t{};
-  t[kFront] = 0.5 * (fb + torque_nm.y() / p_.arm_m);
-  t[kBack] = 0.5 * (fb - torque_nm.y() / p_.arm_m);
-  t[kLeft] = 0.5 * (rl + torque_nm.x() / p_.arm_m);
-  t[kRight] = 0.5 * (rl - torque_nm.x() / p_.arm_m);
+  // Collective, roll and pitch first; the yaw torque (front and back against right and left)
+  // then gets what headroom the rotors have left, as flight controllers' mixers give it: yaw is
+  // the axis a quadrotor can lose for a moment, thrust and tilt are not.
   const double max_each = 0.25 * p_.max_thrust_n;
+  std::array<double, 4> t{};
+  t[kFront] = 0.25 * thrust_n + 0.5 * torque_nm.y() / p_.arm_m;
+  t[kBack] = 0.25 * thrust_n - 0.5 * torque_nm.y() / p_.arm_m;
+  t[kLeft] = 0.25 * thrust_n + 0.5 * torque_nm.x() / p_.arm_m;
+  t[kRight] = 0.25 * thrust_n - 0.5 * torque_nm.x() / p_.arm_m;
+  // Yaw adds q to front and back and takes q from right and left (q = yaw thrust / 4).
+  double q = 0.25 * torque_nm.z() / p_.yaw_torque_per_thrust_m;
+  double hi = std::numeric_limits<double>::infinity(), lo = -hi;
+  for (int i : {kFront, kBack}) {
+    hi = std::min(hi, max_each - t[i]);
+    lo = std::max(lo, -t[i]);
+  }
+  for (int i : {kLeft, kRight}) {
+    hi = std::min(hi, t[i]);
+    lo = std::max(lo, t[i] - max_each);
+  }
+  // Within the headroom (when a rotor is already out of range, yaw may not push it further).
+  q = lo <= hi ? std::clamp(q, std::min(lo, 0.0), std::max(hi, 0.0)) : 0.0;
+  t[kFront] += q;
+  t[kBack] += q;
+  t[kLeft] -= q;
+  t[kRight] -= q;
   for (double& v : t) {
     v = std::clamp(v, 0.0, max_each);
   }
