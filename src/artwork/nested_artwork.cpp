@@ -91,9 +91,10 @@ std::string nested_ruling_svg(const MoireTarget& outer, const InnerMarker& in, N
   registration(svg, p);
   svg.text(p.margin, 8, 4,
            outer.name + " " + what +
-               (top ? " on the acrylic's top face"
-                    : ", laminated " + label(1000.0 * m.gap_m) + " mm below the top face") +
-               ", print side up, 100 % scale, front edge up");
+               (top ? " on the acrylic's top face: printed MIRRORED, lay it toner side DOWN"
+                    : ", laminated " + label(1000.0 * m.gap_m) +
+                          " mm below the top face: lay it toner side UP") +
+               ", against the acrylic; 100 % scale, front edge up");
   svg.scale_bar(0.5 * size - 50, size + 44);
   return svg.finish();
 }

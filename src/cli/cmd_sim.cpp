@@ -1,11 +1,15 @@
 // deckhand sim --scenario FILE [--out FILE] [--duration S] [--metrics-from S] [--plot DIR]
+// deckhand sim --scenario FILE --runs N [--jobs J] [--seed S] [--summary-json OUT]
+//              [--csv-dir DIR] [--plot DIR]       (a campaign: cmd_sim_campaign.cpp)
 //
 // The closed loop (issue 9, docs/simulation.md): the daemon's flight core flies the simulated
 // quadrotor through the simulated trainer path, seeing the renderer's frames through the real
 // vision estimator. Deterministic: the same scenario gives the same bytes.
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "cli/atomic_file.h"
@@ -13,6 +17,7 @@
 #include "cli/option_checks.h"
 #include "cli/renamed_options.h"
 #include "core/number_text.h"
+#include "cli/sim_campaign.h"
 #include "replay/plot.h"
 #include "sim/scenario_file.h"
 #include "sim/sim_metrics.h"
@@ -24,7 +29,32 @@ struct SimOptions {
   std::string scenario, csv, plot_dir;
   double duration_s = 0.0;       // 0: the scenario's
   double metrics_from_s = -1.0;  // < 0: the scenario's
+  // A campaign (--runs): cmd_sim_campaign.cpp.
+  int runs = 0;
+  int jobs = 1;
+  std::optional<std::uint64_t> seed;
+  std::string summary_json, csv_dir;
 };
+
+// The options that only mean something in a campaign, and --csv that does not.
+int sim_check_campaign_options(const SimOptions& o) {
+  const char* needs_runs = !o.summary_json.empty() ? "--summary-json"
+                           : !o.csv_dir.empty()    ? "--csv-dir"
+                           : o.jobs != 1           ? "--jobs"
+                                                   : nullptr;
+  if (o.runs == 0 && needs_runs != nullptr) {
+    std::fprintf(stderr, "deckhand sim: %s needs --runs N (a campaign of N landings)\n",
+                 needs_runs);
+    return kExitBadInput;
+  }
+  if (o.runs > 0 && !o.csv.empty()) {
+    std::fprintf(stderr,
+                 "deckhand sim: --out writes one flight; a campaign writes one CSV per run "
+                 "with --csv-dir DIR\n");
+    return kExitBadInput;
+  }
+  return kExitOk;
+}
 
 // What --plot needs, checked before the run: a long flight should not end in "no matplotlib".
 int sim_check_plot_tools() {
@@ -41,6 +71,13 @@ int sim_check_plot_tools() {
 }
 
 int run_sim_command(const SimOptions& o) {
+  if (const int rc = sim_check_campaign_options(o); rc != kExitOk) {
+    return rc;
+  }
+  if (o.runs > 0) {
+    return run_sim_campaign(
+        {o.scenario, o.runs, o.jobs, o.seed, o.duration_s, o.summary_json, o.csv_dir, o.plot_dir});
+  }
   // Everything that can be refused is, before the flight (a long one must not end in "cannot
   // create").
   if (!o.plot_dir.empty()) {
@@ -70,12 +107,15 @@ int run_sim_command(const SimOptions& o) {
         shortest_text(sc.metrics_from_s) + " s): give more than " +
         shortest_text(sc.metrics_from_s) + " s, or an earlier --metrics-from");
   }
+  if (o.seed) {
+    sc.settings.seed = *o.seed;
+  }
   const sim::SimResult r = sim::run_sim(sc.settings);
   const sim::SimMetrics m =
       sim::compute_metrics(r, sc.metrics_from_s, sc.settings.daemon.flight.hover_height_m);
   std::printf("scenario               %s (%.1f s simulated)\n", sc.name.c_str(),
               sc.settings.duration_s);
-  std::fputs(sim::format_metrics(m, r).c_str(), stdout);
+  std::fputs(sim::format_metrics(m, r, &sc.goals).c_str(), stdout);
   // The script reads the CSV, so --plot alone still writes one, beside the plots.
   std::string csv = o.csv;
   if (csv.empty() && !o.plot_dir.empty()) {
@@ -122,7 +162,23 @@ const CommandRegistration sim_registration{
           ->check(non_negative_number());
       sub->add_option("--plot", o->plot_dir,
                       "Write position, attitude, commands and modes PNG plots to DIR "
-                      "(python3-matplotlib; the CSV goes to DIR/sim.csv unless --out is given)");
+                      "(python3-matplotlib; the CSV goes to DIR/sim.csv unless --out is given); "
+                      "with --runs: the touchdown points over the target and the offset's CDF");
+      sub->add_option("--runs", o->runs,
+                      "Fly a campaign of N landings, each with the scenario's [dispersion] "
+                      "drawn from the seed and the run's index")
+          ->check(count_range(1, 100000));
+      sub->add_option("--jobs", o->jobs, "Campaign: fly J runs at a time (threads; default 1)")
+          ->check(count_range(1, 256));
+      sub->add_option("--seed", o->seed,
+                      "Seed (default: the scenario's): a campaign's runs derive theirs from it, "
+                      "the same for any --jobs");
+      sub->add_option("--summary-json", o->summary_json,
+                      "Campaign: write the summary (counts, touchdown p50/p95/max, goals, "
+                      "sim_speed_x) as JSON to OUT");
+      sub->add_option("--csv-dir", o->csv_dir,
+                      "Campaign: write DIR/runs.csv (one row per run: draws and touchdown) and "
+                      "DIR/run-NNNN.csv (each run's cycles)");
       return [o] { return run_sim_command(*o); };
     },
     "deckhand sim --scenario config/scenarios/hover-moire.toml --out hover.csv"};
