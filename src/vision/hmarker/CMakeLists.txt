@@ -7,6 +7,8 @@ deckhand_library(deckhand_vision_hmarker
   planar_pnp.cpp
   h_model.cpp
   h_identify.cpp
+  h_contour.cpp
+  h_shape_fit.cpp
   edge_refine.cpp
   cascade.cpp
   corner_baseline.cpp
@@ -14,6 +16,7 @@ deckhand_library(deckhand_vision_hmarker
   hmarker_detector.cpp
   ring_cue.cpp
   hmarker_settings.cpp
+  target_measure.cpp
   hmarker_estimator.cpp
   cascade_calibration.cpp
 )

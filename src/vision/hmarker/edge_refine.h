@@ -83,6 +83,8 @@ class EdgeRefiner {
     camera_.set_size(width, height);
   }
   const BoundedVector<EdgeSample>& samples() const noexcept { return samples_; }
+  // The model of the next refine() (the detector's per-candidate fitted proportions, issue 19).
+  void set_model(const HModel& model) noexcept { model_ = model; }
 
  private:
   void sample(const EdLinesDetector& planes, const PlanarPose& pose, int search_px, bool with_ring,

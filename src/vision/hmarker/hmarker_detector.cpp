@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "core/clock.h"
 
@@ -20,6 +21,18 @@ double median_of(std::array<double, 32>& v, int n) {
 }
 
 }  // namespace
+
+const char* to_string(DetectPath p) noexcept {
+  switch (p) {
+    case DetectPath::kNone: return "none";
+    case DetectPath::kTracking: return "tracking";
+    case DetectPath::kCascade: return "cascade";
+    case DetectPath::kFullFrame: return "full-frame";
+    case DetectPath::kSmall: return "small";
+    case DetectPath::kContour: return "contour";
+  }
+  return "?";
+}
 
 const char* to_string(Reject r) noexcept {
   switch (r) {
@@ -40,6 +53,7 @@ HMarkerDetector::HMarkerDetector(const CameraModel& camera, const HModel& model,
                                  const DetectorParams& params)
     : camera_(camera),
       model_(model),
+      work_(model),
       params_(params),
       edlines_(camera.width(), camera.height(), params.edlines),
       cascade_(camera.width(), camera.height(), params.cascade),
@@ -50,7 +64,9 @@ HMarkerDetector::HMarkerDetector(const CameraModel& camera, const HModel& model,
       roi_segments_(HIdentifier::kMaxSegments),
       features_(params.edlines.max_segments),
       clusters_(64),
-      candidates_(static_cast<std::size_t>(std::max(params.identify.max_hypotheses, 1)) + 4) {
+      candidates_(static_cast<std::size_t>(std::max(params.identify.max_hypotheses, 1)) + 4),
+      contour_(camera, model, params.contour),
+      contour_candidates_(6) {
   if (params.small.enabled) {
     small_ = std::make_unique<SmallMarkerSearch>(camera, model, params);
   }
@@ -62,6 +78,7 @@ void HMarkerDetector::set_pixel_grid(const Intrinsics& k, int width, int height,
   camera_.set_intrinsics(k);
   camera_.set_size(width, height);
   refiner_.set_pixel_grid(k, width, height);
+  contour_.set_pixel_grid(k, width, height);
   edlines_.set_thresholds(gradient_threshold, anchor_threshold);
   params_.verify.max_sigma_px = max_sigma_px;
 }
@@ -96,7 +113,7 @@ void HMarkerDetector::find_segments(const ImageView& grey, PixelRect roi) {
 
 PixelRect HMarkerDetector::predicted_h_box(const PlanarPose& pose) const {
   double x0 = 1e9, y0 = 1e9, x1 = -1e9, y1 = -1e9;
-  for (const Vec2& v : model_.vertex) {
+  for (const Vec2& v : work_.vertex) {
     const auto u = camera_.project(pose.R_CT * Vec3(v.x(), v.y(), 0) + pose.t_CT);
     if (!u) {
       return {};
@@ -123,14 +140,14 @@ PixelRect HMarkerDetector::predicted_roi(const PlanarPose& pose) const {
       y1 = std::max(y1, u->y());
     }
   };
-  const double L = model_.x_lines[3], W = model_.y_lines[3];
+  const double L = work_.x_lines[3], W = work_.y_lines[3];
   for (const Vec2& c : {Vec2(-L, -W), Vec2(L, -W), Vec2(L, W), Vec2(-L, W)}) {
     add(c);
   }
-  if (params_.refine.use_ring && model_.has_ring()) {
+  if (params_.refine.use_ring && work_.has_ring()) {
     for (int k = 0; k < 16; ++k) {
       const double a = 2 * kPi * k / 16;
-      add(model_.ring_outer_m * Vec2(std::cos(a), std::sin(a)));
+      add(work_.ring_outer_m * Vec2(std::cos(a), std::sin(a)));
     }
   }
   if (x1 < x0) {
@@ -143,8 +160,8 @@ PixelRect HMarkerDetector::predicted_roi(const PlanarPose& pose) const {
 }
 
 double HMarkerDetector::contrast(const ImageView& grey, const PlanarPose& pose) const {
-  const double L = model_.x_lines[3], C = model_.x_lines[2], W = model_.y_lines[3],
-               I = model_.y_lines[2], s = model_.stroke_m;
+  const double L = work_.x_lines[3], C = work_.x_lines[2], W = work_.y_lines[3],
+               I = work_.y_lines[2], s = work_.stroke_m;
   std::array<double, 32> paint{}, deck{};
   int np = 0, nd = 0;
   auto value = [&](const Vec2& p, double& out) {
@@ -188,7 +205,7 @@ double HMarkerDetector::contrast(const ImageView& grey, const PlanarPose& pose) 
   if (np < 3 || nd < 3) {
     return 0;
   }
-  return model_.paint_sign() * (median_of(paint, np) - median_of(deck, nd));
+  return work_.paint_sign() * (median_of(paint, np) - median_of(deck, nd));
 }
 
 void HMarkerDetector::affine_test(Detection& d) const {
@@ -196,8 +213,8 @@ void HMarkerDetector::affine_test(Detection& d) const {
   Eigen::Matrix3d AtA = Eigen::Matrix3d::Zero();
   Eigen::Matrix<double, 3, 2> Atb = Eigen::Matrix<double, 3, 2>::Zero();
   for (int i = 0; i < 12; ++i) {
-    const Vec3 a(model_.vertex[static_cast<std::size_t>(i)].x(),
-                 model_.vertex[static_cast<std::size_t>(i)].y(), 1.0);
+    const Vec3 a(work_.vertex[static_cast<std::size_t>(i)].x(),
+                 work_.vertex[static_cast<std::size_t>(i)].y(), 1.0);
     AtA += a * a.transpose();
     Atb += a * d.vertices_n[static_cast<std::size_t>(i)].transpose();
   }
@@ -217,16 +234,45 @@ void HMarkerDetector::affine_test(Detection& d) const {
   }
 }
 
+void HMarkerDetector::use_model(const HModel& m) {
+  work_ = m;
+  refiner_.set_model(m);
+}
+
+namespace {
+
+// Inliers recounted at a distance that grows with the H's size (VerifyParams::
+// size_tolerance_share): the refiner counts within 1 px.
+void rescore_refinement(RefineResult& a, const BoundedVector<EdgeSample>& samples, double tol) {
+  if (!a.ok || !(tol > 1.0)) {
+    return;
+  }
+  a.inliers_h = a.inliers_ring = 0;
+  a.inliers_by_feature.fill(0);
+  for (const EdgeSample& s : samples) {
+    const bool inlier = std::abs(double(s.residual_px)) < tol;
+    (s.feature < 12 ? a.inliers_h : a.inliers_ring) += inlier;
+    a.inliers_by_feature[static_cast<std::size_t>(s.feature)] += inlier;
+  }
+}
+
+}  // namespace
+
 bool HMarkerDetector::finish(const ImageView& grey, const PnpResult& pnp, const DetectPrior& prior,
                              Detection& out) {
   const std::int64_t t0 = monotonic_ns();
+  const double size_px =
+      camera_.intrinsics().fx * work_.length_m / std::max(pnp.pose.t_CT.z(), 1e-3);
+  const double tol = std::max(1.0, params_.verify.size_tolerance_share * size_px);
   RefineResult a = refiner_.refine(edlines_, pnp.pose);
+  rescore_refinement(a, refiner_.samples(), tol);
   const double branch_angle =
       Eigen::AngleAxisd(pnp.pose.R_CT.transpose() * pnp.alternative.R_CT).angle();
   bool use_alt = false;
   PlanarPose alt_pose = pnp.alternative;
   if (branch_angle > deg_to_rad(0.3) && pnp.alternative.rms < 3.0 * pnp.pose.rms + 1e-12) {
     RefineResult b = refiner_.refine(edlines_, pnp.alternative);
+    rescore_refinement(b, refiner_.samples(), tol);
     const double sa = a.ok ? a.inliers_h + a.inliers_ring : -1;
     const double sb = b.ok ? b.inliers_h + b.inliers_ring : -1;
     const bool tie =
@@ -272,7 +318,7 @@ bool HMarkerDetector::finish(const ImageView& grey, const PnpResult& pnp, const 
     out.reject = Reject::kEdges;
     return false;
   }
-  if (a.sigma_px > v.max_sigma_px) {
+  if (a.sigma_px > std::max(v.max_sigma_px, 0.5 * tol)) {
     out.reject = Reject::kSigma;
     return false;
   }
@@ -290,7 +336,7 @@ bool HMarkerDetector::finish(const ImageView& grey, const PnpResult& pnp, const 
   out.refine = a;
   out.contrast_dn = con;
   for (int i = 0; i < 12; ++i) {
-    const Vec2& m = model_.vertex[static_cast<std::size_t>(i)];
+    const Vec2& m = work_.vertex[static_cast<std::size_t>(i)];
     const Vec3 P = a.pose.R_CT * Vec3(m.x(), m.y(), 0) + a.pose.t_CT;
     out.vertices_n[static_cast<std::size_t>(i)] = {P.x() / P.z(), P.y() / P.z()};
     out.vertices_px[static_cast<std::size_t>(i)] = camera_.project(P).value_or(Vec2::Zero());
@@ -315,7 +361,7 @@ bool HMarkerDetector::try_candidate(const ImageView& grey, const HCandidate& can
   if (prior.expected_z_T_in_C) {
     pri.expected_z_T_in_C = &*prior.expected_z_T_in_C;
   }
-  const PnpResult pnp = solve_planar_pnp(model_.vertex, xn, pri);
+  PnpResult pnp = solve_planar_pnp(model_.vertex, xn, pri);
   out.stage_ns[4] += monotonic_ns() - t0;
   if (!pnp.ok || !(pnp.pose.t_CT.z() > 0)) {
     out.reject = Reject::kPnp;
@@ -326,19 +372,129 @@ bool HMarkerDetector::try_candidate(const ImageView& grey, const HCandidate& can
     out.reject = Reject::kAltitude;
     return false;
   }
+  // The file's proportions are a prior: fitted with the pose where the corners say otherwise
+  // (clearly: a likelihood-ratio margin, so an exact file stays exact).
+  HModel m = model_;
+  bool fitted = false;
+  std::array<double, 5> err{0, 0, 0, 0, 0};
+  if (params_.shape.enabled) {
+    const ShapeFit sf = fit_h_shape(model_, xn, pnp.pose, k.fx, params_.shape);
+    const double c = params_.shape.corner_sigma_px;
+    const double gain = 12.0 * (sf.rms_file_px * sf.rms_file_px - sf.rms_px * sf.rms_px) / (c * c);
+    if (sf.ok && gain > 16.0 && sf.rms_file_px > 0.35) {
+      m = sf.model;
+      fitted = true;
+      err[0] = sf.error[0];
+      err[1] = sf.error[1];
+      err[2] = sf.error[2];
+      // Both branches again with the fitted model (the corners pin the pose better now).
+      const PnpResult again = solve_planar_pnp(m.vertex, xn, pri);
+      if (again.ok && again.pose.t_CT.z() > 0) {
+        pnp = again;
+      }
+    }
+  }
+  // The ring where the file puts it, or where it is; not seen: tried as described, then
+  // dropped if it is what fails.
+  if (m.has_ring() && params_.refine.use_ring && params_.ring_fit) {
+    const double hr = std::hypot(m.x_lines[3], m.y_lines[3]);
+    const RingFit rf =
+        fit_ring(grey, camera_, m, pnp.pose, std::max(1.04 * hr, 0.5 * m.ring_inner_m),
+                 std::max(1.5 * m.ring_outer_m, 1.1 * hr));
+    if (rf.found) {
+      const double px_per_m = k.fx / h;
+      const double w_file = m.ring_outer_m - m.ring_inner_m, w_fit = rf.outer_m - rf.inner_m;
+      if (std::abs(rf.outer_m - m.ring_outer_m) * px_per_m >
+              std::max(1.5, 0.01 * m.ring_outer_m * px_per_m) ||
+          std::abs(w_fit - w_file) * px_per_m > 1.5) {
+        err[3] = rf.outer_m / m.ring_outer_m - 1;
+        err[4] = w_fit / w_file - 1;
+        m = with_proportions(m, m.width_m, m.stroke_m, m.crossbar_m, rf.outer_m, w_fit);
+      }
+    }
+  }
+  use_model(m);
   Detection d = out;
-  if (!finish(grey, pnp, prior, d)) {
+  bool ok = finish(grey, pnp, prior, d);
+  bool dropped = false;
+  if (!ok && work_.has_ring() && params_.refine.use_ring) {
+    // The described ring must never make a detection fail: without it.
+    const Detection first = d;
+    use_model(with_proportions(work_, work_.width_m, work_.stroke_m, work_.crossbar_m, 0, 0));
+    d = out;
+    d.stage_ns = first.stage_ns;
+    ok = finish(grey, pnp, prior, d);
+    dropped = ok;
+    if (!ok) {
+      d = first;
+    }
+  }
+  if (!ok) {
     out.stage_ns = d.stage_ns;
     out.reject = d.reject;
     out.refine = d.refine;
     out.contrast_dn = d.contrast_dn;
     out.candidate = cand;
     out.vertex_pose = pnp.pose;
+    use_model(model_);
     return false;
   }
   d.candidate = cand;
+  d.shape_fitted = fitted;
+  d.ring_dropped = dropped;
+  d.width_m = work_.width_m;
+  d.stroke_m = work_.stroke_m;
+  d.crossbar_m = work_.crossbar_m;
+  d.ring_outer_m = work_.ring_outer_m;
+  d.ring_width_m = work_.ring_outer_m - work_.ring_inner_m;
+  if (dropped) {
+    err[3] = err[4] = std::numeric_limits<double>::quiet_NaN();
+  }
+  d.proportion_error = err;
   out = d;
+  use_model(model_);
   return true;
+}
+
+bool HMarkerDetector::try_contour(const ImageView& grey, const ThresholdResult& t,
+                                  const DetectPrior& prior, Detection& r) {
+  contour_.find(grey, t, contour_candidates_);
+  r.contour_candidates += static_cast<std::uint32_t>(contour_candidates_.size());
+  const Intrinsics& k = camera_.intrinsics();
+  for (const HCandidate& cand : contour_candidates_) {
+    // Gradient planes around the candidate (and its ring) for the refinement.
+    double x0 = 1e18, y0 = 1e18, x1 = -1e18, y1 = -1e18;
+    for (const Vec2& v : cand.vertices) {
+      x0 = std::min(x0, v.x());
+      y0 = std::min(y0, v.y());
+      x1 = std::max(x1, v.x());
+      y1 = std::max(y1, v.y());
+    }
+    const double reach = model_.has_ring() && params_.refine.use_ring
+                             ? 1.6 * model_.ring_outer_m / model_.length_m
+                             : 0.35;
+    const double m = reach * std::max(x1 - x0, y1 - y0) + 16;
+    const Vec2 c0 = camera_.normalized_to_pixel(
+        camera_.distort_normalized({(x0 - k.cx) / k.fx, (y0 - k.cy) / k.fy}));
+    const Vec2 c1 = camera_.normalized_to_pixel(
+        camera_.distort_normalized({(x1 - k.cx) / k.fx, (y1 - k.cy) / k.fy}));
+    const PixelRect roi = PixelRect{static_cast<int>(std::min(c0.x(), c1.x()) - m),
+                                    static_cast<int>(std::min(c0.y(), c1.y()) - m),
+                                    static_cast<int>(std::max(c0.x(), c1.x()) + m),
+                                    static_cast<int>(std::max(c0.y(), c1.y()) + m)}
+                              .clipped(std::min(grey.width, camera_.width()),
+                                       std::min(grey.height, camera_.height()));
+    if (roi.empty()) {
+      continue;
+    }
+    edlines_.detect(grey, roi, segments_);
+    ++r.identified;
+    if (try_candidate(grey, cand, prior, r)) {
+      r.path = DetectPath::kContour;
+      return true;
+    }
+  }
+  return false;
 }
 
 const Detection& HMarkerDetector::detect(const ImageView& grey, const DetectPrior& prior) {
@@ -398,6 +554,25 @@ const Detection& HMarkerDetector::detect(const ImageView& grey, const DetectPrio
         }
       }
       t = monotonic_ns();
+    }
+  }
+  if (params_.contour.enabled) {
+    // Scale-free candidates first (h_contour.h): the frame's threshold, then Otsu's when it
+    // differs (uneven light moves the paint across one of them).
+    const bool ok = try_contour(grey, r.threshold, prior, r);
+    lap(2);
+    if (ok) {
+      return r;
+    }
+    ThresholdResult otsu = r.threshold;
+    otsu.threshold_dn = otsu_threshold(grey_histogram(grey, full, params_.threshold.sample_step));
+    otsu.method = ThresholdMethod::kOtsu;
+    if (std::abs(otsu.threshold_dn - r.threshold.threshold_dn) >= 8) {
+      const bool ok2 = try_contour(grey, otsu, prior, r);
+      lap(2);
+      if (ok2) {
+        return r;
+      }
     }
   }
   find_segments(grey, full);

@@ -8,6 +8,11 @@
 //
 // With a prior (the previous frame's pose) the search starts in the predicted ROI and goes
 // straight to the model fit (tracking); the full-frame search runs only when that fails.
+// Before the segment search, the scale-free contour stage (h_contour.h) proposes regions shaped
+// like an H at any size; the cascade only orders the segment search and never gates it.
+// Every candidate's proportions are fitted (h_shape_fit.h) — the target file is a prior, not a
+// law — and the ring is measured; a described ring that is not seen is dropped
+// (Detection::ring_dropped), it never makes a detection fail.
 //
 // Thread model: thread-bound (owns every work buffer, sized at construction); detect()
 // allocates nothing.
@@ -22,8 +27,10 @@
 #include "vision/hmarker/corner_baseline.h"
 #include "vision/hmarker/edge_refine.h"
 #include "vision/hmarker/edlines.h"
+#include "vision/hmarker/h_contour.h"
 #include "vision/hmarker/h_identify.h"
 #include "vision/hmarker/h_model.h"
+#include "vision/hmarker/h_shape_fit.h"
 #include "vision/hmarker/histogram_threshold.h"
 #include "vision/hmarker/planar_pnp.h"
 #include "vision/hmarker/small_marker.h"
@@ -36,6 +43,9 @@ struct VerifyParams {
   int min_edges = 6;               // H edges with ≥ 3 inliers
   double max_sigma_px = 0.4;
   double min_contrast_dn = 12;  // paint minus deck, sampled inside and around the H
+  // A large H's straight edges bow by pixels under an uncalibrated lens (a nominal pinhole):
+  // the inlier distance and the residual limit grow with the H's size, as a share of it.
+  double size_tolerance_share = 0.004;
 };
 
 struct DetectorParams {
@@ -57,9 +67,15 @@ struct DetectorParams {
   bool full_frame_fallback = true;
   // When nothing verified at frame scale: H-shaped blobs searched upsampled (small_marker.h).
   SmallMarkerParams small;
+  // Scale-free candidates (h_contour.h), the fitted proportions and the measured ring
+  // (h_shape_fit.h; issue 19).
+  ContourParams contour;
+  ShapeFitParams shape;
+  bool ring_fit = true;
 };
 
-enum class DetectPath : std::uint8_t { kNone, kTracking, kCascade, kFullFrame, kSmall };
+enum class DetectPath : std::uint8_t { kNone, kTracking, kCascade, kFullFrame, kSmall, kContour };
+const char* to_string(DetectPath p) noexcept;
 
 // Why the last examined candidate was rejected (diagnostics; CSV column `reject`).
 enum class Reject : std::uint8_t {
@@ -96,6 +112,14 @@ struct Detection {
   std::array<std::uint32_t, 4> cascade_passed{};
   std::array<std::int64_t, 6> stage_ns{};  // threshold, segments, cascade, identify, pnp, refine
   double zoom = 1;  // upsampling of the patch the H was found in (small-marker search), else 1
+  // The proportions the pose was measured with (the file's, or fitted: h_shape_fit.h) and their
+  // error against the file: width, stroke, crossbar, ring outer radius, ring width (fitted /
+  // file − 1; 0 where the file's value was kept, NaN where not measured).
+  double width_m = 0, stroke_m = 0, crossbar_m = 0, ring_outer_m = 0, ring_width_m = 0;
+  std::array<double, 5> proportion_error{};
+  bool shape_fitted = false;
+  bool ring_dropped = false;  // the file describes a ring; it did not fit this image
+  std::uint32_t contour_candidates = 0;
 };
 
 struct DetectPrior {
@@ -124,6 +148,7 @@ class HMarkerDetector {
     return small_ ? &small_->stats() : nullptr;
   }
   const SmallMarkerSearch& small_marker() const noexcept { return *small_; }
+  const ContourCandidates& contour() const noexcept { return contour_; }
   // For a patch detector (small_marker.h): the pixel grid, edge thresholds and residual limit
   // of the next detect(); `width` × `height` at most the constructed size.
   void set_pixel_grid(const Intrinsics& k, int width, int height, int gradient_threshold,
@@ -133,6 +158,11 @@ class HMarkerDetector {
   void find_segments(const ImageView& grey, PixelRect roi);
   bool try_candidate(const ImageView& grey, const HCandidate& cand, const DetectPrior& prior,
                      Detection& out);
+  bool try_contour(const ImageView& grey, const ThresholdResult& t, const DetectPrior& prior,
+                   Detection& r);
+  bool verify(const ImageView& grey, const PnpResult& pnp, const DetectPrior& prior,
+              Detection& out);
+  void use_model(const HModel& m);
   bool finish(const ImageView& grey, const PnpResult& pnp, const DetectPrior& prior,
               Detection& out);
   double contrast(const ImageView& grey, const PlanarPose& pose) const;
@@ -141,7 +171,8 @@ class HMarkerDetector {
   void affine_test(Detection& d) const;
 
   CameraModel camera_;
-  HModel model_;
+  HModel model_;  // the target file's
+  HModel work_;   // the current candidate's: fitted proportions, measured or dropped ring
   DetectorParams params_;
   EdLinesDetector edlines_;
   Cascade cascade_;
@@ -153,6 +184,8 @@ class HMarkerDetector {
   BoundedVector<FeaturePoint> features_;
   BoundedVector<ClusterCandidate> clusters_;
   BoundedVector<HCandidate> candidates_;
+  ContourCandidates contour_;
+  BoundedVector<HCandidate> contour_candidates_;
   std::unique_ptr<SmallMarkerSearch> small_;
   Detection result_;
 };

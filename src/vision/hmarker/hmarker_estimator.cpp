@@ -205,6 +205,9 @@ bool HMarkerEstimator::measure(const ImageView& grey, VisionMeasurement& m, Plan
   if (d.candidate.reconstructed) {
     m.flags |= kFlagReconstructed;
   }
+  if (d.ring_dropped) {
+    m.flags |= kFlagRingDropped;  // the file's ring did not fit this image (issue 19)
+  }
   if (rr.attempted_h > 0 && rr.inliers_h < 0.9 * rr.attempted_h) {
     m.flags |= kFlagPartialTarget;
   }

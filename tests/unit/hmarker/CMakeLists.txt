@@ -72,3 +72,18 @@ deckhand_add_test(NAME test_hmarker_ring LABELS unit slow
 deckhand_add_test(NAME test_hmarker_small
   SOURCES test_small_marker.cpp
   LIBS deckhand_vision_hmarker hmarker_scenarios deckhand_alloc_counter)
+
+# Developer tool (not a test): the detector on photographs (JPEG, PNG, PGM), one line each.
+add_executable(hmarker_photo_tool hmarker_photo_tool.cpp)
+target_link_libraries(hmarker_photo_tool PRIVATE deckhand_vision_hmarker deckhand_imageio)
+
+# `deckhand detect` on photo-like renders of a folding landing mat by an independent renderer
+# (tools/render-mat-photos.py: Python + OpenCV, host only): JPEG blocks, chroma bleed, folds,
+# worn paint, clutter, large H's, unmodelled distortion; the user's target file off by a few
+# per cent with its ring; a nominal pinhole. Issue 19's acceptance rule on them.
+if(DECKHAND_HAVE_OPENCV AND NOT CMAKE_CROSSCOMPILING)
+  add_test(NAME hmarker_mat_photos
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/mat_photos_test.py
+                   $<TARGET_FILE:deckhand> ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/hmarker_mat_photos)
+  set_tests_properties(hmarker_mat_photos PROPERTIES LABELS integration TIMEOUT 600)
+endif()
