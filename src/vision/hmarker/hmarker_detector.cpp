@@ -208,6 +208,63 @@ double HMarkerDetector::contrast(const ImageView& grey, const PlanarPose& pose) 
   return work_.paint_sign() * (median_of(paint, np) - median_of(deck, nd));
 }
 
+double HMarkerDetector::paint_consistency(const ImageView& grey, const PlanarPose& pose) const {
+  // A dense check of what the contrast medians sample sparsely: on a grid over the H's box, the
+  // points well inside the paint must be on the paint's side of the midpoint between the two
+  // medians, the points of the deck between and around the strokes on the deck's side. A
+  // pattern fitted to tile joints or clutter has "deck" that is as bright as its "paint".
+  const double L = work_.x_lines[3], W = work_.y_lines[3], s = work_.stroke_m;
+  const double px_per_m = camera_.intrinsics().fx / std::max(pose.t_CT.z(), 1e-3);
+  const double margin = std::max(0.25 * s, 1.2 / px_per_m);
+  const double step = std::max({s / 2.5, 1.0 / px_per_m, (2 * L + 2 * s) / 24});
+  std::array<std::uint8_t, 1024> pv{}, dv{};
+  int np = 0, nd = 0;
+  for (double x = -L - s + 0.5 * step; x < L + s && np < 1024 && nd < 1024; x += step) {
+    for (double y = -W - s + 0.5 * step; y < W + s && np < 1024 && nd < 1024; y += step) {
+      const Vec2 p(x, y);
+      // Distance to the outline, approximately: the paint test at ± margin in x and y.
+      const bool in = work_.inside_paint(p);
+      bool clear = true;
+      for (const Vec2& d : {Vec2(margin, 0), Vec2(-margin, 0), Vec2(0, margin), Vec2(0, -margin)}) {
+        clear = clear && work_.inside_paint(p + d) == in;
+      }
+      if (!clear) {
+        continue;
+      }
+      const auto u = camera_.project(pose.R_CT * Vec3(x, y, 0) + pose.t_CT);
+      if (!u || !camera_.in_image(*u, 1.0)) {
+        continue;
+      }
+      const int ix = static_cast<int>(std::lround(u->x())),
+                iy = static_cast<int>(std::lround(u->y()));
+      if (ix < 0 || iy < 0 || ix >= grey.width || iy >= grey.height) {
+        continue;
+      }
+      (in ? pv[static_cast<std::size_t>(np++)] : dv[static_cast<std::size_t>(nd++)]) =
+          grey.row(iy)[ix];
+    }
+  }
+  if (np < 8 || nd < 8) {
+    return 1.0;  // too few clear samples (a tiny H): the contrast medians decide
+  }
+  auto median8 = [](std::array<std::uint8_t, 1024> a, int n) {
+    std::nth_element(a.begin(), a.begin() + n / 2, a.begin() + n);
+    return double(a[static_cast<std::size_t>(n / 2)]);
+  };
+  const double mid = 0.5 * (median8(pv, np) + median8(dv, nd));
+  const double sg = work_.paint_sign();
+  int p_ok = 0, d_ok = 0;
+  for (int i = 0; i < np; ++i) {
+    p_ok += sg * (pv[static_cast<std::size_t>(i)] - mid) > 0;
+  }
+  for (int i = 0; i < nd; ++i) {
+    d_ok += sg * (dv[static_cast<std::size_t>(i)] - mid) < 0;
+  }
+  // Paint may be hidden by an occluder (counted against it); the deck must look like a deck.
+  const double paint_share = double(p_ok) / np, deck_share = double(d_ok) / nd;
+  return std::min(paint_share / 0.6, deck_share / 0.75);
+}
+
 void HMarkerDetector::affine_test(Detection& d) const {
   // Least-squares affine map model (x, y) → normalised image of the 12 vertices.
   Eigen::Matrix3d AtA = Eigen::Matrix3d::Zero();
@@ -324,7 +381,7 @@ bool HMarkerDetector::finish(const ImageView& grey, const PnpResult& pnp, const 
   }
   const double con = contrast(grey, a.pose);
   out.contrast_dn = con;
-  if (con < v.min_contrast_dn) {
+  if (con < v.min_contrast_dn || paint_consistency(grey, a.pose) < 1.0) {
     out.reject = Reject::kContrast;
     return false;
   }
@@ -633,8 +690,12 @@ const Detection& HMarkerDetector::detect(const ImageView& grey, const DetectPrio
   DetectPath path = DetectPath::kCascade;
   if (best_score < 0 && params_.full_frame_fallback) {
     path = DetectPath::kFullFrame;
-    examine({ideal_.data(), ideal_.size()}, 0.8 * k.fx / params_.max_altitude_m,
-            1.25 * k.fx / params_.min_altitude_m);
+    // The scales the altitude limits allow, but no H shorter than 12 px (the small-marker
+    // search's) nor longer than the frame's diagonal.
+    const double diag = std::hypot(camera_.width(), camera_.height());
+    examine({ideal_.data(), ideal_.size()},
+            std::max(0.8 * k.fx / params_.max_altitude_m, 12.0 / model_.length_m),
+            std::min(1.25 * k.fx / params_.min_altitude_m, 1.2 * diag / model_.length_m));
   }
   if (best_score >= 0) {
     best.stage_ns = r.stage_ns;

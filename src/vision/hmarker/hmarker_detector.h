@@ -57,7 +57,9 @@ struct DetectorParams {
   VerifyParams verify;
   bool tracking = true;
   double roi_margin = 0.35;  // tracking ROI: predicted marker box grown by this share
-  double min_altitude_m = 0.4, max_altitude_m = 6.0;
+  // Distances outside are rejected. The far limit is wide: a 10-px H of a 0.34 m mat under a
+  // nominal 1000 px focal length is 34 m away; pixel sizes bound the search instead.
+  double min_altitude_m = 0.4, max_altitude_m = 50.0;
   int max_candidates = 6;  // cascade ROIs examined per frame
   // The two IPPE branches tie (continuity, then gravity decide) when their inlier counts
   // differ by at most this share. A small H has few samples, and its branches differ by noise.
@@ -166,6 +168,8 @@ class HMarkerDetector {
   bool finish(const ImageView& grey, const PnpResult& pnp, const DetectPrior& prior,
               Detection& out);
   double contrast(const ImageView& grey, const PlanarPose& pose) const;
+  // ≥ 1 when a dense grid of paint and deck points agrees with the H (see the .cpp).
+  double paint_consistency(const ImageView& grey, const PlanarPose& pose) const;
   PixelRect predicted_roi(const PlanarPose& pose) const;
   PixelRect predicted_h_box(const PlanarPose& pose) const;  // the H's outline only
   void affine_test(Detection& d) const;

@@ -128,6 +128,12 @@ HMarkerSettings read_hmarker_settings(TableReader& t) {
   v.min_edges = static_cast<int>(t.integer_or("min_edges", v.min_edges, 0, 12));
   v.max_sigma_px = t.number_or("max_sigma_px", v.max_sigma_px, 0.01, 10.0);
   v.min_contrast_dn = t.number_or("min_contrast_dn", v.min_contrast_dn, 0.0, 255.0);
+  // Issue 19 (hmdetect): the scale-free contour stage, the fitted proportions, the ring.
+  d.contour.enabled = t.boolean_or("contour_candidates", d.contour.enabled);
+  d.shape.enabled = t.boolean_or("fit_proportions", d.shape.enabled);
+  d.shape.prior_share = t.number_or("proportion_prior", d.shape.prior_share, 0.005, 1.0);
+  d.ring_fit = t.boolean_or("measure_ring", d.ring_fit);
+  v.size_tolerance_share = t.number_or("size_tolerance_share", v.size_tolerance_share, 0.0, 0.05);
   s.yaw_continuity_s = t.number_or("yaw_continuity_s", s.yaw_continuity_s, 0.0, 3600.0);
   if (t.has("deck_yaw_deg")) {
     s.deck_yaw_rad = deg_to_rad(t.number("deck_yaw_deg", -360.0, 360.0));

@@ -9,7 +9,7 @@
 //   affine_scale_threshold = 0.005 # Δ1 on |W/H − 1| (≈ 1 − cos of the tilt: 5.7°)
 //   affine_shear_threshold = 0.005 # Δ2 on |A| and |B|
 //   min_altitude_m = 0.4           # distances outside are rejected
-//   max_altitude_m = 6.0
+//   max_altitude_m = 50.0
 //   min_aspect = 0.8               # along/across scale of the H (tilt); oblique views: wider
 //   max_aspect = 1.25
 //   use_ring = true                # ring edge points in the joint refinement
@@ -24,6 +24,11 @@
 //   min_edges = 6                  # ... H edges supported
 //   max_sigma_px = 0.4             # ... RMS of the inlier residuals
 //   min_contrast_dn = 12           # ... paint minus deck
+//   contour_candidates = true      # scale-free candidates: H-shaped regions (h_contour.h)
+//   fit_proportions = true         # the file's proportions as a prior, fitted (h_shape_fit.h)
+//   proportion_prior = 0.08        # ... 1σ of that prior, share of the file's value
+//   measure_ring = true            # the ring's radii measured; not seen → dropped, never fatal
+//   size_tolerance_share = 0.004   # inlier distance and residual limit grow with the H's size
 //   yaw_continuity_s = 1.0         # continuity resolves the half turn within this gap
 //   deck_yaw_deg = 12.5            # (optional) deck heading in the IMU's yaw frame: absolute yaw
 //   ring_cue = true                # H lost while tracking: pose from the ring's ellipse

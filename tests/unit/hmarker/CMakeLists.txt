@@ -56,7 +56,7 @@ if(NOT DECKHAND_REALDATA_DIR)
 endif()
 deckhand_add_test(NAME test_hmarker_realdata OPENCV
   SOURCES test_realdata.cpp
-  LIBS deckhand_vision_hmarker)
+  LIBS deckhand_vision_hmarker deckhand_imageio)
 if(TARGET test_hmarker_realdata)
   target_compile_definitions(test_hmarker_realdata PRIVATE
     DECKHAND_REALDATA_DIR="${DECKHAND_REALDATA_DIR}")
@@ -66,6 +66,12 @@ endif()
 # The ring cue (ring_cue.h) and the estimator's ring-only fixes under heavy occlusion (≈ 20 s: slow).
 deckhand_add_test(NAME test_hmarker_ring LABELS unit slow
   SOURCES test_ring_cue.cpp
+  LIBS deckhand_vision_hmarker hmarker_scenarios deckhand_alloc_counter)
+
+# Issue 19 on renders: the contour stage, fitted proportions (a file off by 10 %), the ring
+# measured or dropped, frame-filling H's with the ring cut, dark-on-light, no allocation.
+deckhand_add_test(NAME test_hmarker_photo
+  SOURCES test_photo.cpp
   LIBS deckhand_vision_hmarker hmarker_scenarios deckhand_alloc_counter)
 
 # The small-marker search (upsampled patches) on renders of the real-photo helipad, with truth.

@@ -1,5 +1,7 @@
 // Developer tool (not a test): the detector on photographs, one line per image.
 //   hmarker_photo_tool CAMERA TARGET [SETTINGS|-] IMAGE...
+#include <time.h>
+
 #include <cstdio>
 #include <string>
 
@@ -29,9 +31,14 @@ int main(int argc, char** argv) {
   HMarkerDetector det(cam.model, HModel::from_target(target), s.detector);
   for (int i = 4; i < argc; ++i) {
     const imageio::GreyImage g = imageio::read_grey(argv[i]);
-    const std::int64_t t0 = monotonic_ns();
+    auto cpu_ns = [] {
+      timespec ts{};
+      clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+      return ts.tv_sec * 1000000000LL + ts.tv_nsec;
+    };
+    const std::int64_t t0 = cpu_ns();
     const Detection& d = det.detect(g.view(), {});
-    const double ms = (monotonic_ns() - t0) * 1e-6;
+    const double ms = (cpu_ns() - t0) * 1e-6;
     std::printf("%s %s path %s reject %s segs %u contour %u/%u ident %u", argv[i],
                 d.found ? "FOUND" : "-", to_string(d.path), to_string(d.reject), d.segments,
                 d.contour_candidates, det.contour().stats().twelve_gons, d.identified);
@@ -48,7 +55,11 @@ int main(int argc, char** argv) {
       std::printf(" inl %d/%d ring %d/%d sigma %.2f", d.refine.inliers_h, d.refine.attempted_h,
                   d.refine.inliers_ring, d.refine.attempted_ring, d.refine.sigma_px);
     }
-    std::printf(" %.1f ms\n", ms);
+    std::printf(" %.1f ms [", ms);
+    for (const auto ns : d.stage_ns) {
+      std::printf(" %.1f", ns * 1e-6);
+    }
+    std::printf(" ]\n");
   }
   return 0;
 }

@@ -20,12 +20,12 @@
 #include <fstream>
 #include <map>
 #include <opencv2/calib3d.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "geometry/camera_file.h"
+#include "imageio/image_file.h"
 #include "targets/target_file.h"
 #include "vision/hmarker/hmarker_detector.h"
 
@@ -188,19 +188,16 @@ struct Outcome {
 
 Outcome detect_photo(const Photo& p) {
   const std::string path = (kData / p.file).string();
-  const cv::Mat img = cv::imread(path, cv::IMREAD_GRAYSCALE);
-  EXPECT_FALSE(img.empty()) << path << ": unreadable";
-  if (img.empty()) {
-    return {};
-  }
+  // Decoded as `deckhand detect` decodes it (src/imageio: stb), not by OpenCV.
+  const imageio::GreyImage img = imageio::read_grey(path);
   const std::string src = DECKHAND_SOURCE_DIR;
   CameraFile cam = load_camera_file(src + "/config/cameras/" + p.camera + ".toml");
-  EXPECT_EQ(cam.model.width(), img.cols) << p.file;
-  EXPECT_EQ(cam.model.height(), img.rows) << p.file;
+  EXPECT_EQ(cam.model.width(), img.width) << p.file;
+  EXPECT_EQ(cam.model.height(), img.height) << p.file;
   const auto target = std::get<HMarkerTarget>(
       load_target_file(src + "/config/targets/" + p.target + ".toml").target);
   HMarkerDetector det(cam.model, HModel::from_target(target), DetectorParams{});
-  const ImageView v = make_view({img.data, img.total()}, PixelFormat::kGrey, img.cols, img.rows);
+  const ImageView v = img.view();
   const Detection& d = det.detect(v, {});
   Outcome o;
   o.found = d.found;
