@@ -169,5 +169,53 @@ void BM_SmallMarker(benchmark::State& state) {
 }
 BENCHMARK(BM_SmallMarker)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
+// Issue 19: a 1280×800 camera (the nominal pinhole) over a folding mat (the user's file of
+// tests/data/mat), the H from 31 to 550 px, straight down. Arg 0: each frame from scratch
+// (acquiring), 1: tracking, 2: marker-free frames (lost: every stage, the small-marker search
+// included).
+void BM_Mat1280(benchmark::State& state) {
+  static const CameraFile cam = load_camera_file(std::string(DECKHAND_SOURCE_DIR) +
+                                                 "/config/cameras/uncalibrated-1280x800.toml");
+  static const TargetFile tf =
+      load_target_file(std::string(DECKHAND_SOURCE_DIR) + "/tests/data/mat/user-mat.toml");
+  const bool marker = state.range(0) != 2;
+  static std::vector<std::vector<std::uint8_t>> with_h, without_h;
+  std::vector<std::vector<std::uint8_t>>& imgs = marker ? with_h : without_h;
+  if (imgs.empty()) {
+    render::Renderer r(cam, tf);
+    for (int i = 0; i < 16; ++i) {
+      render::RenderRequest q;
+      // H length 31…550 px (log-spaced) under fx = 1000 px: 11 m … 0.62 m.
+      const double h_px = 31 * std::pow(550.0 / 31, i / 15.0);
+      const double z = 1000 * 0.34 / h_px;
+      q.target_from_body.R = rotation_from_euler({0.03 * std::sin(i), 0.02, 0.4 * i});
+      q.target_from_body.p = q.target_from_body.R *
+                             Vec3(0.1 * z * std::sin(0.7 * i), 0.08 * z * std::cos(0.5 * i), -z);
+      q.seed = 300 + static_cast<std::uint64_t>(i);
+      q.scene_seed = 30 + static_cast<std::uint64_t>(i);
+      q.h.paint_dn = 215;
+      q.h.deck_dn = 30;
+      q.h.clutter_count = 8;
+      q.h.draw_marker = marker;
+      q.h.draw_ring = marker;
+      imgs.push_back(r.render(q));
+    }
+  }
+  HMarkerSettings s;
+  s.detector.tracking = state.range(0) == 1;
+  HMarkerEstimator est(cam, std::get<HMarkerTarget>(tf.target), s);
+  std::size_t i = 0, found = 0;
+  for (auto _ : state) {
+    // Tracking: each frame four times in a row (the estimator follows a steady H).
+    const std::size_t k = state.range(0) == 1 ? (i / 4) % imgs.size() : i % imgs.size();
+    const auto m = est.process(make_view(imgs[k], PixelFormat::kGrey, 1280, 800), i,
+                               static_cast<std::int64_t>(i) * 50'000'000);
+    found += m.ok();
+    ++i;
+  }
+  state.counters["found"] = double(found) / double(i);
+}
+BENCHMARK(BM_Mat1280)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+
 }  // namespace
 }  // namespace deckhand::hmarker

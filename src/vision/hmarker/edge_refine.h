@@ -85,6 +85,8 @@ class EdgeRefiner {
   const BoundedVector<EdgeSample>& samples() const noexcept { return samples_; }
   // The model of the next refine() (the detector's per-candidate fitted proportions, issue 19).
   void set_model(const HModel& model) noexcept { model_ = model; }
+  // An image upsampled k× has k× weaker derivatives per pixel (small_marker.h).
+  void set_min_gradient(double g) noexcept { params_.min_gradient = g; }
 
  private:
   void sample(const EdLinesDetector& planes, const PlanarPose& pose, int search_px, bool with_ring,

@@ -35,9 +35,9 @@ ContourCandidates::ContourCandidates(const CameraModel& camera, const HModel& mo
     : camera_(camera),
       model_(model),
       params_(params),
-      runs_(static_cast<std::size_t>(camera.width()) * camera.height() / 16 + 4096),
-      parent_(static_cast<std::size_t>(camera.width()) * camera.height() / 16 + 4096),
-      comps_(static_cast<std::size_t>(camera.width()) * camera.height() / 16 + 4096),
+      runs_(static_cast<std::size_t>(camera.width()) * camera.height() / 6 + 4096),
+      parent_(static_cast<std::size_t>(camera.width()) * camera.height() / 6 + 4096),
+      comps_(static_cast<std::size_t>(camera.width()) * camera.height() / 6 + 4096),
       order_(static_cast<std::size_t>(std::max(params.max_components, 1))),
       contour_(static_cast<std::size_t>(8 * (camera.width() + camera.height()))),
       keep_(4096) {
@@ -315,15 +315,7 @@ bool ContourCandidates::twelve_corners(std::array<Vec2, 12>& corners, double& si
   return true;
 }
 
-std::size_t ContourCandidates::find(const ImageView& grey, const ThresholdResult& t,
-                                    BoundedVector<HCandidate>& out) {
-  out.clear();
-  stats_ = {};
-  if (!params_.enabled || t.method == ThresholdMethod::kFlat) {
-    return 0;
-  }
-  const int W = std::min(grey.width, camera_.width()), H = std::min(grey.height, camera_.height());
-  label_runs(grey, t, W, H);
+void ContourCandidates::collect_components() {
   // Components: area, box and raster-first pixel per root.
   comps_.clear();
   for (std::size_t i = 0; i < parent_.size(); ++i) {
@@ -343,6 +335,48 @@ std::size_t ContourCandidates::find(const ImageView& grey, const ThresholdResult
     }
     c.area += r.x1 - r.x0;
   }
+}
+
+std::size_t ContourCandidates::blobs(const ImageView& grey, const ThresholdResult& t,
+                                     BoundedVector<Blob>& out) {
+  out.clear();
+  const int W = std::min(grey.width, camera_.width()), H = std::min(grey.height, camera_.height());
+  label_runs(grey, t, W, H);
+  collect_components();
+  for (std::size_t i = 0; i < comps_.size(); ++i) {
+    const Component& c = comps_[i];
+    if (c.area == 0 || parent_[i] != static_cast<std::int32_t>(i)) {
+      continue;
+    }
+    const Blob b{static_cast<std::int32_t>(i), c.area, c.box};
+    if (!out.push_back(b)) {
+      std::size_t small = 0;  // full: keep the largest
+      for (std::size_t k = 1; k < out.size(); ++k) {
+        if (out[k].area < out[small].area) {
+          small = k;
+        }
+      }
+      if (b.area > out[small].area) {
+        out[small] = b;
+      }
+    }
+  }
+  std::sort(out.begin(), out.end(), [](const Blob& x, const Blob& y) {
+    return x.area > y.area || (x.area == y.area && x.label < y.label);
+  });
+  return out.size();
+}
+
+std::size_t ContourCandidates::find(const ImageView& grey, const ThresholdResult& t,
+                                    BoundedVector<HCandidate>& out) {
+  out.clear();
+  stats_ = {};
+  if (!params_.enabled || t.method == ThresholdMethod::kFlat) {
+    return 0;
+  }
+  const int W = std::min(grey.width, camera_.width()), H = std::min(grey.height, camera_.height());
+  label_runs(grey, t, W, H);
+  collect_components();
   // The largest plausible components.
   order_.clear();
   for (std::size_t i = 0; i < comps_.size(); ++i) {

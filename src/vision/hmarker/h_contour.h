@@ -28,6 +28,7 @@
 
 #include "geometry/camera_model.h"
 #include "vision/hmarker/bounded_vector.h"
+#include "vision/hmarker/corner_baseline.h"
 #include "vision/hmarker/h_identify.h"
 #include "vision/hmarker/h_model.h"
 #include "vision/hmarker/histogram_threshold.h"
@@ -56,6 +57,9 @@ class ContourCandidates {
 
   // Candidates among the paint-class regions of `grey` under `t` (at most out.capacity()).
   std::size_t find(const ImageView& grey, const ThresholdResult& t, BoundedVector<HCandidate>& out);
+  // The 8-connected regions of the paint class alone (area, box), largest first, at most
+  // out.capacity(): the small-marker search's blobs, labelled by runs.
+  std::size_t blobs(const ImageView& grey, const ThresholdResult& t, BoundedVector<Blob>& out);
 
   // The pixel grid of the next find() (a resampled patch of the same lens).
   void set_pixel_grid(const Intrinsics& k, int width, int height) noexcept {
@@ -74,6 +78,7 @@ class ContourCandidates {
     std::int32_t sx = 0, sy = 0;  // raster-first pixel
   };
   void label_runs(const ImageView& grey, const ThresholdResult& t, int W, int H);
+  void collect_components();
   bool trace(const ImageView& grey, const ThresholdResult& t, int sx, int sy, int W, int H);
   bool twelve_corners(std::array<Vec2, 12>& corners, double& size_px);
 

@@ -80,6 +80,10 @@ void HMarkerDetector::set_pixel_grid(const Intrinsics& k, int width, int height,
   refiner_.set_pixel_grid(k, width, height);
   contour_.set_pixel_grid(k, width, height);
   edlines_.set_thresholds(gradient_threshold, anchor_threshold);
+  // The refiner's edge threshold scales like EDLines' (a patch upsampled k× has k× weaker
+  // derivatives per pixel; with the frame's threshold a blurred small H found no edge points).
+  refiner_.set_min_gradient(params_.refine.min_gradient * gradient_threshold /
+                            std::max(1, params_.edlines.gradient_threshold));
   params_.verify.max_sigma_px = max_sigma_px;
 }
 
@@ -381,7 +385,8 @@ bool HMarkerDetector::finish(const ImageView& grey, const PnpResult& pnp, const 
   }
   const double con = contrast(grey, a.pose);
   out.contrast_dn = con;
-  if (con < v.min_contrast_dn || paint_consistency(grey, a.pose) < 1.0) {
+  // The freedom of fitted proportions is paid for by a denser check of the paint and the deck.
+  if (con < v.min_contrast_dn || (work_fitted_ && paint_consistency(grey, a.pose) < 1.0)) {
     out.reject = Reject::kContrast;
     return false;
   }
@@ -471,6 +476,7 @@ bool HMarkerDetector::try_candidate(const ImageView& grey, const HCandidate& can
     }
   }
   use_model(m);
+  work_fitted_ = fitted;
   Detection d = out;
   bool ok = finish(grey, pnp, prior, d);
   bool dropped = false;

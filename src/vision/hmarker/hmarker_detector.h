@@ -177,6 +177,7 @@ class HMarkerDetector {
   CameraModel camera_;
   HModel model_;  // the target file's
   HModel work_;   // the current candidate's: fitted proportions, measured or dropped ring
+  bool work_fitted_ = false;  // work_'s H proportions are fitted, not the file's
   DetectorParams params_;
   EdLinesDetector edlines_;
   Cascade cascade_;

@@ -45,7 +45,7 @@ SmallMarkerSearch::SmallMarkerSearch(const CameraModel& camera, const HModel& mo
       polarity_(model.polarity),
       integral_(camera.width() + 1, camera.height() + 1),
       mask_(camera.width(), camera.height()),
-      components_(camera, mask_model(model), CornerBaselineParams{}),
+      components_(camera, mask_model(model), ContourParams{}),
       blobs_(512),
       patch_(params.small.patch_px, params.small.patch_px),
       detector_(std::make_unique<HMarkerDetector>(patch_camera(camera, params.small.patch_px),
@@ -117,7 +117,7 @@ void SmallMarkerSearch::adaptive_mask(const ImageView& grey) {
     const std::uint32_t* tb = integral_.row(yb);
     const std::uint8_t* src = grey.row(y);
     std::uint8_t* m = mask_.row(y);
-    for (int x = 0; x < W; ++x) {
+    auto one = [&](int x) {
       const int xa = std::max(0, x - r), xb = std::min(W, x + r + 1);
       const std::uint32_t sum = tb[xb] - tb[xa] - ta[xb] + ta[xa];
       const int n = (yb - ya) * (xb - xa);
@@ -125,6 +125,23 @@ void SmallMarkerSearch::adaptive_mask(const ImageView& grey) {
       const bool paint =
           light ? v > static_cast<int>(sum) + off * n : v < static_cast<int>(sum) - off * n;
       m[x] = paint ? 255 : 0;
+    };
+    // Interior columns: the window never clips, so the loop is branch-free (and vectorises).
+    const int lo = std::min(W, r), hi = std::max(lo, W - r - 1);
+    for (int x = 0; x < lo; ++x) {
+      one(x);
+    }
+    {
+      const int n = (yb - ya) * (2 * r + 1);
+      const int bias = light ? off * n : -off * n;
+      for (int x = lo; x < hi; ++x) {
+        const int sum = static_cast<int>(tb[x + r + 1] - tb[x - r] - ta[x + r + 1] + ta[x - r]);
+        const int v = src[x] * n - sum - bias;
+        m[x] = static_cast<std::uint8_t>(light ? (v > 0 ? 255 : 0) : (v < 0 ? 255 : 0));
+      }
+    }
+    for (int x = hi; x < W; ++x) {
+      one(x);
     }
   }
 }
@@ -168,7 +185,9 @@ bool SmallMarkerSearch::search_region(const ImageView& grey, const PixelRect& bo
   const double x0 = std::max(0.0, box.x0 - m), y0 = std::max(0.0, box.y0 - m);
   const double x1 = std::min(double(W), box.x1 + m), y1 = std::min(double(H), box.y1 + m);
   const double P = params_.patch_px;
-  double k = std::clamp(params_.target_px / side, 1.0, params_.max_zoom);
+  // H's under 12 px get more zoom (their strokes are 1–2 px): up to 1.5× max_zoom.
+  double k = std::clamp(params_.target_px / side, 1.0,
+                        side < 12 ? 1.5 * params_.max_zoom : params_.max_zoom);
   k = std::min({k, P / (x1 - x0), P / (y1 - y0)});
   const int pw = std::min(params_.patch_px, static_cast<int>((x1 - x0) * k));
   const int ph = std::min(params_.patch_px, static_cast<int>((y1 - y0) * k));
@@ -190,7 +209,7 @@ bool SmallMarkerSearch::search_region(const ImageView& grey, const PixelRect& bo
       const int ix1 = std::min(ix + 1, W - 1);
       const double top = r0[ix] + wx * (r0[ix1] - r0[ix]);
       const double bot = r1[ix] + wx * (r1[ix1] - r1[ix]);
-      dst[u] = static_cast<std::uint8_t>(std::lround(top + wy * (bot - top)));
+      dst[u] = static_cast<std::uint8_t>(top + wy * (bot - top) + 0.5);
     }
   }
   const Intrinsics& f = camera_.intrinsics();

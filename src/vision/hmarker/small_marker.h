@@ -25,6 +25,7 @@
 #include "geometry/camera_model.h"
 #include "vision/hmarker/bounded_vector.h"
 #include "vision/hmarker/corner_baseline.h"
+#include "vision/hmarker/h_contour.h"
 #include "vision/hmarker/h_model.h"
 #include "vision/hmarker/histogram_threshold.h"
 #include "vision/hmarker/image_buffers.h"
@@ -102,7 +103,7 @@ class SmallMarkerSearch {
   double side_min_px_ = 0, side_max_px_ = 0;  // its box over the altitude envelope
   Plane<std::uint32_t> integral_;             // (W+1) × (H+1) summed-area table
   Plane<std::uint8_t> mask_;                  // 255 where paint
-  CornerBaseline components_;                 // labels mask_ (a light-on-dark model: paint = 255)
+  ContourCandidates components_;              // labels mask_ by runs (light-on-dark: paint = 255)
   BoundedVector<Blob> blobs_;
   Plane<std::uint8_t> patch_;
   int patch_w_ = 0, patch_h_ = 0;
