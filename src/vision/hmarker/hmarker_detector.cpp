@@ -699,8 +699,35 @@ const Detection& HMarkerDetector::detect(const ImageView& grey, const DetectPrio
     // The scales the altitude limits allow, but no H shorter than 12 px (the small-marker
     // search's) nor longer than the frame's diagonal.
     const double diag = std::hypot(camera_.width(), camera_.height());
-    examine({ideal_.data(), ideal_.size()},
-            std::max(0.8 * k.fx / params_.max_altitude_m, 12.0 / model_.length_m),
+    // A cluttered large frame (paving joints, JPEG blocks) has thousands of segments, and the
+    // pattern search grows with the fourth power of the lines: the longest kFullFrameSegments
+    // (an H's outline is among the longest edges where it is large enough for this search;
+    // smaller ones are the small-marker search's).
+    std::span<const IdealSegment> segs{ideal_.data(), ideal_.size()};
+    constexpr std::size_t kFullFrameSegments = 320;
+    if (ideal_.size() > kFullFrameSegments) {
+      // The length of the kFullFrameSegments-th longest, from a 1-px histogram; then those at
+      // least that long, in their original order (deterministic).
+      std::array<std::uint32_t, 1024> hist{};
+      for (const IdealSegment& q : ideal_) {
+        ++hist[static_cast<std::size_t>(std::clamp(static_cast<int>(q.length), 0, 1023))];
+      }
+      int cut = 1023;
+      for (std::size_t above = 0; cut > 0; --cut) {
+        above += hist[static_cast<std::size_t>(cut)];
+        if (above >= kFullFrameSegments) {
+          break;
+        }
+      }
+      roi_segments_.clear();
+      for (const IdealSegment& q : ideal_) {
+        if (static_cast<int>(q.length) >= cut) {
+          roi_segments_.push_back(q);
+        }
+      }
+      segs = {roi_segments_.data(), roi_segments_.size()};
+    }
+    examine(segs, std::max(0.8 * k.fx / params_.max_altitude_m, 12.0 / model_.length_m),
             std::min(1.25 * k.fx / params_.min_altitude_m, 1.2 * diag / model_.length_m));
   }
   if (best_score >= 0) {

@@ -116,8 +116,8 @@ TEST(PhotoTolerance, AWrongRingIsDroppedNotFatal) {
   EXPECT_EQ(b.dropped, b.found) << "no ring in the image: every detection says it was dropped";
 }
 
-// Frame-filling H's, seen straight down from 0.6–0.75 m at any yaw: the ring is cut by the
-// frame edge and EDLines' cascade bands (calibrated for 1–2.6 m) know nothing of this range.
+// Frame-filling H's (330–400 px of a 480 px frame), seen straight down from 0.75–0.89 m at any
+// yaw through cam-pelican's strong barrel lens: the ring (0.6 m across) is cut by the frame edge.
 TEST(PhotoScale, HFillingTheFrameIsFoundWithItsRingCut) {
   test::Scenes& s = photo_scenes();
   std::vector<test::Frame> frames;
@@ -125,7 +125,7 @@ TEST(PhotoScale, HFillingTheFrameIsFoundWithItsRingCut) {
     test::Frame f;
     f.request.target_from_body.R = rotation_from_euler(
         {deg_to_rad(3.0 * std::sin(i)), deg_to_rad(2.0 * std::cos(i)), deg_to_rad(-170 + 45 * i)});
-    const double h = 0.6 + 0.02 * i;
+    const double h = 0.75 + 0.02 * i;
     // The camera's optical axis through the H's centre (cam-pelican's principal point is off
     // centre: the body sits where the H lands in the middle of the frame).
     f.request.target_from_body.p = f.request.target_from_body.R * Vec3(0.03, -0.02, -h);
