@@ -31,6 +31,7 @@ struct ShapeFitParams {
   double corner_sigma_px = 0.7;  // 1σ of a corner, pixels (weights the prior against the data)
   double max_change = 0.25;      // proportions beyond ±25 % of the file's: not this marker
   int iterations = 8;
+  double min_size_px = 60;  // the H's length in the frame below which the file's shape is kept
   // > 0: a prior on the plane's tilt to the optical axis (1σ, degrees) — a near-nadir photo
   // (`deckhand target measure`), where the H's aspect and the tilt are otherwise confounded.
   double tilt_prior_deg = 0;

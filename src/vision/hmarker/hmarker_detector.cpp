@@ -54,6 +54,7 @@ HMarkerDetector::HMarkerDetector(const CameraModel& camera, const HModel& model,
     : camera_(camera),
       model_(model),
       work_(model),
+      base_fx_(camera.intrinsics().fx),
       params_(params),
       edlines_(camera.width(), camera.height(), params.edlines),
       cascade_(camera.width(), camera.height(), params.cascade),
@@ -379,7 +380,7 @@ bool HMarkerDetector::finish(const ImageView& grey, const PnpResult& pnp, const 
     out.reject = Reject::kEdges;
     return false;
   }
-  if (a.sigma_px > std::max(v.max_sigma_px, 0.5 * tol)) {
+  if (a.sigma_px > v.max_sigma_px * tol) {
     out.reject = Reject::kSigma;
     return false;
   }
@@ -439,11 +440,20 @@ bool HMarkerDetector::try_candidate(const ImageView& grey, const HCandidate& can
   HModel m = model_;
   bool fitted = false;
   std::array<double, 5> err{0, 0, 0, 0, 0};
-  if (params_.shape.enabled) {
+  // Only an H long enough for its proportions to show: under ~60 px (in the frame, not in an
+  // upsampled patch) a few per cent of a stroke is a fraction of a pixel — the file's errors do
+  // not matter there, and a fit would only turn corner noise and blur into a wrong shape and,
+  // through it, a wrong range.
+  const double frame_size_px = k.fx * model_.length_m / h / (k.fx / base_fx_);
+  if (params_.shape.enabled && frame_size_px >= params_.shape.min_size_px) {
     const ShapeFit sf = fit_h_shape(model_, xn, pnp.pose, k.fx, params_.shape);
     const double c = params_.shape.corner_sigma_px;
     const double gain = 12.0 * (sf.rms_file_px * sf.rms_file_px - sf.rms_px * sf.rms_px) / (c * c);
-    if (sf.ok && gain > 16.0 && sf.rms_file_px > 0.35) {
+    // ... and the corners fit the fitted model to about a pixel (a wrong assignment's corners
+    // fit no H: its "better" shape is a distortion).
+    const double size_px = k.fx * model_.length_m / h;
+    const double fit_limit = std::max(1.0, params_.verify.size_tolerance_share * size_px);
+    if (sf.ok && gain > 16.0 && sf.rms_file_px > 0.35 && sf.rms_px <= fit_limit) {
       m = sf.model;
       fitted = true;
       err[0] = sf.error[0];

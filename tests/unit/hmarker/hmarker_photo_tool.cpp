@@ -3,6 +3,7 @@
 #include <time.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <string>
 
 #include "core/clock.h"
@@ -29,6 +30,9 @@ int main(int argc, char** argv) {
     s = read_hmarker_settings(t);
   }
   HMarkerDetector det(cam.model, HModel::from_target(target), s.detector);
+  // TRACK=1 in the environment: each image's prior is the previous detection (a sequence).
+  const bool track = std::getenv("TRACK") != nullptr;
+  DetectPrior prior;
   for (int i = 4; i < argc; ++i) {
     const imageio::GreyImage g = imageio::read_grey(argv[i]);
     auto cpu_ns = [] {
@@ -37,7 +41,9 @@ int main(int argc, char** argv) {
       return ts.tv_sec * 1000000000LL + ts.tv_nsec;
     };
     const std::int64_t t0 = cpu_ns();
-    const Detection& d = det.detect(g.view(), {});
+    const Detection& d = det.detect(g.view(), track ? prior : DetectPrior{});
+    prior.valid = d.found;
+    prior.pose = d.pose;
     const double ms = (cpu_ns() - t0) * 1e-6;
     std::printf("%s %s path %s reject %s segs %u contour %u/%u ident %u", argv[i],
                 d.found ? "FOUND" : "-", to_string(d.path), to_string(d.reject), d.segments,

@@ -82,8 +82,69 @@ def main():
                         (found_in_view, in_view))
     if not re.search(r"^detect: H found in \d+ of %d images" % len(labels), run.stdout, re.M):
         failures.append("no summary line")
+    failures += check_measure(deckhand, emulator, src, work, photos, labels)
     if failures:
         sys.exit("\n".join(failures))
+
+
+def check_measure(deckhand, emulator, src, work, photos, labels):
+    """`deckhand target measure` on the largest near-nadir H: a target file within a few per cent
+    of the mat's true proportions (tools/render-mat-photos.py MAT), which then detects; bad input
+    exits 2 naming the option and writes nothing."""
+    sys.path.insert(0, os.path.join(src, "tools"))
+    import importlib.util
+    spec = importlib.util.spec_from_file_location(
+        "render_mat", os.path.join(src, "tools", "render-mat-photos.py"))
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    truth = mod.MAT
+    failures = []
+    nadir = [r for r in labels if r["kind"] == "in-view" and float(r["tilt_deg"]) < 6]
+    best = max(nadir, key=lambda r: float(r["h_px"]))
+    photo = os.path.join(photos, best["file"])
+    camera = os.path.join(src, "config", "cameras", "uncalibrated-1280x800.toml")
+    out = os.path.join(work, "measured.toml")
+    if os.path.exists(out):
+        os.remove(out)
+    run = subprocess.run(emulator + [deckhand, "target", "measure", photo, "--camera", camera,
+                                     "--length-m", "0.34", "--out", out],
+                         capture_output=True, text=True)
+    print(run.stdout, run.stderr)
+    if run.returncode != 0 or not os.path.exists(out):
+        return ["target measure on %s: exit %d, %s" % (best["file"], run.returncode, run.stderr)]
+    text = open(out).read()
+    values = dict(re.findall(r"^(\w+) = ([-0-9.e]+)", text, re.M))
+    want = {"width_m": truth["width"], "stroke_m": truth["stroke"],
+            "crossbar_height_m": truth["crossbar"], "ring_outer_radius_m": truth["ring_outer"],
+            "ring_width_m": truth["ring_width"]}
+    # The photo's focal length is 10 % off the nominal camera's and the mat may be folded: the
+    # proportions to 8 %, the ring's radius to 5 %.
+    tol = {"width_m": 0.08, "stroke_m": 0.15, "crossbar_height_m": 0.15,
+           "ring_outer_radius_m": 0.05, "ring_width_m": 0.2}
+    for key, v in want.items():
+        got = float(values.get(key, "nan"))
+        if not abs(got / v - 1) <= tol[key]:
+            failures.append("target measure: %s = %s, the mat's is %s (tolerance %d %%)" %
+                            (key, got, v, 100 * tol[key]))
+    if 'polarity = "light-on-dark"' not in text or "fit residual" not in run.stdout:
+        failures.append("target measure: no polarity or fit residual: %s" % run.stdout)
+    again = subprocess.run(emulator + [deckhand, "detect", photo, "--camera", camera,
+                                       "--target", out], capture_output=True, text=True)
+    if ": found" not in again.stdout:
+        failures.append("the measured file does not detect its own photo: %s" % again.stdout)
+    bad = subprocess.run(emulator + [deckhand, "target", "measure", photo, "--camera", camera,
+                                     "--length-m", "-1", "--out", out + ".bad"],
+                         capture_output=True, text=True)
+    if bad.returncode != 2 or "--length-m" not in bad.stderr or os.path.exists(out + ".bad"):
+        failures.append("--length-m -1: exit %d, '%s'" % (bad.returncode, bad.stderr.strip()))
+    nodir = subprocess.run(emulator + [deckhand, "target", "measure", photo, "--camera", camera,
+                                       "--length-m", "0.34", "--out",
+                                       os.path.join(work, "no", "such", "dir", "t.toml")],
+                           capture_output=True, text=True)
+    if nodir.returncode != 2 or "--out" not in nodir.stderr:
+        failures.append("--out in a missing folder: exit %d, '%s'" % (nodir.returncode,
+                                                                    nodir.stderr.strip()))
+    return failures
 
 
 if __name__ == "__main__":
