@@ -166,8 +166,14 @@ int run_detect(const DetectOptions& o) {
       if (file_model.has_ring()) {
         line += d.ring_dropped ? "  ring dropped (not seen where the file puts it)" : "  ring used";
       }
-      if (d.shape_fitted || std::isfinite(d.proportion_error[3])) {
-        line += "  proportions vs file: width " + pct(d.proportion_error[0]) + " stroke " +
+      bool measured = false;
+      for (const double e : d.proportion_error) {
+        measured = measured || (std::isfinite(e) && e != 0);
+      }
+      if (measured) {
+        line += std::string(d.shape_fitted ? "  proportions (fitted, used)"
+                                           : "  proportions (measured)") +
+                " vs file: width " + pct(d.proportion_error[0]) + " stroke " +
                 pct(d.proportion_error[1]) + " crossbar " + pct(d.proportion_error[2]);
         if (file_model.has_ring() && !d.ring_dropped) {
           line += " ring radius " + pct(d.proportion_error[3]) + " ring width " +

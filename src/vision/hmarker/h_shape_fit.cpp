@@ -174,18 +174,21 @@ RingFit fit_ring(const ImageView& grey, const CameraModel& camera, const HModel&
   }
   const double want_width = model.has_ring() ? model.ring_outer_m - model.ring_inner_m : 0.1 * r_lo;
   std::array<double, kMaxSamples> v{}, dv{};
+  std::array<double, kRays> extent{};  // how far each ray stays in view (metres)
   for (int k = 0; k < kRays; ++k) {
     const double a = 2 * kPi * k / kRays;
     const Vec2 dir(std::cos(a), std::sin(a));
-    bool inside = true;
-    for (int i = 0; i < n && inside; ++i) {
+    // A ray is sampled until it leaves the image: a ring cut by the frame edge is seen on the
+    // rays that stay in view long enough.
+    int nk = 0;
+    for (int i = 0; i < n; ++i) {
       const Vec2 X = (r_lo + i * step) * dir;
       const auto u = camera.project(pose.R_CT * Vec3(X.x(), X.y(), 0) + pose.t_CT);
       if (!u || !(u->x() >= 0) || !(u->y() >= 0) || !(u->x() <= grey.width - 2) ||
           !(u->y() <= grey.height - 2)) {
-        inside = false;
         break;
       }
+      nk = i + 1;
       const int ix = static_cast<int>(u->x()), iy = static_cast<int>(u->y());
       const double fx = u->x() - ix, fy = u->y() - iy;
       const std::uint8_t* r0 = grey.row(iy);
@@ -193,14 +196,15 @@ RingFit fit_ring(const ImageView& grey, const CameraModel& camera, const HModel&
       v[static_cast<std::size_t>(i)] = sgn * ((1 - fy) * ((1 - fx) * r0[ix] + fx * r0[ix + 1]) +
                                               fy * ((1 - fx) * r1[ix] + fx * r1[ix + 1]));
     }
-    if (!inside) {
+    extent[static_cast<std::size_t>(k)] = r_lo + (nk - 1) * step;
+    if (nk < 8) {
       continue;
     }
     ++out.rays;
     // Derivative over ±1 px (central difference on the samples).
     const int hw = std::max(1, static_cast<int>(std::lround(1.0 / (step * px_per_m))));
-    for (int i = 0; i < n; ++i) {
-      const int a0 = std::max(0, i - hw), a1 = std::min(n - 1, i + hw);
+    for (int i = 0; i < nk; ++i) {
+      const int a0 = std::max(0, i - hw), a1 = std::min(nk - 1, i + hw);
       dv[static_cast<std::size_t>(i)] =
           a1 > a0 ? (v[static_cast<std::size_t>(a1)] - v[static_cast<std::size_t>(a0)]) /
                         ((a1 - a0) * step * px_per_m)
@@ -212,13 +216,13 @@ RingFit fit_ring(const ImageView& grey, const CameraModel& camera, const HModel&
     int bi = -1, bj = -1;
     const int wmin = std::max(1, static_cast<int>(0.4 * want_width / step));
     const int wmax = std::max(wmin + 1, static_cast<int>(2.5 * want_width / step));
-    for (int i = 1; i + 1 < n; ++i) {
+    for (int i = 1; i + 1 < nk; ++i) {
       const double rise = dv[static_cast<std::size_t>(i)];
       if (rise < 6 || rise < dv[static_cast<std::size_t>(i - 1)] ||
           rise < dv[static_cast<std::size_t>(i + 1)]) {
         continue;
       }
-      for (int j = i + wmin; j <= std::min(n - 2, i + wmax); ++j) {
+      for (int j = i + wmin; j <= std::min(nk - 2, i + wmax); ++j) {
         const double fall = -dv[static_cast<std::size_t>(j)];
         if (fall < 6 || fall < -dv[static_cast<std::size_t>(j - 1)] ||
             fall < -dv[static_cast<std::size_t>(j + 1)]) {
@@ -266,9 +270,13 @@ RingFit fit_ring(const ImageView& grey, const CameraModel& camera, const HModel&
       so += r_out[static_cast<std::size_t>(k)];
     }
   }
-  // Most rays in view agree on one circle: the ring (a ring cut by the frame edge has fewer
-  // rays in view, not fewer agreeing).
-  if (agree < 8 || agree < 0.5 * out.rays) {
+  // Most rays that reach past it agree on one circle: the ring (a ring cut by the frame edge
+  // has fewer such rays, not fewer agreeing).
+  int reach = 0;
+  for (int k = 0; k < kRays; ++k) {
+    reach += extent[static_cast<std::size_t>(k)] > mo + tol;
+  }
+  if (agree < 8 || agree < 0.5 * reach) {
     return out;
   }
   out.found = true;

@@ -437,6 +437,7 @@ bool HMarkerDetector::try_candidate(const ImageView& grey, const HCandidate& can
   }
   // The file's proportions are a prior: fitted with the pose where the corners say otherwise
   // (clearly: a likelihood-ratio margin, so an exact file stays exact).
+  const PnpResult pnp_file = pnp;
   HModel m = model_;
   bool fitted = false;
   std::array<double, 5> err{0, 0, 0, 0, 0};
@@ -455,7 +456,7 @@ bool HMarkerDetector::try_candidate(const ImageView& grey, const HCandidate& can
     const double fit_limit = std::max(1.0, params_.verify.size_tolerance_share * size_px);
     if (sf.ok && gain > 16.0 && sf.rms_file_px > 0.35 && sf.rms_px <= fit_limit) {
       m = sf.model;
-      fitted = true;
+      fitted = true;  // measured; used only if the file's model does not verify (below)
       err[0] = sf.error[0];
       err[1] = sf.error[1];
       err[2] = sf.error[2];
@@ -485,22 +486,47 @@ bool HMarkerDetector::try_candidate(const ImageView& grey, const HCandidate& can
       }
     }
   }
-  use_model(m);
-  work_fitted_ = fitted;
+  // Attempts, first that verifies: the file's model as it is (an exact or nearly exact file
+  // keeps exactly the behaviour it had); the measured proportions and ring; the same without
+  // the ring — a described ring never makes a detection fail.
+  const bool measured = fitted || std::abs(err[3]) > 0 || std::abs(err[4]) > 0;
+  struct Attempt {
+    const HModel* model;
+    const PnpResult* pnp;
+    bool fitted, dropped;
+  };
+  const HModel no_ring = with_proportions(m, m.width_m, m.stroke_m, m.crossbar_m, 0, 0);
+  const bool ring_usable = m.has_ring() && params_.refine.use_ring;
+  std::array<Attempt, 3> attempts{};
+  int n_attempts = 0;
+  attempts[static_cast<std::size_t>(n_attempts++)] = {&model_, &pnp_file, false, false};
+  if (measured) {
+    attempts[static_cast<std::size_t>(n_attempts++)] = {&m, &pnp, fitted, false};
+  }
+  if (ring_usable) {
+    attempts[static_cast<std::size_t>(n_attempts++)] = {&no_ring, &pnp, fitted, true};
+  }
   Detection d = out;
-  bool ok = finish(grey, pnp, prior, d);
-  bool dropped = false;
-  if (!ok && work_.has_ring() && params_.refine.use_ring) {
-    // The described ring must never make a detection fail: without it.
-    const Detection first = d;
-    use_model(with_proportions(work_, work_.width_m, work_.stroke_m, work_.crossbar_m, 0, 0));
+  Detection first = out;
+  bool ok = false, dropped = false, used_fit = false;
+  for (int i = 0; i < n_attempts && !ok; ++i) {
+    const Attempt& at = attempts[static_cast<std::size_t>(i)];
+    use_model(*at.model);
+    work_fitted_ = at.fitted;
     d = out;
-    d.stage_ns = first.stage_ns;
-    ok = finish(grey, pnp, prior, d);
-    dropped = ok;
-    if (!ok) {
-      d = first;
+    d.stage_ns = i == 0 ? out.stage_ns : first.stage_ns;
+    ok = finish(grey, *at.pnp, prior, d);
+    if (i == 0) {
+      first = d;
+    } else {
+      first.stage_ns = d.stage_ns;
     }
+    dropped = ok && at.dropped;
+    used_fit = ok && at.fitted;
+  }
+  if (!ok) {
+    d = first;
+    d.stage_ns = first.stage_ns;
   }
   if (!ok) {
     out.stage_ns = d.stage_ns;
@@ -508,12 +534,13 @@ bool HMarkerDetector::try_candidate(const ImageView& grey, const HCandidate& can
     out.refine = d.refine;
     out.contrast_dn = d.contrast_dn;
     out.candidate = cand;
-    out.vertex_pose = pnp.pose;
+    out.vertex_pose = pnp_file.pose;
     use_model(model_);
+    work_fitted_ = false;
     return false;
   }
   d.candidate = cand;
-  d.shape_fitted = fitted;
+  d.shape_fitted = used_fit;
   d.ring_dropped = dropped;
   d.width_m = work_.width_m;
   d.stroke_m = work_.stroke_m;

@@ -33,8 +33,11 @@ std::string shortest(double v) {
   return std::string(b, r.ptr);
 }
 
+// v rounded to a multiple of q = 1/n (n an integer): divided, not multiplied, so that the
+// result is the double nearest the decimal (0.2481, not 0.24810000000000001).
 double round_to(double v, double q) {
-  return std::round(v / q) * q;
+  const double n = std::round(1.0 / q);
+  return std::round(v * n) / n;
 }
 
 }  // namespace

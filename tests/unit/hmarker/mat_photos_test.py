@@ -99,7 +99,14 @@ def check_measure(deckhand, emulator, src, work, photos, labels):
     spec.loader.exec_module(mod)
     truth = mod.MAT
     failures = []
-    nadir = [r for r in labels if r["kind"] == "in-view" and float(r["tilt_deg"]) < 6]
+    # Near nadir, with the ring (2.1 H lengths across) in view.
+    def ring_in_view(r):
+        rad = 1.1 * truth["ring_outer"] / truth["length"] * float(r["h_px"])
+        cx, cy = float(r["cx"]), float(r["cy"])
+        return rad < cx < 1280 - rad and rad < cy < 800 - rad
+
+    nadir = [r for r in labels if r["kind"] == "in-view" and float(r["tilt_deg"]) < 6 and
+             ring_in_view(r)]
     best = max(nadir, key=lambda r: float(r["h_px"]))
     photo = os.path.join(photos, best["file"])
     camera = os.path.join(src, "config", "cameras", "uncalibrated-1280x800.toml")

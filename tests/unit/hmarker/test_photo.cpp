@@ -38,8 +38,8 @@ HMarkerTarget scaled(const HMarkerTarget& t, double w, double s, double c, doubl
 }
 
 struct Outcome {
-  int frames = 0, found = 0, fitted = 0, dropped = 0, misplaced = 0;
-  double err_w = 0, err_s = 0, err_c = 0;  // mean fitted/file − 1 over the fitted frames
+  int frames = 0, found = 0, fitted = 0, dropped = 0, misplaced = 0;  // fitted: measured
+  double err_w = 0, err_s = 0, err_c = 0;  // mean fitted/file − 1 over the measured frames
 };
 
 Outcome run(const HMarkerTarget& file, const std::vector<test::Frame>& frames) {
@@ -60,7 +60,8 @@ Outcome run(const HMarkerTarget& file, const std::vector<test::Frame>& frames) {
       ++o.misplaced;
     }
     o.dropped += d.ring_dropped;
-    if (d.shape_fitted) {
+    // Measured (reported), whether or not the pose needed the fitted model.
+    if (d.proportion_error[0] != 0 || d.proportion_error[1] != 0 || d.proportion_error[2] != 0) {
       ++o.fitted;
       o.err_w += d.proportion_error[0];
       o.err_s += d.proportion_error[1];
@@ -86,7 +87,7 @@ TEST(PhotoTolerance, TargetFileOffByTenPercentStillDetectsAndReportsTheError) {
   const Outcome o = run(scaled(truth, 1.1, 0.9, 1.1, 0.95), clean_frames(24, 91));
   EXPECT_GE(o.found, 23) << "of " << o.frames;
   EXPECT_EQ(o.misplaced, 0);
-  EXPECT_GE(o.fitted, o.found * 3 / 4) << "the proportions are fitted where the file is off";
+  EXPECT_GE(o.fitted, o.found * 3 / 4) << "the proportions are measured where the file is off";
   // fitted / file − 1: 1/1.1 − 1 = −9.1 %, 1/0.9 − 1 = +11.1 %.
   EXPECT_NEAR(o.err_w, 1 / 1.1 - 1, 0.03);
   EXPECT_NEAR(o.err_s, 1 / 0.9 - 1, 0.04);
@@ -96,7 +97,7 @@ TEST(PhotoTolerance, TargetFileOffByTenPercentStillDetectsAndReportsTheError) {
 TEST(PhotoTolerance, ExactFileKeepsItsProportions) {
   const Outcome o = run(photo_scenes().target, clean_frames(16, 92));
   EXPECT_EQ(o.found, o.frames);
-  EXPECT_LE(o.fitted, 2) << "an exact file must not be refitted to noise";
+  EXPECT_LE(o.fitted, 2) << "an exact file must not be remeasured from noise";
   EXPECT_EQ(o.dropped, 0) << "the ring fits: kept";
   EXPECT_EQ(o.misplaced, 0);
 }
