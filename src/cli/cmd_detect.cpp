@@ -167,8 +167,8 @@ int run_detect(const DetectOptions& o) {
         line += d.ring_dropped ? "  ring dropped (not seen where the file puts it)" : "  ring used";
       }
       bool measured = false;
-      for (const double e : d.proportion_error) {
-        measured = measured || (std::isfinite(e) && e != 0);
+      for (const double pe : d.proportion_error) {
+        measured = measured || (std::isfinite(pe) && pe != 0);
       }
       if (measured) {
         line += std::string(d.shape_fitted ? "  proportions (fitted, used)"

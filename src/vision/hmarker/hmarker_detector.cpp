@@ -380,7 +380,9 @@ bool HMarkerDetector::finish(const ImageView& grey, const PnpResult& pnp, const 
     out.reject = Reject::kEdges;
     return false;
   }
-  if (a.sigma_px > v.max_sigma_px * tol) {
+  // The residual limit grows with the tolerance (tol^1.5: a bowed or folded large H's residual
+  // scale grows faster than the inlier distance); the frame's 0.4 px below ~250 px.
+  if (a.sigma_px > v.max_sigma_px * tol * std::sqrt(tol)) {
     out.reject = Reject::kSigma;
     return false;
   }
@@ -453,7 +455,7 @@ bool HMarkerDetector::try_candidate(const ImageView& grey, const HCandidate& can
     // ... and the corners fit the fitted model to about a pixel (a wrong assignment's corners
     // fit no H: its "better" shape is a distortion).
     const double size_px = k.fx * model_.length_m / h;
-    const double fit_limit = std::max(1.0, params_.verify.size_tolerance_share * size_px);
+    const double fit_limit = std::max(1.5, 0.01 * size_px);  // folds shift corners by pixels
     if (sf.ok && gain > 16.0 && sf.rms_file_px > 0.35 && sf.rms_px <= fit_limit) {
       m = sf.model;
       fitted = true;  // measured; used only if the file's model does not verify (below)
