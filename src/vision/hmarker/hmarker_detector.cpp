@@ -382,7 +382,11 @@ bool HMarkerDetector::finish(const ImageView& grey, const PnpResult& pnp, const 
   }
   // The residual limit grows with the tolerance (tol^1.5: a bowed or folded large H's residual
   // scale grows faster than the inlier distance); the frame's 0.4 px below ~250 px.
-  if (a.sigma_px > v.max_sigma_px * tol * std::sqrt(tol)) {
+  // A region whose outline already has the H's topology (the contour stage) may carry folds
+  // and worn edges: up to 0.6 px.
+  const double sigma_limit =
+      std::max(v.max_sigma_px * tol * std::sqrt(tol), from_contour_ ? 0.6 : 0.0);
+  if (a.sigma_px > sigma_limit) {
     out.reject = Reject::kSigma;
     return false;
   }
@@ -591,7 +595,10 @@ bool HMarkerDetector::try_contour(const ImageView& grey, const ThresholdResult& 
     }
     edlines_.detect(grey, roi, segments_);
     ++r.identified;
-    if (try_candidate(grey, cand, prior, r)) {
+    from_contour_ = true;
+    const bool ok = try_candidate(grey, cand, prior, r);
+    from_contour_ = false;
+    if (ok) {
       r.path = DetectPath::kContour;
       return true;
     }
