@@ -385,7 +385,7 @@ bool HMarkerDetector::finish(const ImageView& grey, const PnpResult& pnp, const 
   // A region whose outline already has the H's topology (the contour stage) may carry folds
   // and worn edges: up to 0.6 px.
   const double sigma_limit =
-      std::max(v.max_sigma_px * tol * std::sqrt(tol), from_contour_ ? 0.6 : 0.0);
+      std::max(v.max_sigma_px * tol * std::sqrt(tol), out.path == DetectPath::kContour ? 0.6 : 0.0);
   if (a.sigma_px > sigma_limit) {
     out.reject = Reject::kSigma;
     return false;
@@ -595,13 +595,13 @@ bool HMarkerDetector::try_contour(const ImageView& grey, const ThresholdResult& 
     }
     edlines_.detect(grey, roi, segments_);
     ++r.identified;
-    from_contour_ = true;
-    const bool ok = try_candidate(grey, cand, prior, r);
-    from_contour_ = false;
-    if (ok) {
-      r.path = DetectPath::kContour;
+    // The path is set before the attempt: finish() reads it (a contour candidate has the H's
+    // topology and may carry a larger edge residual).
+    r.path = DetectPath::kContour;
+    if (try_candidate(grey, cand, prior, r)) {
       return true;
     }
+    r.path = DetectPath::kNone;
   }
   return false;
 }

@@ -177,9 +177,8 @@ class HMarkerDetector {
   CameraModel camera_;
   HModel model_;  // the target file's
   HModel work_;   // the current candidate's: fitted proportions, measured or dropped ring
-  bool work_fitted_ = false;   // work_'s H proportions are fitted, not the file's
-  double base_fx_ = 1;         // the frame camera's (a patch detector's camera_ is zoomed)
-  bool from_contour_ = false;  // the candidate being tried came from the contour stage
+  bool work_fitted_ = false;  // work_'s H proportions are fitted, not the file's
+  double base_fx_ = 1;        // the frame camera's (a patch detector's camera_ is zoomed)
   DetectorParams params_;
   EdLinesDetector edlines_;
   Cascade cascade_;
