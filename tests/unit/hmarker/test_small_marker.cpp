@@ -82,6 +82,10 @@ TEST(SmallMarker, FindsA20PixelHThatTheFrameScaleSearchMisses) {
   DetectorParams with;
   DetectorParams without;
   without.small.enabled = false;
+  // What the small-marker search adds to the segment search: the contour stage (issue 19),
+  // which finds some of these 15–30 px H's at frame scale now, is off in both.
+  with.contour.enabled = false;
+  without.contour.enabled = false;
   HMarkerDetector det_with(f.camera.model, model, with);
   HMarkerDetector det_without(f.camera.model, model, without);
   test::AccuracyStats stats;
