@@ -12,6 +12,7 @@
 
 #include "cli/atomic_file.h"
 #include "cli/command_registry.h"
+#include "cli/option_checks.h"
 #include "config/toml_reader.h"
 #include "wiring/sitl_run.h"
 
@@ -90,7 +91,8 @@ int sitl_command(CliSitlOptions& o) {
 }
 
 const CommandRegistration sitl_registration{
-    160, "sitl", [](CLI::App& app) -> CommandMain {
+    160, "sitl",
+    [](CLI::App& app) -> CommandMain {
       auto o = std::make_shared<CliSitlOptions>();
       auto* sub = app.add_subcommand(
           "sitl",
@@ -111,22 +113,22 @@ const CommandRegistration sitl_registration{
           ->required();
       sub->add_option("--target-yaw-deg", o->run.target_yaw_deg,
                       "Heading of the target's x axis [deg] (default 0: north)")
-          ->check(CLI::Range(-360.0, 360.0));
+          ->check(number_range(-360.0, 360.0));
       sub->add_option("--takeoff-m", o->run.takeoff_m, "Take-off height at home [m] (0.5 to 100)")
           ->required()
-          ->check(CLI::Range(0.5, 100.0));
+          ->check(number_range(0.5, 100.0));
       sub->add_option("--approach-offset-m", o->run.approach_offset_m,
                       "Fly to the point this far short of the target before LAND [m] (0 to 100)")
           ->required()
-          ->check(CLI::Range(0.0, 100.0));
+          ->check(number_range(0.0, 100.0));
       sub->add_option("--speedup", o->run.speedup,
                       "Set the SITL's SIM_SPEEDUP to S for the flight (0.1 to 20; default: leave "
                       "it as started)")
-          ->check(CLI::Range(0.1, 20.0));
+          ->check(number_range(0.1, 20.0));
       sub->add_option("--fps", o->run.fps,
                       "Camera frames per second of simulated time (1 to 60; default 10)")
           ->capture_default_str()
-          ->check(CLI::Range(1.0, 60.0));
+          ->check(number_range(1.0, 60.0));
       sub->add_option(
              "-c,--config", o->config,
              "Daemon config: estimator sections and [autopilot] (ids, LANDING_TARGET form)")
@@ -137,7 +139,7 @@ const CommandRegistration sitl_registration{
           ->check(CLI::IsMember({"ardupilot", "ardupilot-position", "px4"}));
       sub->add_option("--duration", o->run.duration_s,
                       "Give up after this many seconds of wall clock (1 to 3600; default 170)")
-          ->check(CLI::Range(1.0, 3600.0));
+          ->check(number_range(1.0, 3600.0));
       sub->add_option("--seed", o->run.seed, "Seed of the camera noise")->capture_default_str();
       sub->add_flag("--truth-sensor", o->run.truth_sensor,
                     "Diagnostic: LANDING_TARGET from the SITL's truth (a perfect sensor) instead "
@@ -148,24 +150,26 @@ const CommandRegistration sitl_registration{
       sub->add_option("--plnd-lag-s", o->run.plnd_lag_s,
                       "The autopilot's PLND_LAG, for the target position it infers (diagnostic "
                       "line; 0 to 1, default 0.05)")
-          ->check(CLI::Range(0.0, 1.0));
+          ->check(number_range(0.0, 1.0));
       sub->add_option("--cover-below-m", o->run.cover_below_m,
                       "Fault: cover the target (black frames) once the descent passes this height")
-          ->check(CLI::PositiveNumber);
+          ->check(positive_number());
       sub->add_option("--cover-s", o->run.cover_s, "... for this long [s of simulated time]")
           ->capture_default_str()
-          ->check(CLI::Range(0.1, 30.0));
+          ->check(number_range(0.1, 30.0));
       sub->add_option("--late-below-m", o->run.late_below_m,
                       "Fault: 5 frames stamped 0.8 s late once the descent passes this height")
-          ->check(CLI::PositiveNumber);
+          ->check(positive_number());
       sub->add_option("--drop-link-below-m", o->run.drop_link_below_m,
                       "Fault: drop the MAVLink link once the descent passes this height")
-          ->check(CLI::PositiveNumber);
+          ->check(positive_number());
       sub->add_option("--drop-link-s", o->run.drop_link_s, "... for this long [s of wall clock]")
           ->capture_default_str()
-          ->check(CLI::Range(0.1, 30.0));
+          ->check(number_range(0.1, 30.0));
       return [o] { return sitl_command(*o); };
-    }};
+    },
+    "deckhand sitl --autopilot tcp:127.0.0.1:5760 --camera config/cameras/cam-moire.toml "
+    "--target config/targets/mt1.toml --target-at 1.0,-0.5"};
 
 }  // namespace
 }  // namespace deckhand::cli
