@@ -14,6 +14,7 @@ deckhand_library(deckhand_vision_hmarker
   hmarker_detector.cpp
   ring_cue.cpp
   hmarker_settings.cpp
+  hmarker_integrity.cpp
   hmarker_estimator.cpp
   cascade_calibration.cpp
 )

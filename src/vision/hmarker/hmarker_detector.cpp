@@ -112,7 +112,7 @@ PixelRect HMarkerDetector::predicted_h_box(const PlanarPose& pose) const {
       .clipped(camera_.width(), camera_.height());
 }
 
-PixelRect HMarkerDetector::predicted_roi(const PlanarPose& pose) const {
+PixelRect HMarkerDetector::predicted_roi(const PlanarPose& pose, double extra_margin_px) const {
   double x0 = 1e9, y0 = 1e9, x1 = -1e9, y1 = -1e9;
   auto add = [&](const Vec2& p) {
     const auto u = camera_.project(pose.R_CT * Vec3(p.x(), p.y(), 0) + pose.t_CT);
@@ -136,7 +136,7 @@ PixelRect HMarkerDetector::predicted_roi(const PlanarPose& pose) const {
   if (x1 < x0) {
     return {};
   }
-  const double m = params_.roi_margin * std::max(x1 - x0, y1 - y0) + 16;
+  const double m = params_.roi_margin * std::max(x1 - x0, y1 - y0) + 16 + extra_margin_px;
   return PixelRect{static_cast<int>(x0 - m), static_cast<int>(y0 - m), static_cast<int>(x1 + m),
                    static_cast<int>(y1 + m)}
       .clipped(camera_.width(), camera_.height());
@@ -232,7 +232,9 @@ bool HMarkerDetector::finish(const ImageView& grey, const PnpResult& pnp, const 
     const bool tie =
         std::abs(sa - sb) <= params_.branch_tie_share * std::max(sa, sb) &&
         Eigen::AngleAxisd(a.pose.R_CT.transpose() * b.pose.R_CT).angle() > deg_to_rad(0.3);
-    if (tie && prior.valid) {
+    if (tie && prior.valid &&
+        Eigen::AngleAxisd(a.pose.R_CT.transpose() * b.pose.R_CT).angle() >
+            2 * prior.max_rotation_rad) {
       const double ca = (prior.pose.R_CT.transpose() * a.pose.R_CT).trace();
       const double cb = (prior.pose.R_CT.transpose() * b.pose.R_CT).trace();
       use_alt = cb > ca;
@@ -311,6 +313,7 @@ bool HMarkerDetector::try_candidate(const ImageView& grey, const HCandidate& can
   PnpPriors pri;
   if (prior.valid) {
     pri.previous_R_CT = &prior.pose.R_CT;
+    pri.previous_max_rotation_rad = prior.max_rotation_rad;
   }
   if (prior.expected_z_T_in_C) {
     pri.expected_z_T_in_C = &*prior.expected_z_T_in_C;
@@ -369,7 +372,7 @@ const Detection& HMarkerDetector::detect(const ImageView& grey, const DetectPrio
     }
   }
   if (params_.tracking && prior.valid) {
-    const PixelRect roi = predicted_roi(prior.pose);
+    const PixelRect roi = predicted_roi(prior.pose, prior.roi_extra_margin_px);
     if (!roi.empty()) {
       find_segments(grey, roi);
       r.segments = static_cast<std::uint32_t>(ideal_.size());
@@ -379,7 +382,7 @@ const Detection& HMarkerDetector::detect(const ImageView& grey, const DetectPrio
       Hp.col(1) = prior.pose.R_CT.col(1);
       Hp.col(2) = prior.pose.t_CT;
       HCandidate c;
-      bool ok = identifier_.fit(ideal_, K * Hp, c);
+      bool ok = prior.fit_from_prior && identifier_.fit(ideal_, K * Hp, c);
       lap(3);
       if (ok && try_candidate(grey, c, prior, r)) {
         r.path = DetectPath::kTracking;
@@ -400,6 +403,10 @@ const Detection& HMarkerDetector::detect(const ImageView& grey, const DetectPrio
       t = monotonic_ns();
     }
   }
+  // The full search: with the prior (altitude, continuity), or as a first frame (gravity only).
+  DetectPrior first_frame;
+  first_frame.expected_z_T_in_C = prior.expected_z_T_in_C;
+  const DetectPrior& aq = prior.acquire_with_prior ? prior : first_frame;
   find_segments(grey, full);
   r.segments = static_cast<std::uint32_t>(ideal_.size());
   lap(1);
@@ -407,7 +414,7 @@ const Detection& HMarkerDetector::detect(const ImageView& grey, const DetectPrio
   for (const IdealSegment& s : ideal_) {
     features_.push_back(feature_point(s));
   }
-  const double h_prior = prior.valid ? prior.pose.t_CT.z() : -1.0;
+  const double h_prior = aq.valid ? aq.pose.t_CT.z() : -1.0;
   cascade_.run({features_.data(), features_.size()}, grey, r.threshold, model_.polarity, h_prior,
                clusters_);
   r.clusters = cascade_.stats().clusters;
@@ -423,7 +430,7 @@ const Detection& HMarkerDetector::detect(const ImageView& grey, const DetectPrio
     for (const HCandidate& cand : candidates_) {
       ++r.identified;
       Detection d = r;
-      if (try_candidate(grey, cand, prior, d)) {
+      if (try_candidate(grey, cand, aq, d)) {
         const double score = d.refine.inliers_h + d.refine.inliers_ring;
         if (score > best_score) {
           best_score = score;
@@ -469,7 +476,7 @@ const Detection& HMarkerDetector::detect(const ImageView& grey, const DetectPrio
     r.path = path;
     return r;
   }
-  if (small_ && small_->search(grey, prior, r)) {
+  if (small_ && small_->search(grey, aq, r)) {
     r.path = DetectPath::kSmall;
     r.zoom = small_->stats().zoom;
   }

@@ -102,6 +102,15 @@ struct DetectPrior {
   PlanarPose pose;  // C ← T of the previous frame
   bool valid = false;
   std::optional<Vec3> expected_z_T_in_C;  // gravity aid for the IPPE choice
+  // What the prior may decide (issue 18: history is a prior with a stated validity; the
+  // estimator sets these from the motion bounds and the time since the prior). The defaults
+  // keep the prior's every use.
+  bool fit_from_prior = true;      // the direct fit from the prior's homography (else: identify)
+  double roi_extra_margin_px = 0;  // the tracking ROI grown by the motion possible since then
+  // Bound on the rotation since the prior: continuity decides an IPPE tie only when the two
+  // branches are further apart than twice this (0: no bound).
+  double max_rotation_rad = 0;
+  bool acquire_with_prior = true;  // false: the full search after tracking is a first frame's
 };
 
 class HMarkerDetector {
@@ -136,7 +145,7 @@ class HMarkerDetector {
   bool finish(const ImageView& grey, const PnpResult& pnp, const DetectPrior& prior,
               Detection& out);
   double contrast(const ImageView& grey, const PlanarPose& pose) const;
-  PixelRect predicted_roi(const PlanarPose& pose) const;
+  PixelRect predicted_roi(const PlanarPose& pose, double extra_margin_px = 0) const;
   PixelRect predicted_h_box(const PlanarPose& pose) const;  // the H's outline only
   void affine_test(Detection& d) const;
 

@@ -10,30 +10,24 @@ namespace deckhand::hmarker {
 namespace {
 
 constexpr std::string_view kExtraNames[kExCount] = {
-    "path",           "yaw_source",   "threshold_dn",  "bimodal",     "segments",
-    "clusters",       "cascade_rois", "inliers_h",     "attempted_h", "inliers_ring",
-    "attempted_ring", "edges",        "sigma_px",      "contrast_dn", "affine_w",
-    "affine_h",       "affine_a",     "affine_b",      "lines_seen",  "range_m",
-    "reject",         "pnp_choice",   "ring_coverage", "ring_rms_px", "ring_reject"};
+    "path",           "yaw_source",   "threshold_dn",   "bimodal",     "segments",
+    "clusters",       "cascade_rois", "inliers_h",      "attempted_h", "inliers_ring",
+    "attempted_ring", "edges",        "sigma_px",       "contrast_dn", "affine_w",
+    "affine_h",       "affine_a",     "affine_b",       "lines_seen",  "range_m",
+    "reject",         "pnp_choice",   "ring_coverage",  "ring_rms_px", "ring_reject",
+    "cross_check",    "history",      "displacement_px"};
 constexpr std::string_view kStageNames[7] = {"threshold", "segments", "cascade", "identify",
                                              "pnp",       "refine",   "ring"};
 constexpr double kPathRing = 20;  // CSV column `path` of a ring-only fix (10: corners mode)
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr std::int64_t kHintMaxAgeNs = 500'000'000;
 constexpr std::int64_t kYawRateMaxGapNs = 250'000'000;  // H fixes further apart give no rate
+constexpr double kVertexFloorPx = 0.15;  // the vertex-only PnP's σ per vertex, at least
 
 Mat3 rotz(double a) {
   Mat3 R;
   R << std::cos(a), -std::sin(a), 0, std::sin(a), std::cos(a), 0, 0, 0, 1;
   return R;
-}
-
-// Output vector of a pose: p_TB and the ZYX angles of R_TB.
-Vec6 output_of(const Pose& T_B) {
-  const EulerZyx e = euler_from_rotation(T_B.R);
-  Vec6 v;
-  v << T_B.p, e.roll_rad, e.pitch_rad, e.yaw_rad;
-  return v;
 }
 
 }  // namespace
@@ -44,7 +38,11 @@ HMarkerEstimator::HMarkerEstimator(const CameraFile& camera, const HMarkerTarget
       model_(HModel::from_target(target)),
       settings_(settings),
       mount_(mount),
+      alt_refiner_(camera.model, model_, settings.detector.refine),
       luma_(camera.model.width(), camera.model.height()) {
+  sigma_model_.scale = settings_.sigma_scale;
+  sigma_model_.edge_correlation = settings_.sigma_edge_correlation;
+  sigma_model_.floor_px = settings_.sigma_floor_px;
   if (settings_.mode == HMarkerMode::kCorners) {
     baseline_ = std::make_unique<CornerBaseline>(camera_, model_, settings_.corners);
   }
@@ -91,26 +89,14 @@ Pose HMarkerEstimator::body_from_camera_pose(const PlanarPose& pose_CT) const {
 
 void HMarkerEstimator::fill_covariance(VisionMeasurement& m, const PlanarPose& pose_CT,
                                        const Mat6& info, double sigma) {
-  // Σ of the pose parameters (ω, δt in C) from the refinement's normal equations, pushed
+  // Σ of the pose parameters (ω, δt in C) from the normal equations (corners baseline), pushed
   // through the output map numerically. The residual scale has a floor: a perfect fit to few
   // points must not claim more than the image can support.
   Eigen::LDLT<Mat6> ldlt(info);
   if (ldlt.info() != Eigen::Success || !(info.diagonal().minCoeff() > 0)) {
     return;
   }
-  const Mat6 cov_params = sigma * sigma * ldlt.solve(Mat6::Identity());
-  const Vec6 f0 = output_of(body_from_camera_pose(pose_CT));
-  Mat6 J;
-  for (int k = 0; k < 6; ++k) {
-    Vec6 d = Vec6::Zero();
-    d(k) = 1e-6;
-    Vec6 df = output_of(body_from_camera_pose(perturbed(pose_CT, d))) - f0;
-    for (int a = 3; a < 6; ++a) {
-      df(a) = wrap_pi(df(a));
-    }
-    J.col(k) = df / 1e-6;
-  }
-  m.covariance = J * cov_params * J.transpose();
+  m.covariance = output_covariance(pose_CT, sigma * sigma * ldlt.solve(Mat6::Identity()), mount_);
 }
 
 std::optional<Vec3> HMarkerEstimator::gravity_in_camera(std::int64_t t_ns) const {
@@ -123,15 +109,19 @@ std::optional<Vec3> HMarkerEstimator::gravity_in_camera(std::int64_t t_ns) const
   return Vec3(mount_.body_from_camera.R.transpose() * down_B);
 }
 
-bool HMarkerEstimator::measure(const ImageView& grey, VisionMeasurement& m, PlanarPose& pose_CT) {
+bool HMarkerEstimator::measure(const ImageView& grey, VisionMeasurement& m, PlanarPose& pose_CT,
+                               const HistoryValidity* history) {
   DetectPrior prior;
-  // The latest fix of either kind: after ring-only frames it is where the marker now is.
-  const bool recent =
-      have_latest_ &&
-      m.t_capture_ns - latest_t_ns_ <= static_cast<std::int64_t>(settings_.yaw_continuity_s * 1e9);
-  if (recent) {
+  // The latest fix of either kind (after ring-only frames it is where the marker now is), used
+  // only as far as its validity reaches (hmarker_integrity.h); the search after a failed
+  // tracking attempt is always a first frame's.
+  if (history && history->track) {
     prior.valid = true;
     prior.pose = latest_pose_CT_;
+    prior.fit_from_prior = history->fit;
+    prior.roi_extra_margin_px = history->displacement_px;
+    prior.max_rotation_rad = history->max_rotation_rad;
+    prior.acquire_with_prior = false;
   }
   prior.expected_z_T_in_C = gravity_in_camera(m.t_capture_ns);
   auto& x = m.extra;
@@ -208,7 +198,10 @@ bool HMarkerEstimator::measure(const ImageView& grey, VisionMeasurement& m, Plan
   if (rr.attempted_h > 0 && rr.inliers_h < 0.9 * rr.attempted_h) {
     m.flags |= kFlagPartialTarget;
   }
-  fill_covariance(m, pose_CT, rr.information, std::max(rr.sigma_px, 0.05));
+  Mat6 cov_params;
+  if (h_pose_covariance(rr, sigma_model_, cov_params)) {
+    m.covariance = output_covariance(pose_CT, cov_params, mount_);
+  }
   // Lin et al. eq. 9: an undeformed pattern means a plane parallel to the image: 4-DoF.
   const bool level = settings_.attitude_gate == AttitudeGate::kAffine &&
                      std::abs(d.affine_w / d.affine_h - 1.0) < settings_.affine_scale_threshold &&
@@ -233,12 +226,21 @@ bool HMarkerEstimator::measure(const ImageView& grey, VisionMeasurement& m, Plan
   return true;
 }
 
-void HMarkerEstimator::resolve_yaw(VisionMeasurement& m, std::int64_t t_ns) {
+void HMarkerEstimator::resolve_yaw(VisionMeasurement& m, std::int64_t t_ns, bool continuity) {
   Pose& T_B = m.target_from_body;
   const double yaw = euler_from_rotation(T_B.R).yaw_rad;
   const bool hint_fresh = have_hint_ && std::abs(t_ns - hint_t_ns_) <= kHintMaxAgeNs;
-  const bool recent = have_prev_ && t_ns - prev_t_ns_ <=
-                                        static_cast<std::int64_t>(settings_.yaw_continuity_s * 1e9);
+  // Continuity from the last H fix: only while the rotation the bounds allow since then stays
+  // inside the half turn's margin, and only when this frame's yaw agrees with it (the frame's
+  // own evidence wins over a prior that a shuffle, a seek or a broken bound made wrong).
+  const double age_s = MotionBounds::seconds_between(prev_t_ns_, t_ns);
+  const double max_rot = settings_.motion.max_rotation_rad(age_s) + kPriorSlackRad;
+  bool recent = continuity && have_prev_ && age_s >= 0 && age_s <= settings_.yaw_continuity_s &&
+                max_rot < kYawMarginRad;
+  if (recent) {
+    const double d = std::abs(wrap_pi(yaw - prev_yaw_rad_));
+    recent = std::min(d, kPi - d) <= max_rot;
+  }
   std::optional<double> predicted;
   YawSource src = YawSource::kUnresolved;
   if (hint_fresh && settings_.deck_yaw_rad) {
@@ -303,9 +305,48 @@ VisionMeasurement HMarkerEstimator::process(const ImageView& image, std::uint64_
     return m;
   }
   const ImageView grey = luma_view(image, luma_);
+  // The history's validity (hmarker_integrity.h): the latest fix of either kind, its age and the
+  // motion bounds.
+  HistoryValidity hv;
+  if (have_latest_) {
+    hv = history_validity(camera_, model_, settings_.motion, latest_pose_CT_,
+                          MotionBounds::seconds_between(latest_t_ns_, t_capture_ns),
+                          settings_.yaw_continuity_s);
+  }
+  HistoryUse use = !have_latest_ ? HistoryUse::kNone
+                   : hv.track    ? HistoryUse::kUsed
+                                 : HistoryUse::kExpired;
   PlanarPose pose_CT;
-  if (!measure(grey, m, pose_CT)) {
-    if (measure_ring(grey, m)) {
+  bool found = measure(grey, m, pose_CT, &hv);
+  if (found && use == HistoryUse::kUsed && !consistent_with_prior(latest_pose_CT_, pose_CT, hv)) {
+    use = HistoryUse::kInconsistent;
+    if (detector_->last().path == DetectPath::kTracking) {
+      // Found with the prior's help but out of its reach: the prior was wrong (shuffled frames,
+      // a seek, a bound broken). The frame wins: processed again as a first frame.
+      const std::array<std::int64_t, 8> first_ns = m.stage_ns;
+      m = VisionMeasurement{};
+      m.frame = frame;
+      m.t_capture_ns = t_capture_ns;
+      m.extra.fill(kNaN);
+      found = measure(grey, m, pose_CT, nullptr);
+      for (std::size_t i = 0; i < m.stage_ns.size(); ++i) {
+        m.stage_ns[i] += first_ns[i];
+      }
+    }
+  }
+  const bool history_ok = use == HistoryUse::kUsed;
+  if (use == HistoryUse::kExpired || use == HistoryUse::kInconsistent) {
+    m.flags |= kFlagHistoryDropped;
+    ++stats_.history_dropped;
+  }
+  m.extra[kExHistory] = static_cast<double>(use);
+  m.extra[kExDisplacement] = have_latest_ ? hv.displacement_px : kNaN;
+  if (found && settings_.cross_check && settings_.mode == HMarkerMode::kLines &&
+      !cross_check(m, pose_CT)) {
+    return m;  // lost: kFlagCrossCheckFailed
+  }
+  if (!found) {
+    if (measure_ring(grey, m, hv)) {
       ++stats_.found;
       ++stats_.ring_only;
       m.status = VisionStatus::kOk;
@@ -316,10 +357,11 @@ VisionMeasurement HMarkerEstimator::process(const ImageView& image, std::uint64_
   m.status = VisionStatus::kOk;
   m.target_from_body = body_from_camera_pose(pose_CT);
   const double yaw_before = prev_yaw_rad_;
-  resolve_yaw(m, t_capture_ns);
+  resolve_yaw(m, t_capture_ns, history_ok || use == HistoryUse::kNone);
   // Yaw rate between two close H fixes: the ring cue extrapolates the yaw with it.
   const std::int64_t dt_ns = t_capture_ns - prev_t_ns_;
-  have_yaw_rate_ = have_prev_ && dt_ns > 0 && dt_ns <= kYawRateMaxGapNs;
+  have_yaw_rate_ = have_prev_ && history_ok && dt_ns > 0 && dt_ns <= kYawRateMaxGapNs &&
+                   (m.flags & kFlagYawFromContinuity) != 0;
   yaw_rate_rad_s_ = have_yaw_rate_
                         ? wrap_pi(prev_yaw_rad_ - yaw_before) / (static_cast<double>(dt_ns) * 1e-9)
                         : 0.0;
@@ -333,6 +375,87 @@ VisionMeasurement HMarkerEstimator::process(const ImageView& image, std::uint64_
   return m;
 }
 
+bool HMarkerEstimator::cross_check(VisionMeasurement& m, PlanarPose& pose_CT) {
+  // The H pose (joint edge refinement) against the vertex-only PnP of the same frame, each with
+  // its own σ; beyond the combined kσ on any output the other IPPE branch, refined on the same
+  // edges, is tried; if it neither verifies nor agrees the frame is lost (never `ok`).
+  const Detection& d = detector_->last();
+  vertex_ref_.valid = false;
+  if (d.zoom != 1.0) {
+    return true;  // a patch detection: its vertices live in the patch camera (not checked)
+  }
+  const Intrinsics& k = camera_.intrinsics();
+  std::array<Vec2, 12> xn{};
+  for (std::size_t i = 0; i < 12; ++i) {
+    const Vec2& p = d.candidate.vertices[i];
+    xn[i] = {(p.x() - k.cx) / k.fx, (p.y() - k.cy) / k.fy};
+  }
+  const VertexPnp v = vertex_pnp(model_.vertex, xn, kVertexFloorPx / k.fx);
+  if (!v.ok) {
+    return true;
+  }
+  vertex_ref_.valid = true;
+  vertex_ref_.target_from_body = body_from_camera_pose(v.best);
+  vertex_ref_.covariance = settings_.vertex_sigma_scale * settings_.vertex_sigma_scale *
+                           output_covariance(v.best, v.cov_best, mount_);
+  const double ks = settings_.cross_check_sigmas;
+  const Vec6 h = output_of(body_from_camera_pose(pose_CT));
+  const Vec6 vb = output_of(body_from_camera_pose(v.best));
+  const Vec6 vo = output_of(body_from_camera_pose(v.other));
+  const double vs2 = settings_.vertex_sigma_scale * settings_.vertex_sigma_scale;
+  const Mat6 cb = vs2 * output_covariance(v.best, v.cov_best, mount_);
+  const Mat6 co = vs2 * output_covariance(v.other, v.cov_other, mount_);
+  // The vertices choose the branch when their reprojection errors are decisive; else either.
+  auto agrees = [&](const Vec6& x, const Mat6& cx, double* worst) {
+    double wb = 0, wo = 1e300;
+    const bool ab = outputs_agree(x, cx, vb, cb, ks, &wb);
+    const bool ao = !v.decisive && outputs_agree(x, cx, vo, co, ks, &wo);
+    *worst = std::min(wb, wo);
+    return ab || ao;
+  };
+  double worst = 0;
+  if (agrees(h, m.covariance, &worst)) {
+    m.extra[kExCrossCheck] = worst;
+    return true;
+  }
+  // The other branch, refined on this frame's edges and verified as the detector verifies.
+  const VerifyParams& vp = settings_.detector.verify;
+  const RefineResult alt = alt_refiner_.refine(detector_->edlines(), d.alternative);
+  const double share = alt.attempted_h > 0 ? double(alt.inliers_h) / alt.attempted_h : 0;
+  const int attempted = alt.attempted_h + alt.attempted_ring;
+  const double total = attempted > 0 ? double(alt.inliers_h + alt.inliers_ring) / attempted : 0;
+  Mat6 cov_alt;
+  const bool verified = alt.ok && share >= vp.min_inlier_share && total >= vp.min_total_share &&
+                        alt.edges_supported() >= vp.min_edges && alt.sigma_px <= vp.max_sigma_px &&
+                        h_pose_covariance(alt, sigma_model_, cov_alt);
+  if (verified) {
+    const Mat6 c = output_covariance(alt.pose, cov_alt, mount_);
+    double worst_alt = 0;
+    if (agrees(output_of(body_from_camera_pose(alt.pose)), c, &worst_alt)) {
+      pose_CT = alt.pose;
+      m.covariance = c;
+      m.flags |= kFlagCrossCheckResolved;
+      m.extra[kExCrossCheck] = worst_alt;
+      m.extra[kExInliersH] = alt.inliers_h;
+      m.extra[kExAttemptedH] = alt.attempted_h;
+      m.extra[kExInliersRing] = alt.inliers_ring;
+      m.extra[kExAttemptedRing] = alt.attempted_ring;
+      m.extra[kExSigma] = alt.sigma_px;
+      ++stats_.cross_check_resolved;
+      return true;
+    }
+  }
+  m.extra[kExCrossCheck] = worst;
+  m.flags |= kFlagCrossCheckFailed;
+  m.status = VisionStatus::kLost;
+  ++stats_.cross_check_failed;
+  if (log_) {
+    log_->log(LogLevel::kInfo, "h-marker: frame {} lost: H pose and vertex PnP disagree ({}σ)",
+              m.frame, worst);
+  }
+  return false;
+}
+
 PlanarPose HMarkerEstimator::with_yaw(const PlanarPose& pose_CT, double yaw_rad) const {
   // Roll and pitch (ZYX) depend only on z_T seen from the body, which the ring measures; the
   // yaw is replaced. The ring's centre (t_CT) is kept.
@@ -344,7 +467,8 @@ PlanarPose HMarkerEstimator::with_yaw(const PlanarPose& pose_CT, double yaw_rad)
   return out;
 }
 
-bool HMarkerEstimator::measure_ring(const ImageView& grey, VisionMeasurement& m) {
+bool HMarkerEstimator::measure_ring(const ImageView& grey, VisionMeasurement& m,
+                                    const HistoryValidity& latest) {
   // Tracking only: a recent verified H fix, never at acquisition.
   if (!ring_ || !have_prev_ || !have_latest_) {
     return false;
@@ -354,9 +478,16 @@ bool HMarkerEstimator::measure_ring(const ImageView& grey, VisionMeasurement& m)
   if (age_s < 0 || age_s > settings_.ring_cue_max_age_s) {
     return false;
   }
+  // The carried yaw is a prior like any other: valid while the rotation the bounds allow since
+  // the last H fix stays inside the half turn's margin; the ring's search and its consistency
+  // checks use the latest fix only as far as the bounds reach from it.
+  if (settings_.motion.max_rotation_rad(age_s) + kPriorSlackRad >= kYawMarginRad || !latest.have) {
+    return false;
+  }
   ++stats_.ring_attempts;
   const std::int64_t t0 = monotonic_ns();
   const std::optional<Vec3> g = gravity_in_camera(t_ns);
+  ring_->set_prior_limits(latest.max_translation_m, latest.max_rotation_rad);
   const RingCueResult& r = ring_->find(grey, latest_pose_CT_, g ? &*g : nullptr);
   m.stage_ns[6] = monotonic_ns() - t0;
   auto& x = m.extra;

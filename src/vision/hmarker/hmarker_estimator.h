@@ -34,6 +34,7 @@
 #include "geometry/camera_file.h"
 #include "vision/hmarker/corner_baseline.h"
 #include "vision/hmarker/hmarker_detector.h"
+#include "vision/hmarker/hmarker_integrity.h"
 #include "vision/hmarker/hmarker_settings.h"
 #include "vision/hmarker/ring_cue.h"
 #include "vision/pose_estimator.h"
@@ -69,7 +70,19 @@ enum HExtra : std::size_t {
   kExRingCoverage,  // ring cue (when it ran): share of the perimeter supported
   kExRingRms,       // ... RMS of the edge residuals, pixels
   kExRingReject,    // ... RingReject
+  // Integrity (issue 18)
+  kExCrossCheck,    // largest |H − vertex PnP| / combined σ over the six outputs
+  kExHistory,       // HistoryUse: how the history was used
+  kExDisplacement,  // largest image displacement since the prior the bounds allow, pixels
   kExCount
+};
+
+// CSV column `history`: what the frame took from the history.
+enum class HistoryUse : std::uint8_t {
+  kNone,          // no history (first frame, or after reset())
+  kUsed,          // the prior was valid and the frame agreed with it
+  kExpired,       // past its validity (time, motion bounds): dropped, a first frame
+  kInconsistent,  // valid by time but contradicted by the frame: dropped, processed again
 };
 
 struct HMarkerStats {
@@ -77,6 +90,9 @@ struct HMarkerStats {
   std::uint64_t bad_frames = 0;  // wrong size / format / empty: rejected, counted, logged
   std::uint64_t tracking = 0, cascade = 0, full_frame = 0;
   std::uint64_t ring_attempts = 0, ring_only = 0;  // ring cue tried / fixes from it (in found)
+  // Integrity (issue 18): frames with kFlagHistoryDropped, kFlagCrossCheckResolved,
+  // kFlagCrossCheckFailed.
+  std::uint64_t history_dropped = 0, cross_check_resolved = 0, cross_check_failed = 0;
 };
 
 class HMarkerEstimator final : public PoseEstimator {
@@ -100,15 +116,25 @@ class HMarkerEstimator final : public PoseEstimator {
   const HMarkerSettings& settings() const noexcept { return settings_; }
   // The ring cue's last result (null when the cue is off or the target has no ring).
   const RingCueResult* last_ring() const noexcept { return ring_ ? &ring_->last() : nullptr; }
+  // The last frame's vertex-only PnP (the cross-check's reference): body pose in T before the
+  // half turn is resolved, and its covariance; valid false when it did not run.
+  struct VertexReference {
+    bool valid = false;
+    Pose target_from_body;
+    Mat6 covariance = Mat6::Zero();
+  };
+  const VertexReference& last_vertex_reference() const noexcept { return vertex_ref_; }
 
  private:
-  bool measure(const ImageView& grey, VisionMeasurement& m, PlanarPose& pose_CT);
-  void resolve_yaw(VisionMeasurement& m, std::int64_t t_ns);
+  bool measure(const ImageView& grey, VisionMeasurement& m, PlanarPose& pose_CT,
+               const HistoryValidity* history);
+  bool cross_check(VisionMeasurement& m, PlanarPose& pose_CT);
+  void resolve_yaw(VisionMeasurement& m, std::int64_t t_ns, bool continuity);
   void fill_covariance(VisionMeasurement& m, const PlanarPose& pose_CT, const Mat6& info,
                        double sigma_px);
   Pose body_from_camera_pose(const PlanarPose& pose_CT) const;
   std::optional<Vec3> gravity_in_camera(std::int64_t t_ns) const;
-  bool measure_ring(const ImageView& grey, VisionMeasurement& m);
+  bool measure_ring(const ImageView& grey, VisionMeasurement& m, const HistoryValidity& latest);
   PlanarPose with_yaw(const PlanarPose& pose_CT, double yaw_rad) const;
 
   CameraModel camera_;
@@ -118,6 +144,9 @@ class HMarkerEstimator final : public PoseEstimator {
   std::unique_ptr<HMarkerDetector> detector_;
   std::unique_ptr<CornerBaseline> baseline_;
   std::unique_ptr<RingCue> ring_;
+  EdgeRefiner alt_refiner_;  // the cross-check's other IPPE branch
+  HSigmaModel sigma_model_;
+  VertexReference vertex_ref_;
   Plane<std::uint8_t> luma_;
   LogChannel* log_ = nullptr;
   HMarkerStats stats_;

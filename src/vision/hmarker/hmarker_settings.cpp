@@ -145,6 +145,15 @@ HMarkerSettings read_hmarker_settings(TableReader& t) {
   rc.max_rms_px = t.number_or("ring_max_rms_px", rc.max_rms_px, 0.01, 10.0);
   rc.min_gradient = t.number_or("ring_min_gradient", rc.min_gradient, 0.5, 255.0);
   rc.search_fraction = t.number_or("ring_search_fraction", rc.search_fraction, 0.01, 1.0);
+  // Integrity (issue 18): one block, the keys of motion_bounds.h and the cross-check.
+  read_motion_bounds(t, s.motion);
+  s.cross_check = t.boolean_or("cross_check", s.cross_check);
+  s.cross_check_sigmas = t.number_or("cross_check_sigmas", s.cross_check_sigmas, 1.0, 100.0);
+  s.sigma_scale = t.number_or("sigma_scale", s.sigma_scale, 0.01, 100.0);
+  s.sigma_edge_correlation =
+      t.number_or("sigma_edge_correlation", s.sigma_edge_correlation, 0.0, 1.0);
+  s.sigma_floor_px = t.number_or("sigma_floor_px", s.sigma_floor_px, 0.0, 10.0);
+  s.vertex_sigma_scale = t.number_or("vertex_sigma_scale", s.vertex_sigma_scale, 0.01, 100.0);
   if (t.has("cascade_file")) {
     std::string path = t.string("cascade_file");
     if (!path.empty() && path[0] != '/') {

@@ -37,6 +37,16 @@
 //   cascade_file = "cam-pelican_h1.cascade.toml"  # (optional) [cascade] constants,
 //                                  # relative to this file (`deckhand hmarker calibrate`)
 //   [hmarker.cascade]              # (optional) the same constants inline
+//   # Integrity (issue 18, hmarker_integrity.h): history is a prior with a stated validity.
+//   max_speed_m_s = 3.0            # vehicle speed relative to the deck, worst case
+//   max_angular_rate_deg_s = 200   # body rate, worst case (motion_bounds.h)
+//   cross_check = true             # H pose against its vertex-only PnP, combined 4σ
+//   cross_check_sigmas = 4.0
+//   # σ model (calibrated on renders, docs/hmarker-integrity.md; change only to recalibrate)
+//   sigma_scale = 1.0              # multiplies the H pose's σ
+//   sigma_edge_correlation = 0.0   # correlation of two edge samples of one H edge
+//   sigma_floor_px = 0.05          # edge residual scale, at least
+//   vertex_sigma_scale = 1.0       # multiplies the vertex-only PnP's σ (the cross-check)
 //
 // Value type; reentrant.
 #include <optional>
@@ -45,6 +55,7 @@
 #include "config/toml_reader.h"
 #include "vision/hmarker/hmarker_detector.h"
 #include "vision/hmarker/ring_cue.h"
+#include "vision/motion_bounds.h"
 
 namespace deckhand::hmarker {
 
@@ -66,6 +77,14 @@ struct HMarkerSettings {
   double ring_cue_max_age_s = 1.0;
   double ring_cue_yaw_drift_rad_s = deg_to_rad(20.0);
   RingCueParams ring;
+  // Integrity (issue 18): the validity of the history, the in-frame cross-check, the σ model.
+  MotionBounds motion;
+  bool cross_check = true;
+  double cross_check_sigmas = 4.0;
+  double sigma_scale = 1.0;
+  double sigma_edge_correlation = 0.0;
+  double sigma_floor_px = 0.05;
+  double vertex_sigma_scale = 1.0;
 };
 
 // Reads the [hmarker] table (unknown keys are errors, naming the file, line and key).

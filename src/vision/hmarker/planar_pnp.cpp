@@ -1,6 +1,7 @@
 #include "vision/hmarker/planar_pnp.h"
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
 #include <Eigen/LU>
 #include <Eigen/SVD>
 #include <cmath>
@@ -320,7 +321,9 @@ PnpResult solve_planar_pnp(std::span<const Vec2> model, std::span<const Vec2> im
         std::swap(res.information, ib);
       }
     };
-    if (priors.previous_R_CT) {
+    const double separation =
+        Eigen::AngleAxisd(res.pose.R_CT.transpose() * res.alternative.R_CT).angle();
+    if (priors.previous_R_CT && separation > 2 * priors.previous_max_rotation_rad) {
       const double ca = (priors.previous_R_CT->transpose() * res.pose.R_CT).trace();
       const double cb = (priors.previous_R_CT->transpose() * res.alternative.R_CT).trace();
       swap_if(cb > ca);

@@ -59,7 +59,10 @@ double reprojection_rms(const PlanarPose& pose, std::span<const Vec2> model,
                         std::span<const Vec2> image);
 
 struct PnpPriors {
-  const Mat3* previous_R_CT = nullptr;      // continuity
+  const Mat3* previous_R_CT = nullptr;  // continuity
+  // Bound on the rotation since previous_R_CT: continuity decides only when the two branches
+  // are further apart than twice this (0: no bound); else gravity, else unresolved.
+  double previous_max_rotation_rad = 0;
   const Vec3* expected_z_T_in_C = nullptr;  // gravity: expected direction of z_T (into the deck)
   double ambiguity_ratio = 1.3;             // rms_second / rms_first below this: ambiguous
 };

@@ -676,7 +676,10 @@ const RingCueResult& RingCue::find(const ImageView& grey, const PlanarPose& prio
   const double ratio = range / std::max(range_prior, 1e-6);
   if (ratio > params_.max_range_ratio || ratio < 1 / params_.max_range_ratio ||
       (pose.t_CT - prior.t_CT).norm() > params_.max_shift_share * range_prior ||
-      angle_between(pose.R_CT.col(2), n_prior) > params_.max_normal_change_rad) {
+      (pose.t_CT - prior.t_CT).norm() >
+          limit_shift_m_ + prior.t_CT.norm() * std::min(limit_rotation_rad_, kPi) ||
+      angle_between(pose.R_CT.col(2), n_prior) > params_.max_normal_change_rad ||
+      angle_between(pose.R_CT.col(2), n_prior) > limit_rotation_rad_) {
     res.reject = RingReject::kPrior;
     return res;
   }

@@ -151,6 +151,15 @@ class RingCue {
   const RingCueResult& find(const ImageView& grey, const PlanarPose& prior,
                             const Vec3* expected_z_T_in_C = nullptr);
 
+  // Bounds on the motion since the prior (issue 18: the prior is valid only as far as these
+  // reach): the fix's centre may have moved at most `max_shift_m` (plus the swing of a rotation
+  // about the optical centre) and its normal turned at most `max_rotation_rad`, on top of the
+  // fixed checks of RingCueParams. Kept until changed; infinite by default.
+  void set_prior_limits(double max_shift_m, double max_rotation_rad) noexcept {
+    limit_shift_m_ = max_shift_m;
+    limit_rotation_rad_ = max_rotation_rad;
+  }
+
   const RingCueResult& last() const noexcept { return result_; }
   const RingCueParams& params() const noexcept { return params_; }
   bool usable() const noexcept { return model_.has_ring(); }
@@ -182,6 +191,7 @@ class RingCue {
   std::array<BoundedVector<double>, 2> w_;
   std::array<BoundedVector<std::uint32_t>, 2> idx_;  // index into points_
   std::array<int, 2> attempted_{};
+  double limit_shift_m_ = 1e300, limit_rotation_rad_ = 1e300;
   RingCueResult result_;
 };
 

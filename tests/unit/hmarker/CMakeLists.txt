@@ -1,5 +1,5 @@
 # Scenario sequences on the project renderer (also used by bench/hmarker and the tools).
-add_library(hmarker_scenarios STATIC support/scenarios.cpp support/evaluate.cpp)
+add_library(hmarker_scenarios STATIC support/scenarios.cpp support/evaluate.cpp support/dump_eval.cpp)
 target_include_directories(hmarker_scenarios PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_link_libraries(hmarker_scenarios PUBLIC deckhand_render deckhand_vision deckhand_geometry deckhand_targets)
 
@@ -72,3 +72,18 @@ deckhand_add_test(NAME test_hmarker_ring LABELS unit slow
 deckhand_add_test(NAME test_hmarker_small
   SOURCES test_small_marker.cpp
   LIBS deckhand_vision_hmarker hmarker_scenarios deckhand_alloc_counter)
+
+# Integrity (issue 18): shuffled sweeps against no history, runs with long gaps, a wrong
+# history, the validity of the prior, no allocation on the integrity paths.
+deckhand_add_test(NAME test_hmarker_integrity
+  SOURCES test_integrity.cpp
+  LIBS deckhand_vision_hmarker hmarker_scenarios deckhand_alloc_counter)
+# (c): σ per axis and altitude band on held-out sweeps; fails for σ doubled or halved (slow).
+deckhand_add_test(NAME test_hmarker_sigma LABELS unit slow TIMEOUT 900
+  SOURCES test_integrity_sigma.cpp
+  LIBS deckhand_vision_hmarker hmarker_scenarios)
+# Frames the project's renderer did not make (independent/h1_render.py, python3-opencv): the
+# issue's judgement on an occluded independent-pose set and a gap sequence (slow).
+deckhand_add_test(NAME test_hmarker_independent LABELS unit slow TIMEOUT 900
+  SOURCES test_integrity_independent.cpp
+  LIBS deckhand_vision_hmarker hmarker_scenarios)
