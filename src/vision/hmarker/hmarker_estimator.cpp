@@ -22,7 +22,11 @@ constexpr double kPathRing = 20;  // CSV column `path` of a ring-only fix (10: c
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr std::int64_t kHintMaxAgeNs = 500'000'000;
 constexpr std::int64_t kYawRateMaxGapNs = 250'000'000;  // H fixes further apart give no rate
-constexpr double kVertexFloorPx = 0.15;  // the vertex-only PnP's σ per vertex, at least
+constexpr double kVertexFloorPx = 0.15;       // the vertex-only PnP's σ per vertex, at least
+constexpr std::size_t kMinCheckVertices = 6;  // seen vertices the cross-check needs
+// The edges tell the IPPE branches apart when the chosen one has this many times the other's
+// edge inliers (5× the detector's tie margin).
+constexpr double kEdgesDecideRatio = 1.1;
 
 Mat3 rotz(double a) {
   Mat3 R;
@@ -200,7 +204,7 @@ bool HMarkerEstimator::measure(const ImageView& grey, VisionMeasurement& m, Plan
   }
   Mat6 cov_params;
   if (h_pose_covariance(rr, sigma_model_, cov_params)) {
-    m.covariance = output_covariance(pose_CT, cov_params, mount_);
+    m.covariance = h_output_covariance(pose_CT, cov_params, mount_, sigma_model_);
   }
   // Lin et al. eq. 9: an undeformed pattern means a plane parallel to the image: 4-DoF.
   const bool level = settings_.attitude_gate == AttitudeGate::kAffine &&
@@ -313,8 +317,10 @@ VisionMeasurement HMarkerEstimator::process(const ImageView& image, std::uint64_
                           MotionBounds::seconds_between(latest_t_ns_, t_capture_ns),
                           settings_.yaw_continuity_s);
   }
+  // A piece of history is used only while it is valid; when none is, the frame is a first frame.
+  const bool usable = hv.have && (hv.track || hv.yaw);
   HistoryUse use = !have_latest_ ? HistoryUse::kNone
-                   : hv.track    ? HistoryUse::kUsed
+                   : usable      ? HistoryUse::kUsed
                                  : HistoryUse::kExpired;
   PlanarPose pose_CT;
   bool found = measure(grey, m, pose_CT, &hv);
@@ -334,6 +340,15 @@ VisionMeasurement HMarkerEstimator::process(const ImageView& image, std::uint64_
       }
     }
   }
+  bool checked = true;
+  if (found && settings_.cross_check && settings_.mode == HMarkerMode::kLines) {
+    checked = cross_check(m, pose_CT);
+    // The other branch may have been chosen: the prior must fit that one too.
+    if (checked && use == HistoryUse::kUsed &&
+        !consistent_with_prior(latest_pose_CT_, pose_CT, hv)) {
+      use = HistoryUse::kInconsistent;
+    }
+  }
   const bool history_ok = use == HistoryUse::kUsed;
   if (use == HistoryUse::kExpired || use == HistoryUse::kInconsistent) {
     m.flags |= kFlagHistoryDropped;
@@ -341,8 +356,7 @@ VisionMeasurement HMarkerEstimator::process(const ImageView& image, std::uint64_
   }
   m.extra[kExHistory] = static_cast<double>(use);
   m.extra[kExDisplacement] = have_latest_ ? hv.displacement_px : kNaN;
-  if (found && settings_.cross_check && settings_.mode == HMarkerMode::kLines &&
-      !cross_check(m, pose_CT)) {
+  if (!checked) {
     return m;  // lost: kFlagCrossCheckFailed
   }
   if (!found) {
@@ -357,7 +371,7 @@ VisionMeasurement HMarkerEstimator::process(const ImageView& image, std::uint64_
   m.status = VisionStatus::kOk;
   m.target_from_body = body_from_camera_pose(pose_CT);
   const double yaw_before = prev_yaw_rad_;
-  resolve_yaw(m, t_capture_ns, history_ok || use == HistoryUse::kNone);
+  resolve_yaw(m, t_capture_ns, history_ok);
   // Yaw rate between two close H fixes: the ring cue extrapolates the yaw with it.
   const std::int64_t dt_ns = t_capture_ns - prev_t_ns_;
   have_yaw_rate_ = have_prev_ && history_ok && dt_ns > 0 && dt_ns <= kYawRateMaxGapNs &&
@@ -384,13 +398,26 @@ bool HMarkerEstimator::cross_check(VisionMeasurement& m, PlanarPose& pose_CT) {
   if (d.zoom != 1.0) {
     return true;  // a patch detection: its vertices live in the patch camera (not checked)
   }
+  // Only vertices whose two lines were seen: a reconstructed vertex comes from the pattern fit,
+  // agrees with it by construction and says nothing of its own.
   const Intrinsics& k = camera_.intrinsics();
-  std::array<Vec2, 12> xn{};
+  std::array<Vec2, 12> xn{}, xm{};
+  std::size_t n = 0;
   for (std::size_t i = 0; i < 12; ++i) {
+    const auto& vl = model_.vertex_lines[i];
+    if (!d.candidate.line_seen[static_cast<std::size_t>(vl[1])] ||
+        !d.candidate.line_seen[static_cast<std::size_t>(4 + vl[0])]) {
+      continue;
+    }
     const Vec2& p = d.candidate.vertices[i];
-    xn[i] = {(p.x() - k.cx) / k.fx, (p.y() - k.cy) / k.fy};
+    xn[n] = {(p.x() - k.cx) / k.fx, (p.y() - k.cy) / k.fy};
+    xm[n++] = model_.vertex[i];
   }
-  const VertexPnp v = vertex_pnp(model_.vertex, xn, kVertexFloorPx / k.fx);
+  if (n < kMinCheckVertices) {
+    return true;  // too few vertices of its own to check against (extra `cross_check` empty)
+  }
+  const VertexPnp v =
+      vertex_pnp(std::span(xm.data(), n), std::span(xn.data(), n), kVertexFloorPx / k.fx);
   if (!v.ok) {
     return true;
   }
@@ -428,21 +455,62 @@ bool HMarkerEstimator::cross_check(VisionMeasurement& m, PlanarPose& pose_CT) {
   const bool verified = alt.ok && share >= vp.min_inlier_share && total >= vp.min_total_share &&
                         alt.edges_supported() >= vp.min_edges && alt.sigma_px <= vp.max_sigma_px &&
                         h_pose_covariance(alt, sigma_model_, cov_alt);
+  // The edges decide the branch when the other one is really another pose and finds clearly
+  // fewer edge points (or fails verification).
+  const RefineResult& rh = d.refine;
+  const double branch_sep = Eigen::AngleAxisd(pose_CT.R_CT.transpose() * alt.pose.R_CT).angle();
+  const double sh = rh.inliers_h + rh.inliers_ring, sa = alt.inliers_h + alt.inliers_ring;
+  const bool edges_decide =
+      branch_sep > deg_to_rad(1.0) && (!verified || sh >= kEdgesDecideRatio * sa);
+  double worst_alt = 1e300;
+  Mat6 c_alt = Mat6::Zero();
+  bool alt_agrees = false;
   if (verified) {
-    const Mat6 c = output_covariance(alt.pose, cov_alt, mount_);
-    double worst_alt = 0;
-    if (agrees(output_of(body_from_camera_pose(alt.pose)), c, &worst_alt)) {
-      pose_CT = alt.pose;
-      m.covariance = c;
-      m.flags |= kFlagCrossCheckResolved;
-      m.extra[kExCrossCheck] = worst_alt;
-      m.extra[kExInliersH] = alt.inliers_h;
-      m.extra[kExAttemptedH] = alt.attempted_h;
-      m.extra[kExInliersRing] = alt.inliers_ring;
-      m.extra[kExAttemptedRing] = alt.attempted_ring;
-      m.extra[kExSigma] = alt.sigma_px;
-      ++stats_.cross_check_resolved;
-      return true;
+    c_alt = h_output_covariance(alt.pose, cov_alt, mount_, sigma_model_);
+    alt_agrees = agrees(output_of(body_from_camera_pose(alt.pose)), c_alt, &worst_alt);
+  }
+  auto take = [&](const RefineResult& r, const Mat6& c, double w) {
+    pose_CT = r.pose;
+    m.covariance = c;
+    m.flags |= kFlagCrossCheckResolved;
+    m.extra[kExCrossCheck] = w;
+    m.extra[kExInliersH] = r.inliers_h;
+    m.extra[kExAttemptedH] = r.attempted_h;
+    m.extra[kExInliersRing] = r.inliers_ring;
+    m.extra[kExAttemptedRing] = r.attempted_ring;
+    m.extra[kExSigma] = r.sigma_px;
+    ++stats_.cross_check_resolved;
+  };
+  if (alt_agrees && !edges_decide) {
+    take(alt, c_alt, worst_alt);  // the vertices choose the other branch; the edges allow it
+    return true;
+  }
+  // The edges refined from the vertex pose itself: back to the H pose means the edges have one
+  // pose there and the vertex fit is the outlier (a line fitted to an occluded edge moves three
+  // vertices); a pose of their own that verifies and agrees with the vertices, without the
+  // edges preferring the H pose, is taken instead.
+  const RefineResult rv = alt_refiner_.refine(detector_->edlines(), v.best);
+  const double back_rot = Eigen::AngleAxisd(pose_CT.R_CT.transpose() * rv.pose.R_CT).angle();
+  const double back_shift = (rv.pose.t_CT - pose_CT.t_CT).norm();
+  if (rv.ok && back_rot < deg_to_rad(0.2) && back_shift < 0.002 * pose_CT.t_CT.norm()) {
+    m.flags |= kFlagCrossCheckResolved;
+    m.extra[kExCrossCheck] = worst;
+    ++stats_.cross_check_resolved;
+    return true;
+  }
+  if (!alt_agrees && !edges_decide) {
+    const double srv = rv.inliers_h + rv.inliers_ring;
+    const double share_v = rv.attempted_h > 0 ? double(rv.inliers_h) / rv.attempted_h : 0;
+    Mat6 cov_v;
+    if (rv.ok && share_v >= vp.min_inlier_share && rv.edges_supported() >= vp.min_edges &&
+        rv.sigma_px <= vp.max_sigma_px && srv * kEdgesDecideRatio > sh &&
+        h_pose_covariance(rv, sigma_model_, cov_v)) {
+      const Mat6 c = h_output_covariance(rv.pose, cov_v, mount_, sigma_model_);
+      double wv = 0;
+      if (agrees(output_of(body_from_camera_pose(rv.pose)), c, &wv)) {
+        take(rv, c, wv);
+        return true;
+      }
     }
   }
   m.extra[kExCrossCheck] = worst;
@@ -530,7 +598,11 @@ bool HMarkerEstimator::measure_ring(const ImageView& grey, VisionMeasurement& m,
   if (ldlt.info() == Eigen::Success && r.information.diagonal().minCoeff() > 0) {
     Mat6 cov_in = Mat6::Zero();
     cov_in.topLeftCorner<5, 5>() = sigma * sigma * ldlt.solve(Mat5::Identity());
-    const double drift = settings_.ring_cue_yaw_drift_rad_s * age_s;
+    // The carried yaw's error grows with its age: the configured drift rate, and at least a
+    // fifth of the rotation the motion bounds allow since the last H fix (so that the carried
+    // yaw lies within 5σ whenever the bounds hold).
+    const double drift = std::max(settings_.ring_cue_yaw_drift_rad_s * age_s,
+                                  settings_.motion.max_rotation_rad(age_s) / 5);
     cov_in(5, 5) = prev_yaw_var_ + drift * drift;
     const Vec6 f0 = output_of(m.target_from_body);
     Mat6 J;

@@ -94,9 +94,23 @@ bool h_pose_covariance(const RefineResult& r, const HSigmaModel& m, Mat6& cov_pa
     }
   }
   const double inflation = n_eff > 0 ? n_all / n_eff : 1.0;
-  const double s = std::max(r.sigma_px, m.floor_px) * m.scale;
+  const double missing =
+      r.attempted_h > 0 ? std::clamp(1.0 - double(r.inliers_h) / r.attempted_h, 0.0, 1.0) : 1.0;
+  const double s = std::max(r.sigma_px, m.floor_px) * m.scale * (1 + m.missing_gain * missing);
   cov_params = s * s * inflation * ldlt.solve(Mat6::Identity());
   return cov_params.allFinite();
+}
+
+Mat6 h_output_covariance(const PlanarPose& pose_CT, const Mat6& cov_params,
+                         const CameraMount& mount, const HSigmaModel& model) {
+  Mat6 c = output_covariance(pose_CT, cov_params, mount);
+  for (int i = 0; i < 6; ++i) {
+    for (int j = 0; j < 6; ++j) {
+      c(i, j) *= model.axis_scale[static_cast<std::size_t>(i)] *
+                 model.axis_scale[static_cast<std::size_t>(j)];
+    }
+  }
+  return c;
 }
 
 VertexPnp vertex_pnp(std::span<const Vec2> model_vertices, std::span<const Vec2> xn,

@@ -27,6 +27,7 @@
 //
 // Reentrant; no allocation.
 #include <Eigen/Core>
+#include <array>
 
 #include "geometry/camera_model.h"
 #include "geometry/pose.h"
@@ -74,15 +75,28 @@ Mat6 output_covariance(const PlanarPose& pose_CT, const Mat6& cov_params, const 
 
 // σ model of an H pose from the joint edge refinement (parameters, not yet through the mount):
 // (σ_eff / pixel)² (JᵀWJ)⁻¹ with σ_eff = max(residual scale, floor) · √(correlation inflation)
-// · scale. False when the information is singular.
+// · scale · (1 + missing_gain · missing share). False when the information is singular.
+// Calibrated (axis_scale, missing_gain) on renderer sweeps, seeds 3001–3003 (clean, occluded,
+// hard; in order and shuffled) to a median |error|/σ of 0.6 per axis; checked on held-out seeds
+// and on the independent renderer (docs/hmarker-integrity.md).
 struct HSigmaModel {
   double floor_px = 0.05;
   // Samples along one edge are not independent: the information of n samples on an edge
   // counts as that of n / (1 + (n − 1) ρ) (ρ: correlation of two samples of one edge).
   double edge_correlation = 0.0;
   double scale = 1.0;
+  // Per output axis (x y z roll pitch yaw), calibrated on renders: what the edge fit's
+  // information does not know (a common dilation of the paint's outline moves z more than
+  // the residuals show; docs/hmarker-integrity.md).
+  std::array<double, 6> axis_scale{1.64, 1.60, 2.42, 1.71, 1.70, 1.80};
+  // σ × (1 + gain · the share of the H's edge samples in view that found no edge): an occluder
+  // beside an edge biases the samples next to it, which the residuals of the rest do not show.
+  double missing_gain = 2.0;
 };
 bool h_pose_covariance(const RefineResult& r, const HSigmaModel& model, Mat6& cov_params);
+// output_covariance, then D Σ D with D = diag(model.axis_scale).
+Mat6 h_output_covariance(const PlanarPose& pose_CT, const Mat6& cov_params,
+                         const CameraMount& mount, const HSigmaModel& model);
 
 // Vertex-only PnP with its covariance: the 12 vertices of the identification (undistorted
 // normalised), both branches; σ of a vertex from their reprojection residuals (floored).
@@ -93,7 +107,7 @@ struct VertexPnp {
   bool decisive = false;  // other.rms ≥ ratio × best.rms: the vertices choose the branch
 };
 VertexPnp vertex_pnp(std::span<const Vec2> model_vertices, std::span<const Vec2> xn,
-                     double floor_normalised, double ratio = 1.3);
+                     double floor_normalised, double ratio = 3.0);
 
 // Per output axis: |a − b| ≤ k √(σa² + σb²) on all six (angles wrapped). `worst` receives the
 // largest ratio |a − b| / √(σa² + σb²).

@@ -46,7 +46,7 @@
 //   sigma_scale = 1.0              # multiplies the H pose's σ
 //   sigma_edge_correlation = 0.0   # correlation of two edge samples of one H edge
 //   sigma_floor_px = 0.05          # edge residual scale, at least
-//   vertex_sigma_scale = 1.0       # multiplies the vertex-only PnP's σ (the cross-check)
+//   vertex_sigma_scale = 1.5       # multiplies the vertex-only PnP's σ (the cross-check)
 //
 // Value type; reentrant.
 #include <optional>
@@ -84,7 +84,7 @@ struct HMarkerSettings {
   double sigma_scale = 1.0;
   double sigma_edge_correlation = 0.0;
   double sigma_floor_px = 0.05;
-  double vertex_sigma_scale = 1.0;
+  double vertex_sigma_scale = 1.5;
 };
 
 // Reads the [hmarker] table (unknown keys are errors, naming the file, line and key).
