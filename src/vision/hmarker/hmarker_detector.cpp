@@ -232,11 +232,13 @@ bool HMarkerDetector::finish(const ImageView& grey, const PnpResult& pnp, const 
     const bool tie =
         std::abs(sa - sb) <= params_.branch_tie_share * std::max(sa, sb) &&
         Eigen::AngleAxisd(a.pose.R_CT.transpose() * b.pose.R_CT).angle() > deg_to_rad(0.3);
+    // Continuity by the plane normal z_T in C: the same for either labelling of the H's half
+    // turn (an identification in the tracking region may number it the other way).
+    const Vec3 za = a.pose.R_CT.col(2), zb = b.pose.R_CT.col(2);
     if (tie && prior.valid &&
-        Eigen::AngleAxisd(a.pose.R_CT.transpose() * b.pose.R_CT).angle() >
-            2 * prior.max_rotation_rad) {
-      const double ca = (prior.pose.R_CT.transpose() * a.pose.R_CT).trace();
-      const double cb = (prior.pose.R_CT.transpose() * b.pose.R_CT).trace();
+        std::acos(std::clamp(za.dot(zb), -1.0, 1.0)) > 2 * prior.max_rotation_rad) {
+      const double ca = prior.pose.R_CT.col(2).dot(za);
+      const double cb = prior.pose.R_CT.col(2).dot(zb);
       use_alt = cb > ca;
       out.choice = PnpChoice::kContinuity;
     } else if (tie && prior.expected_z_T_in_C) {

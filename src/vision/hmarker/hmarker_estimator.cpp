@@ -10,12 +10,12 @@ namespace deckhand::hmarker {
 namespace {
 
 constexpr std::string_view kExtraNames[kExCount] = {
-    "path",           "yaw_source",   "threshold_dn",   "bimodal",     "segments",
-    "clusters",       "cascade_rois", "inliers_h",      "attempted_h", "inliers_ring",
-    "attempted_ring", "edges",        "sigma_px",       "contrast_dn", "affine_w",
-    "affine_h",       "affine_a",     "affine_b",       "lines_seen",  "range_m",
-    "reject",         "pnp_choice",   "ring_coverage",  "ring_rms_px", "ring_reject",
-    "cross_check",    "history",      "displacement_px"};
+    "path",           "yaw_source",   "threshold_dn",    "bimodal",     "segments",
+    "clusters",       "cascade_rois", "inliers_h",       "attempted_h", "inliers_ring",
+    "attempted_ring", "edges",        "sigma_px",        "contrast_dn", "affine_w",
+    "affine_h",       "affine_a",     "affine_b",        "lines_seen",  "range_m",
+    "reject",         "pnp_choice",   "ring_coverage",   "ring_rms_px", "ring_reject",
+    "cross_check",    "history",      "displacement_px", "weak"};
 constexpr std::string_view kStageNames[7] = {"threshold", "segments", "cascade", "identify",
                                              "pnp",       "refine",   "ring"};
 constexpr double kPathRing = 20;  // CSV column `path` of a ring-only fix (10: corners mode)
@@ -365,6 +365,14 @@ VisionMeasurement HMarkerEstimator::process(const ImageView& image, std::uint64_
       ++stats_.ring_only;
       m.status = VisionStatus::kOk;
     }
+    return m;
+  }
+  // A fix whose own σ says it may be centimetres off is no landing fix: lost (the frame said so).
+  const double s_lat = std::sqrt(m.covariance(0, 0) + m.covariance(1, 1));
+  const double s_tilt = std::sqrt(std::max(m.covariance(3, 3), m.covariance(4, 4)));
+  if (s_lat > settings_.max_sigma_lateral_m || s_tilt > settings_.max_sigma_tilt_rad) {
+    m.extra[kExWeak] = 1;
+    ++stats_.weak;
     return m;
   }
   ++stats_.found;

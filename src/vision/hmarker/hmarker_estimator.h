@@ -74,6 +74,7 @@ enum HExtra : std::size_t {
   kExCrossCheck,    // largest |H − vertex PnP| / combined σ over the six outputs
   kExHistory,       // HistoryUse: how the history was used
   kExDisplacement,  // largest image displacement since the prior the bounds allow, pixels
+  kExWeak,          // 1: an H fix lost because its own σ exceeds max_sigma_lateral_m / _tilt
   kExCount
 };
 
@@ -93,6 +94,7 @@ struct HMarkerStats {
   // Integrity (issue 18): frames with kFlagHistoryDropped, kFlagCrossCheckResolved,
   // kFlagCrossCheckFailed.
   std::uint64_t history_dropped = 0, cross_check_resolved = 0, cross_check_failed = 0;
+  std::uint64_t weak = 0;  // H fixes lost on their own σ (max_sigma_lateral_m, _tilt_deg)
 };
 
 class HMarkerEstimator final : public PoseEstimator {

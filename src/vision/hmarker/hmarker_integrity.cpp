@@ -45,7 +45,11 @@ bool consistent_with_prior(const PlanarPose& prior, const PlanarPose& now,
   if (!v.have) {
     return false;
   }
-  const double rot = Eigen::AngleAxisd(prior.R_CT.transpose() * now.R_CT).angle();
+  // The H's labelling is arbitrary up to its half turn (the vertex map has two numberings):
+  // compare with the prior and with its twin turned by π about z_T.
+  const Mat3 twin = prior.R_CT * Eigen::AngleAxisd(kPi, Vec3::UnitZ()).toRotationMatrix();
+  const double rot = std::min(Eigen::AngleAxisd(prior.R_CT.transpose() * now.R_CT).angle(),
+                              Eigen::AngleAxisd(twin.transpose() * now.R_CT).angle());
   // The target's position in C moves with the camera's translation and with its rotation about
   // the optical centre (|t|·θ).
   const double shift = (now.t_CT - prior.t_CT).norm();

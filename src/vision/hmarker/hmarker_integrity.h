@@ -38,10 +38,10 @@
 
 namespace deckhand::hmarker {
 
-// Measurement noise of a prior, added to the motion bounds (a pose 0.3 mm and 0.02° off is
-// still a good prior; one 5 cm off is not).
-inline constexpr double kPriorSlackM = 0.02;
-inline constexpr double kPriorSlackRad = 0.035;  // 2°
+// Measurement noise of a prior, added to the motion bounds (an ok pose is within 2 cm and 1°,
+// mostly within 1 mm and 0.05°).
+inline constexpr double kPriorSlackM = 0.01;
+inline constexpr double kPriorSlackRad = 0.0175;  // 1°
 // The half turn by continuity: the largest rotation since the prior must stay under this
 // (90° decides; 10° are left to the measurement and the bound's own slack).
 inline constexpr double kYawMarginRad = 1.396;  // 80°

@@ -154,6 +154,10 @@ HMarkerSettings read_hmarker_settings(TableReader& t) {
       t.number_or("sigma_edge_correlation", s.sigma_edge_correlation, 0.0, 1.0);
   s.sigma_floor_px = t.number_or("sigma_floor_px", s.sigma_floor_px, 0.0, 10.0);
   s.vertex_sigma_scale = t.number_or("vertex_sigma_scale", s.vertex_sigma_scale, 0.01, 100.0);
+  s.max_sigma_lateral_m = t.number_or("max_sigma_lateral_m", s.max_sigma_lateral_m, 1e-5, 10.0);
+  if (t.has("max_sigma_tilt_deg")) {
+    s.max_sigma_tilt_rad = deg_to_rad(t.number("max_sigma_tilt_deg", 1e-3, 90.0));
+  }
   if (t.has("cascade_file")) {
     std::string path = t.string("cascade_file");
     if (!path.empty() && path[0] != '/') {

@@ -46,6 +46,8 @@
 //   sigma_scale = 1.0              # multiplies the H pose's σ
 //   sigma_edge_correlation = 0.0   # correlation of two edge samples of one H edge
 //   sigma_floor_px = 0.05          # edge residual scale, at least
+//   max_sigma_lateral_m = 0.01     # an H fix with a larger own lateral σ is lost (weak)
+//   max_sigma_tilt_deg = 0.5       # ... or roll/pitch σ
 //   vertex_sigma_scale = 1.5       # multiplies the vertex-only PnP's σ (the cross-check)
 //
 // Value type; reentrant.
@@ -85,6 +87,8 @@ struct HMarkerSettings {
   double sigma_edge_correlation = 0.0;
   double sigma_floor_px = 0.05;
   double vertex_sigma_scale = 1.5;
+  double max_sigma_lateral_m = 0.01;
+  double max_sigma_tilt_rad = deg_to_rad(0.5);
 };
 
 // Reads the [hmarker] table (unknown keys are errors, naming the file, line and key).

@@ -4,6 +4,7 @@
 #include <Eigen/Geometry>
 #include <Eigen/LU>
 #include <Eigen/SVD>
+#include <algorithm>
 #include <cmath>
 
 namespace deckhand::hmarker {
@@ -321,11 +322,12 @@ PnpResult solve_planar_pnp(std::span<const Vec2> model, std::span<const Vec2> im
         std::swap(res.information, ib);
       }
     };
-    const double separation =
-        Eigen::AngleAxisd(res.pose.R_CT.transpose() * res.alternative.R_CT).angle();
+    // By the plane normal z_T in C: the same for either labelling of a symmetric target.
+    const Vec3 za = res.pose.R_CT.col(2), zb = res.alternative.R_CT.col(2);
+    const double separation = std::acos(std::clamp(za.dot(zb), -1.0, 1.0));
     if (priors.previous_R_CT && separation > 2 * priors.previous_max_rotation_rad) {
-      const double ca = (priors.previous_R_CT->transpose() * res.pose.R_CT).trace();
-      const double cb = (priors.previous_R_CT->transpose() * res.alternative.R_CT).trace();
+      const double ca = priors.previous_R_CT->col(2).dot(za);
+      const double cb = priors.previous_R_CT->col(2).dot(zb);
       swap_if(cb > ca);
       res.choice = PnpChoice::kContinuity;
     } else if (priors.expected_z_T_in_C) {

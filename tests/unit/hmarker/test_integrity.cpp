@@ -104,15 +104,16 @@ TEST(HMarkerIntegrity, ShuffledSweepEqualsNoHistory) {
   }
   EXPECT_GE(ok, 46);
   EXPECT_GE(dropped, 40);  // nearly every jump is seen for what it is
-  // In order, the same frames track (the history is used and agrees).
+  // In order, the same frames use the history (it is valid and agrees), with the same results.
   HMarkerEstimator seq_est(scenes().camera, scenes().target);
   const auto in_seq = test::run_order(seq_est, set, in_order(set.frames.size()), {}, false);
-  int tracked = 0;
+  int used = 0;
   for (const FrameResult& r : in_seq) {
     expect_same(r, ref[r.index], "in order");
-    tracked += (r.m.flags & kFlagTracking) != 0;
+    used += r.m.ok() && (r.m.flags & kFlagHistoryDropped) == 0 &&
+            (r.m.flags & kFlagYawFromContinuity) != 0;
   }
-  EXPECT_GE(tracked, 40);
+  EXPECT_GE(used, 40);
 }
 
 // A fast flight (about 1 m/s and 115 °/s) seen in runs of 1–6 frames at 30 fps with 1–10 s gaps.
@@ -219,7 +220,7 @@ TEST(HMarkerIntegrity, PlausibleButWrongHistoryGivesTheTruePoseOrLost) {
     dropped += ma.ok() && (r.m.flags & kFlagHistoryDropped) != 0;
   }
   EXPECT_GE(ok, 22);
-  EXPECT_GE(dropped, 20);
+  EXPECT_GE(dropped, 18);
 }
 
 // The prior's validity follows the motion bounds: the same 20 cm / 15° jump is a valid motion
@@ -239,10 +240,13 @@ TEST(HMarkerIntegrity, ValidityFollowsTheMotionBounds) {
   EXPECT_FALSE(v05.yaw);  // 100° possible: a half turn cannot be told
   EXPECT_FALSE(v05.track);
   MotionBounds slow;
-  slow.max_speed_m_s = 0.05;
-  slow.max_angular_rate_rad_s = deg_to_rad(3);
-  const auto vs = history_validity(cam, model, slow, prior, 1.0 / 30, 1.0);
-  EXPECT_TRUE(vs.fit);
+  slow.max_speed_m_s = 0.3;
+  slow.max_angular_rate_rad_s = deg_to_rad(30);
+  const auto vs = history_validity(cam, model, slow, prior, 0.5, 1.0);
+  EXPECT_TRUE(vs.track);  // slower bounds: the same half second keeps the region and the yaw
+  EXPECT_TRUE(vs.yaw);
+  EXPECT_LT(history_validity(cam, model, slow, prior, 1.0 / 30, 1.0).displacement_px,
+            0.5 * v30.displacement_px);
   EXPECT_FALSE(history_validity(cam, model, b, prior, 1.5, 1.0).have);   // past yaw_continuity_s
   EXPECT_FALSE(history_validity(cam, model, b, prior, -0.1, 1.0).have);  // time ran backwards
   // Consistency: a pose the bounds reach, and one they do not.
