@@ -370,7 +370,8 @@ VisionMeasurement HMarkerEstimator::process(const ImageView& image, std::uint64_
   // A fix whose own σ says it may be centimetres off is no landing fix: lost (the frame said so).
   const double s_lat = std::sqrt(m.covariance(0, 0) + m.covariance(1, 1));
   const double s_tilt = std::sqrt(std::max(m.covariance(3, 3), m.covariance(4, 4)));
-  if (s_lat > settings_.max_sigma_lateral_m || s_tilt > settings_.max_sigma_tilt_rad) {
+  if (settings_.mode == HMarkerMode::kLines &&
+      (s_lat > settings_.max_sigma_lateral_m || s_tilt > settings_.max_sigma_tilt_rad)) {
     m.extra[kExWeak] = 1;
     ++stats_.weak;
     return m;

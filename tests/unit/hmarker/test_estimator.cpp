@@ -82,7 +82,9 @@ TEST(HMarkerEstimator, HalfTurnFollowsContinuityThroughAFullTurn) {
   for (int i = 0; i < 13; ++i) {
     const double yaw = -170 + 30.0 * i;  // wraps through ±180°, past the default choice
     const auto img = render(request(1.7, 2, -3, yaw));
-    const VisionMeasurement m = est.process(grey(img), i, i * 50'000'000LL);
+    // 30° per 0.2 s (150 °/s) is inside the default motion bounds (200 °/s): continuity holds.
+    // (30° per 50 ms would break them and drop the history: test_hmarker_integrity.)
+    const VisionMeasurement m = est.process(grey(img), i, i * 200'000'000LL);
     ASSERT_TRUE(m.ok()) << i;
     const double out = euler_from_rotation(m.target_from_body.R).yaw_rad;
     if (i > 0) {

@@ -113,7 +113,8 @@ TEST(HMarkerIntegrity, ShuffledSweepEqualsNoHistory) {
     used += r.m.ok() && (r.m.flags & kFlagHistoryDropped) == 0 &&
             (r.m.flags & kFlagYawFromContinuity) != 0;
   }
-  EXPECT_GE(used, 40);
+  // 48 frames fly the whole sweep (up to ~2.7 m/s and 150 °/s, near the bounds): about half.
+  EXPECT_GE(used, 20);
 }
 
 // A fast flight (about 1 m/s and 115 °/s) seen in runs of 1–6 frames at 30 fps with 1–10 s gaps.
@@ -242,9 +243,10 @@ TEST(HMarkerIntegrity, ValidityFollowsTheMotionBounds) {
   MotionBounds slow;
   slow.max_speed_m_s = 0.3;
   slow.max_angular_rate_rad_s = deg_to_rad(30);
-  const auto vs = history_validity(cam, model, slow, prior, 0.5, 1.0);
-  EXPECT_TRUE(vs.track);  // slower bounds: the same half second keeps the region and the yaw
+  const auto vs = history_validity(cam, model, slow, prior, 0.2, 1.0);
+  EXPECT_TRUE(vs.track);  // slower bounds: 0.2 s keep the region and the yaw
   EXPECT_TRUE(vs.yaw);
+  EXPECT_FALSE(history_validity(cam, model, b, prior, 0.2, 1.0).track);
   EXPECT_LT(history_validity(cam, model, slow, prior, 1.0 / 30, 1.0).displacement_px,
             0.5 * v30.displacement_px);
   EXPECT_FALSE(history_validity(cam, model, b, prior, 1.5, 1.0).have);   // past yaw_continuity_s
