@@ -558,7 +558,11 @@ bool HMarkerEstimator::measure_ring(const ImageView& grey, VisionMeasurement& m,
   // The carried yaw is a prior like any other: valid while the rotation the bounds allow since
   // the last H fix stays inside the half turn's margin; the ring's search and its consistency
   // checks use the latest fix only as far as the bounds reach from it.
-  if (settings_.motion.max_rotation_rad(age_s) + kPriorSlackRad >= kYawMarginRad || !latest.have) {
+  // (With a fresh IMU heading the yaw is bridged by the gyro, not carried blind.)
+  const bool imu_bridge =
+      have_hint_ && std::abs(t_ns - hint_t_ns_) <= kHintMaxAgeNs && imu_at_prev_valid_;
+  if ((!imu_bridge && settings_.motion.max_rotation_rad(age_s) + kPriorSlackRad >= kYawMarginRad) ||
+      !latest.have) {
     return false;
   }
   ++stats_.ring_attempts;

@@ -29,7 +29,9 @@ HistoryValidity history_validity(const CameraModel& camera, const HModel& model,
   }
   const double r = (std::hypot(prior.t_CT.x(), prior.t_CT.y()) + extent) / z_lo;
   v.displacement_px = f * (v.max_translation_m / z_lo * (1 + r) + v.max_rotation_rad * (1 + r * r));
-  v.track = v.displacement_px <= 0.5 * std::max(camera.width(), camera.height());
+  // A region grown past a fifth of the frame's size is most of the frame: the full search costs
+  // the same and is a first frame's (a failed tracking attempt would run EDLines twice).
+  v.track = v.displacement_px <= kMaxTrackShare * std::max(camera.width(), camera.height());
   // The direct fit assigns segments within max(8, 6 % of the H's length) of the prediction first
   // (h_identify.cpp), and neighbouring edges are one stroke apart: inside both, with a margin.
   const double size_px = f * model.length_m / z;

@@ -7,7 +7,7 @@
 //    largest translation and rotation since then; each piece of history is used only while that
 //    keeps the prediction inside the margin its decision needs:
 //      – the tracking region: grown by the largest image displacement; dropped when that is
-//        more than half the frame;
+//        more than a fifth of the frame (the full search then costs the same);
 //      – the direct fit from the prior's homography: only while the displacement is inside the
 //        fit's capture (its first assignment tolerance), else the H is identified in the region;
 //      – an IPPE tie decided by continuity: only when the two branches are further apart than
@@ -45,6 +45,8 @@ inline constexpr double kPriorSlackRad = 0.0175;  // 1°
 // The half turn by continuity: the largest rotation since the prior must stay under this
 // (90° decides; 10° are left to the measurement and the bound's own slack).
 inline constexpr double kYawMarginRad = 1.396;  // 80°
+// The tracking region is used while the largest displacement is under this share of the frame.
+inline constexpr double kMaxTrackShare = 0.2;
 
 struct HistoryValidity {
   bool have = false;  // a prior exists and is not older than the configured age limit

@@ -234,8 +234,8 @@ TEST(HMarkerIntegrity, ValidityFollowsTheMotionBounds) {
   MotionBounds b;
   const auto v30 = history_validity(cam, model, b, prior, 1.0 / 30, 1.0);
   EXPECT_TRUE(v30.have);
-  EXPECT_TRUE(v30.track);
-  EXPECT_FALSE(v30.fit);  // 10 cm and 6.7° move the H by far more than the fit's capture
+  EXPECT_FALSE(v30.track);  // 3 m/s and 200 °/s: the region would be most of the frame
+  EXPECT_FALSE(v30.fit);    // 10 cm and 6.7° move the H by far more than the fit's capture
   EXPECT_TRUE(v30.yaw);
   const auto v05 = history_validity(cam, model, b, prior, 0.5, 1.0);
   EXPECT_FALSE(v05.yaw);  // 100° possible: a half turn cannot be told
@@ -243,9 +243,10 @@ TEST(HMarkerIntegrity, ValidityFollowsTheMotionBounds) {
   MotionBounds slow;
   slow.max_speed_m_s = 0.3;
   slow.max_angular_rate_rad_s = deg_to_rad(30);
-  const auto vs = history_validity(cam, model, slow, prior, 0.2, 1.0);
-  EXPECT_TRUE(vs.track);  // slower bounds: 0.2 s keep the region and the yaw
+  const auto vs = history_validity(cam, model, slow, prior, 0.1, 1.0);
+  EXPECT_TRUE(vs.track);  // slower bounds: 0.1 s keep the region and the yaw
   EXPECT_TRUE(vs.yaw);
+  EXPECT_TRUE(history_validity(cam, model, slow, prior, 1.0 / 30, 1.0).track);
   EXPECT_FALSE(history_validity(cam, model, b, prior, 0.2, 1.0).track);
   EXPECT_LT(history_validity(cam, model, slow, prior, 1.0 / 30, 1.0).displacement_px,
             0.5 * v30.displacement_px);
