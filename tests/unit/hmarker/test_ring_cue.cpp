@@ -236,16 +236,25 @@ struct HeavyRun {
 
 constexpr int kHeavyFrames = 150;
 
+// The heavy-occlusion flight turns at most ~40 °/s: bounds that say so (issue 18). With the
+// default 200 °/s a yaw carried blind is valid for 0.4 s only (RingCueYawValidity below).
+HMarkerSettings slow_flight() {
+  HMarkerSettings s;
+  s.motion.max_speed_m_s = 1.0;
+  s.motion.max_angular_rate_rad_s = deg_to_rad(60);
+  return s;
+}
+
 const HeavyRun& heavy_run() {
   static const HeavyRun run = [] {
     HeavyRun r;
     r.seq = test::make_sequence(Condition::kHeavyOcclusion, kHeavyFrames, 201, scenes().target,
                                 scenes().camera.model);
-    HMarkerEstimator est(scenes().camera, scenes().target);
-    HMarkerSettings off;
+    HMarkerEstimator est(scenes().camera, scenes().target, slow_flight());
+    HMarkerSettings off = slow_flight();
     off.ring_cue = false;
     HMarkerEstimator est_off(scenes().camera, scenes().target, off);
-    HMarkerEstimator est_imu(scenes().camera, scenes().target);
+    HMarkerEstimator est_imu(scenes().camera, scenes().target, slow_flight());
     double last_h_t = -1, yaw = 0, yaw_var = 0, rate = 0;
     for (int i = 0; i < kHeavyFrames; ++i) {
       const auto& f = r.seq[static_cast<std::size_t>(i)];
@@ -370,7 +379,8 @@ TEST(RingCue, RingOnlyFixesHoldTheYawAndSaySo) {
     EXPECT_NEAR(wrap_pi(euler_from_rotation(m.target_from_body.R).yaw_rad - r.last_h_yaw[i] -
                         r.yaw_rate[i] * r.h_age_s[i]),
                 0, 1e-6);
-    const double drift = deg_to_rad(20) * r.h_age_s[i];
+    // 20 °/s, or a fifth of the bounded rotation (60 °/s / 5) when that is more.
+    const double drift = std::max(deg_to_rad(20), deg_to_rad(60) / 5) * r.h_age_s[i];
     EXPECT_NEAR(m.covariance(5, 5), r.last_h_yaw_var[i] + drift * drift, 1e-9);
     for (int k = 0; k < 6; ++k) {
       EXPECT_GT(m.covariance(k, k), 0.0);
@@ -398,7 +408,7 @@ TEST(RingCue, MarkerFreeDecksGiveNoDetections) {
   req.target_from_body.p = req.target_from_body.R * Vec3(0.02, -0.01, -1.7);
   req.seed = 11;
   req.supersample = 2;
-  HMarkerEstimator est2(scenes().camera, scenes().target);
+  HMarkerEstimator est2(scenes().camera, scenes().target, slow_flight());
   ASSERT_TRUE(est2.process(grey(scenes().renderer[0]->render(req)), 0, 0).ok());
   int false_ring = 0;
   for (int i = 1; i <= 12; ++i) {
@@ -482,6 +492,33 @@ TEST(RingCue, SettingsKeys) {
   const HMarkerSettings d{};
   EXPECT_TRUE(d.ring_cue);
   EXPECT_DOUBLE_EQ(d.ring_cue_max_age_s, 1.0);
+}
+
+}  // namespace
+}  // namespace deckhand::hmarker
+
+namespace deckhand::hmarker {
+namespace {
+
+// Issue 18: the carried yaw is a prior valid while the bounded rotation since the last H fix
+// stays under 80°: at the default 200 °/s no ring-only fix is older than 0.4 s.
+TEST(RingCue, RingCueYawValidity) {
+  const HeavyRun& r = heavy_run();
+  HMarkerEstimator est(scenes().camera, scenes().target);  // default bounds
+  double last_h = -1;
+  int ring = 0;
+  for (int i = 0; i < kHeavyFrames; ++i) {
+    const double t = i * 0.05;
+    const VisionMeasurement m = est.process(grey(r.img[static_cast<std::size_t>(i)]),
+                                            static_cast<std::uint64_t>(i), i * kFrameNs);
+    if (m.ok() && !(m.flags & kFlagRingOnly)) {
+      last_h = t;
+    } else if (m.ok()) {
+      ++ring;
+      EXPECT_LE(t - last_h, (80.0 - 1.0) / 200.0 + 1e-9) << i;
+    }
+  }
+  EXPECT_GT(ring, 0);
 }
 
 }  // namespace
