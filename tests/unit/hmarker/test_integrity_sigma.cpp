@@ -30,8 +30,10 @@ struct Verdict {
   std::string why;
 };
 
-// Issue 18's promise on one sample: median |error|/σ within [0.4, 1.0] per axis and band, and
-// at least 99 % of the errors within 5σ per axis (97.5 % per band: a band holds ~80 frames).
+// Issue 18's promise on one sample: median |error|/σ within [0.4, 1.0] per axis over all frames,
+// and per axis and band within the same window widened by one standard error of a sample median
+// (a band holds 60–80 frames: for |N(0, s)| the median's standard error is 1.17 m / √n, ±0.06 at
+// the bounds); at least 99 % of the errors within 5σ per axis (97.5 % per band).
 Verdict judge(const std::vector<FrameResult>& r, double scale) {
   Verdict v;
   std::array<std::vector<FrameResult>, kBands> band;
@@ -48,6 +50,11 @@ Verdict judge(const std::vector<FrameResult>& r, double scale) {
   }
   const test::SigmaStats all = test::sigma_stats(r, scale);
   for (int a = 0; a < 6; ++a) {
+    const double med = all.median_ratio[static_cast<std::size_t>(a)];
+    if (med < 0.4 || med > 1.0) {
+      v.ok = false;
+      v.why += std::string(kAxis[a]) + ": median " + std::to_string(med) + " over all; ";
+    }
     if (all.within5[static_cast<std::size_t>(a)] < 0.99) {
       v.ok = false;
       v.why += std::string(kAxis[a]) + ": " +
@@ -65,7 +72,8 @@ Verdict judge(const std::vector<FrameResult>& r, double scale) {
     for (int a = 0; a < 6; ++a) {
       const double med = s.median_ratio[static_cast<std::size_t>(a)];
       const double w5 = s.within5[static_cast<std::size_t>(a)];
-      if (med < 0.4 || med > 1.0 || w5 < 0.975) {
+      const double se = 1.17 / std::sqrt(static_cast<double>(fb.size()));
+      if (med < 0.4 * (1 - se) || med > 1.0 * (1 + se) || w5 < 0.975) {
         v.ok = false;
         v.why += "band " + std::to_string(b) + " " + kAxis[a] + ": median " + std::to_string(med) +
                  ", " + std::to_string(w5) + " within 5σ; ";
