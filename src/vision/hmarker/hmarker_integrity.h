@@ -69,7 +69,7 @@ bool consistent_with_prior(const PlanarPose& prior, const PlanarPose& now,
                            const HistoryValidity& v);
 
 // The output vector of a body pose: p_TB and the ZYX angles of R_TB.
-Vec6 output_of(const Pose& target_from_body);
+Vec6 output_of(const Pose& T_B);
 
 // Covariance of the output vector from the covariance of the pose parameters (ω, δt in C; the
 // perturbation of planar_pnp.h), by a numerical Jacobian through the camera mount.
