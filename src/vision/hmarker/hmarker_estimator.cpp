@@ -370,7 +370,9 @@ VisionMeasurement HMarkerEstimator::process(const ImageView& image, std::uint64_
   // A fix whose own σ says it may be centimetres off is no landing fix: lost (the frame said so).
   const double s_lat = std::sqrt(m.covariance(0, 0) + m.covariance(1, 1));
   const double s_tilt = std::sqrt(std::max(m.covariance(3, 3), m.covariance(4, 4)));
-  if (settings_.mode == HMarkerMode::kLines &&
+  // (Frame-scale detections only: a small marker's tilt is barely observable by nature and its
+  // covariance says so; the EKF weighs it — docs/hmarker.md, "Small markers".)
+  if (settings_.mode == HMarkerMode::kLines && detector_->last().zoom == 1.0 &&
       (s_lat > settings_.max_sigma_lateral_m || s_tilt > settings_.max_sigma_tilt_rad)) {
     m.extra[kExWeak] = 1;
     ++stats_.weak;
