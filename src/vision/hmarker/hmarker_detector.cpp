@@ -365,15 +365,19 @@ const Detection& HMarkerDetector::detect(const ImageView& grey, const DetectPrio
   K << k.fx, 0, k.cx, 0, k.fy, k.cy, 0, 0, 1;
   if (params_.tracking && prior.valid && small_) {
     // A small H is tracked in its own upsampled patch: at frame scale it would fail first.
+    // The patch detector never tracks: the prior only breaks its IPPE ties (continuity, as
+    // far as max_rotation_rad allows), so it is handed on as an acquisition prior.
+    DetectPrior patch_prior = prior;
+    patch_prior.acquire_with_prior = true;
     const PixelRect hbox = predicted_h_box(prior.pose);
     if (!hbox.empty() && std::max(hbox.width(), hbox.height()) < params_.small.track_below_px &&
-        small_->search_region(grey, hbox, prior, r, 0.3)) {
+        small_->search_region(grey, hbox, patch_prior, r, 0.3)) {
       r.path = DetectPath::kTracking;
       r.zoom = small_->stats().zoom;
       return r;
     }
   }
-  if (params_.tracking && prior.valid) {
+  if (params_.tracking && prior.valid && prior.track_region) {
     const PixelRect roi = predicted_roi(prior.pose, prior.roi_extra_margin_px);
     if (!roi.empty()) {
       find_segments(grey, roi);

@@ -111,6 +111,9 @@ struct DetectPrior {
   // branches are further apart than twice this (0: no bound).
   double max_rotation_rad = 0;
   bool acquire_with_prior = true;  // false: the full search after tracking is a first frame's
+  // The frame-scale tracking ROI (false when grown by the motion it would be most of the frame:
+  // only a small H's patch around its predicted box is searched with the prior).
+  bool track_region = true;
 };
 
 class HMarkerDetector {

@@ -100,7 +100,9 @@ void HMarkerEstimator::fill_covariance(VisionMeasurement& m, const PlanarPose& p
   if (ldlt.info() != Eigen::Success || !(info.diagonal().minCoeff() > 0)) {
     return;
   }
-  m.covariance = output_covariance(pose_CT, sigma * sigma * ldlt.solve(Mat6::Identity()), mount_);
+  const Mat6 cov_params = sigma * sigma * ldlt.solve(Mat6::Identity());
+  m.covariance = output_covariance(pose_CT, cov_params, mount_);
+  frame_noise_ = pose_noise(cov_params, HSigmaModel{.axis_scale = {1, 1, 1, 1, 1, 1}});
 }
 
 std::optional<Vec3> HMarkerEstimator::gravity_in_camera(std::int64_t t_ns) const {
@@ -119,8 +121,12 @@ bool HMarkerEstimator::measure(const ImageView& grey, VisionMeasurement& m, Plan
   // The latest fix of either kind (after ring-only frames it is where the marker now is), used
   // only as far as its validity reaches (hmarker_integrity.h); the search after a failed
   // tracking attempt is always a first frame's.
-  if (history && history->track) {
+  // The frame-scale region only while it stays a region (history->track); a small H's patch
+  // around its predicted box whenever the prior is recent (a patch found by it is verified
+  // like any other, and the consistency test below judges the pose).
+  if (history && history->have) {
     prior.valid = true;
+    prior.track_region = history->track;
     prior.pose = latest_pose_CT_;
     prior.fit_from_prior = history->fit;
     prior.roi_extra_margin_px = history->displacement_px;
@@ -131,8 +137,9 @@ bool HMarkerEstimator::measure(const ImageView& grey, VisionMeasurement& m, Plan
   auto& x = m.extra;
   if (settings_.mode == HMarkerMode::kCorners) {
     PnpPriors pri;
-    if (prior.valid) {
+    if (prior.valid && prior.track_region) {
       pri.previous_R_CT = &prior.pose.R_CT;
+      pri.previous_max_rotation_rad = prior.max_rotation_rad;
     }
     if (prior.expected_z_T_in_C) {
       pri.expected_z_T_in_C = &*prior.expected_z_T_in_C;
@@ -205,6 +212,7 @@ bool HMarkerEstimator::measure(const ImageView& grey, VisionMeasurement& m, Plan
   Mat6 cov_params;
   if (h_pose_covariance(rr, sigma_model_, cov_params)) {
     m.covariance = h_output_covariance(pose_CT, cov_params, mount_, sigma_model_);
+    frame_noise_ = pose_noise(cov_params, sigma_model_);
   }
   // Lin et al. eq. 9: an undeformed pattern means a plane parallel to the image: 4-DoF.
   const bool level = settings_.attitude_gate == AttitudeGate::kAffine &&
@@ -242,8 +250,12 @@ void HMarkerEstimator::resolve_yaw(VisionMeasurement& m, std::int64_t t_ns, bool
   bool recent = continuity && have_prev_ && age_s >= 0 && age_s <= settings_.yaw_continuity_s &&
                 max_rot < kYawMarginRad;
   if (recent) {
+    // Within the bounds and the two fixes' own yaw noise (a small marker's, a carried yaw's),
+    // never past the half turn's margin.
     const double d = std::abs(wrap_pi(yaw - prev_yaw_rad_));
-    recent = std::min(d, kPi - d) <= max_rot;
+    const double noise = kConsistencySigmas * std::sqrt(std::max(prev_yaw_var_, 0.0) +
+                                                        std::max(m.covariance(5, 5), 0.0));
+    recent = std::min(d, kPi - d) <= std::min(max_rot + noise, kYawMarginRad);
   }
   std::optional<double> predicted;
   YawSource src = YawSource::kUnresolved;
@@ -319,12 +331,16 @@ VisionMeasurement HMarkerEstimator::process(const ImageView& image, std::uint64_
   }
   // A piece of history is used only while it is valid; when none is, the frame is a first frame.
   const bool usable = hv.have && (hv.track || hv.yaw);
+  frame_noise_ = PoseNoise{};
   HistoryUse use = !have_latest_ ? HistoryUse::kNone
                    : usable      ? HistoryUse::kUsed
                                  : HistoryUse::kExpired;
   PlanarPose pose_CT;
   bool found = measure(grey, m, pose_CT, &hv);
-  if (found && use == HistoryUse::kUsed && !consistent_with_prior(latest_pose_CT_, pose_CT, hv)) {
+  if (found && use == HistoryUse::kExpired && detector_->last().path == DetectPath::kTracking) {
+    use = HistoryUse::kUsed;  // a small H found in its predicted patch: judged like any tracking
+  }
+  if (found && use == HistoryUse::kUsed && !consistent_with_prior(latest_pose_CT_, pose_CT, hv, latest_noise_, frame_noise_)) {
     use = HistoryUse::kInconsistent;
     if (detector_->last().path == DetectPath::kTracking) {
       // Found with the prior's help but out of its reach: the prior was wrong (shuffled frames,
@@ -334,6 +350,7 @@ VisionMeasurement HMarkerEstimator::process(const ImageView& image, std::uint64_
       m.frame = frame;
       m.t_capture_ns = t_capture_ns;
       m.extra.fill(kNaN);
+      frame_noise_ = PoseNoise{};
       found = measure(grey, m, pose_CT, nullptr);
       for (std::size_t i = 0; i < m.stage_ns.size(); ++i) {
         m.stage_ns[i] += first_ns[i];
@@ -345,7 +362,7 @@ VisionMeasurement HMarkerEstimator::process(const ImageView& image, std::uint64_
     checked = cross_check(m, pose_CT);
     // The other branch may have been chosen: the prior must fit that one too.
     if (checked && use == HistoryUse::kUsed &&
-        !consistent_with_prior(latest_pose_CT_, pose_CT, hv)) {
+        !consistent_with_prior(latest_pose_CT_, pose_CT, hv, latest_noise_, frame_noise_)) {
       use = HistoryUse::kInconsistent;
     }
   }
@@ -396,6 +413,7 @@ VisionMeasurement HMarkerEstimator::process(const ImageView& image, std::uint64_
   prev_yaw_var_ = m.covariance(5, 5);
   have_latest_ = true;
   latest_pose_CT_ = pose_CT;
+  latest_noise_ = frame_noise_;
   latest_t_ns_ = t_capture_ns;
   return m;
 }
@@ -462,7 +480,7 @@ bool HMarkerEstimator::cross_check(VisionMeasurement& m, PlanarPose& pose_CT) {
   const double share = alt.attempted_h > 0 ? double(alt.inliers_h) / alt.attempted_h : 0;
   const int attempted = alt.attempted_h + alt.attempted_ring;
   const double total = attempted > 0 ? double(alt.inliers_h + alt.inliers_ring) / attempted : 0;
-  Mat6 cov_alt;
+  Mat6 cov_alt = Mat6::Zero();
   const bool verified = alt.ok && share >= vp.min_inlier_share && total >= vp.min_total_share &&
                         alt.edges_supported() >= vp.min_edges && alt.sigma_px <= vp.max_sigma_px &&
                         h_pose_covariance(alt, sigma_model_, cov_alt);
@@ -480,9 +498,10 @@ bool HMarkerEstimator::cross_check(VisionMeasurement& m, PlanarPose& pose_CT) {
     c_alt = h_output_covariance(alt.pose, cov_alt, mount_, sigma_model_);
     alt_agrees = agrees(output_of(body_from_camera_pose(alt.pose)), c_alt, &worst_alt);
   }
-  auto take = [&](const RefineResult& r, const Mat6& c, double w) {
+  auto take = [&](const RefineResult& r, const Mat6& c, const Mat6& c_params, double w) {
     pose_CT = r.pose;
     m.covariance = c;
+    frame_noise_ = pose_noise(c_params, sigma_model_);
     m.flags |= kFlagCrossCheckResolved;
     m.extra[kExCrossCheck] = w;
     m.extra[kExInliersH] = r.inliers_h;
@@ -493,7 +512,7 @@ bool HMarkerEstimator::cross_check(VisionMeasurement& m, PlanarPose& pose_CT) {
     ++stats_.cross_check_resolved;
   };
   if (alt_agrees && !edges_decide) {
-    take(alt, c_alt, worst_alt);  // the vertices choose the other branch; the edges allow it
+    take(alt, c_alt, cov_alt, worst_alt);  // the vertices choose the other branch; the edges allow it
     return true;
   }
   // The edges refined from the vertex pose itself: back to the H pose means the edges have one
@@ -519,7 +538,7 @@ bool HMarkerEstimator::cross_check(VisionMeasurement& m, PlanarPose& pose_CT) {
       const Mat6 c = h_output_covariance(rv.pose, cov_v, mount_, sigma_model_);
       double wv = 0;
       if (agrees(output_of(body_from_camera_pose(rv.pose)), c, &wv)) {
-        take(rv, c, wv);
+        take(rv, c, cov_v, wv);
         return true;
       }
     }
@@ -619,6 +638,8 @@ bool HMarkerEstimator::measure_ring(const ImageView& grey, VisionMeasurement& m,
     const double drift = std::max(settings_.ring_cue_yaw_drift_rad_s * age_s,
                                   settings_.motion.max_rotation_rad(age_s) / 5);
     cov_in(5, 5) = prev_yaw_var_ + drift * drift;
+    frame_noise_.rotation_rad = std::sqrt(cov_in(0, 0) + cov_in(1, 1) + cov_in(5, 5));
+    frame_noise_.shift_m = std::sqrt(cov_in(2, 2) + cov_in(3, 3) + cov_in(4, 4));
     const Vec6 f0 = output_of(m.target_from_body);
     Mat6 J;
     for (int k = 0; k < 6; ++k) {
@@ -649,6 +670,7 @@ bool HMarkerEstimator::measure_ring(const ImageView& grey, VisionMeasurement& m,
   // yaw) stays the last H fix's, so the age limit and the yaw's continuity count from the H.
   have_latest_ = true;
   latest_pose_CT_ = pose_CT;
+  latest_noise_ = frame_noise_;
   if (prev_flipped_) {
     latest_pose_CT_.R_CT = pose_CT.R_CT * rotz(kPi);
   }

@@ -164,6 +164,8 @@ class HMarkerEstimator final : public PoseEstimator {
   double yaw_rate_rad_s_ = 0;
   bool have_latest_ = false;
   PlanarPose latest_pose_CT_;
+  PoseNoise latest_noise_;  // the latest fix's own noise (consistent_with_prior)
+  PoseNoise frame_noise_;   // this frame's, set by measure() / cross_check() / measure_ring()
   std::int64_t latest_t_ns_ = 0;
   double prev_yaw_rad_ = 0;
   bool yaw_anchored_ = false;

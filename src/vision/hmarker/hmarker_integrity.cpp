@@ -42,8 +42,17 @@ HistoryValidity history_validity(const CameraModel& camera, const HModel& model,
   return v;
 }
 
-bool consistent_with_prior(const PlanarPose& prior, const PlanarPose& now,
-                           const HistoryValidity& v) {
+PoseNoise pose_noise(const Mat6& cov_params, const HSigmaModel& model) {
+  const auto& a = model.axis_scale;
+  const double ka = std::max({a[3], a[4], a[5]}), kp = std::max({a[0], a[1], a[2]});
+  PoseNoise n;
+  n.rotation_rad = ka * std::sqrt(std::max(cov_params.topLeftCorner<3, 3>().trace(), 0.0));
+  n.shift_m = kp * std::sqrt(std::max(cov_params.bottomRightCorner<3, 3>().trace(), 0.0));
+  return n;
+}
+
+bool consistent_with_prior(const PlanarPose& prior, const PlanarPose& now, const HistoryValidity& v,
+                           const PoseNoise& prior_noise, const PoseNoise& now_noise) {
   if (!v.have) {
     return false;
   }
@@ -55,8 +64,11 @@ bool consistent_with_prior(const PlanarPose& prior, const PlanarPose& now,
   // The target's position in C moves with the camera's translation and with its rotation about
   // the optical centre (|t|·θ).
   const double shift = (now.t_CT - prior.t_CT).norm();
-  return rot <= v.max_rotation_rad &&
-         shift <= v.max_translation_m + prior.t_CT.norm() * v.max_rotation_rad;
+  const double rot_noise = kConsistencySigmas * std::hypot(prior_noise.rotation_rad,
+                                                           now_noise.rotation_rad);
+  const double shift_noise = kConsistencySigmas * std::hypot(prior_noise.shift_m, now_noise.shift_m);
+  return rot <= v.max_rotation_rad + rot_noise &&
+         shift <= v.max_translation_m + prior.t_CT.norm() * v.max_rotation_rad + shift_noise;
 }
 
 Vec6 output_of(const Pose& T_B) {

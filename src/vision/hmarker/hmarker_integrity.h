@@ -64,9 +64,6 @@ HistoryValidity history_validity(const CameraModel& camera, const HModel& model,
                                  const MotionBounds& bounds, const PlanarPose& prior, double dt_s,
                                  double max_age_s);
 
-// Could the camera have gone from `prior` to `now` (both C ← T) within the bounds of `v`?
-bool consistent_with_prior(const PlanarPose& prior, const PlanarPose& now,
-                           const HistoryValidity& v);
 
 // The output vector of a body pose: p_TB and the ZYX angles of R_TB.
 Vec6 output_of(const Pose& T_B);
@@ -99,6 +96,27 @@ bool h_pose_covariance(const RefineResult& r, const HSigmaModel& model, Mat6& co
 // output_covariance, then D Σ D with D = diag(model.axis_scale).
 Mat6 h_output_covariance(const PlanarPose& pose_CT, const Mat6& cov_params,
                          const CameraMount& mount, const HSigmaModel& model);
+
+// The measurement noise of a pose C ← T, as 1σ magnitudes (√trace) of its rotation vector and
+// of t_CT: what a pose's own σ says it may be off by. A small marker's tilt is known to a few
+// degrees, a frame-scale H's to a few hundredths.
+struct PoseNoise {
+  double rotation_rad = 0;
+  double shift_m = 0;
+};
+// From the covariance of the pose parameters (ω, δt in C; planar_pnp.h's perturbation), scaled
+// by the σ model's largest angle and position factors.
+PoseNoise pose_noise(const Mat6& cov_params, const HSigmaModel& model);
+// The consistency test's tolerance on top of the bounds: this many combined σ of the magnitude
+// (≥ 4σ per axis for a noise in one or two axes, 5σ for an isotropic one).
+inline constexpr double kConsistencySigmas = 3.0;
+
+// Could the camera have gone from `prior` to `now` (both C ← T) within the bounds of `v`, given
+// the measurement noise of either pose? Both differences (rotation, shift of t_CT) may exceed
+// the bounds by kConsistencySigmas combined σ: a prior and a frame that each say they are
+// noisy are not contradicted by a difference their noise explains.
+bool consistent_with_prior(const PlanarPose& prior, const PlanarPose& now, const HistoryValidity& v,
+                           const PoseNoise& prior_noise = {}, const PoseNoise& now_noise = {});
 
 // Vertex-only PnP with its covariance: the 12 vertices of the identification (undistorted
 // normalised), both branches; σ of a vertex from their reprojection residuals (floored).

@@ -259,6 +259,20 @@ TEST(HMarkerIntegrity, ValidityFollowsTheMotionBounds) {
   far.R_CT = Eigen::AngleAxisd(deg_to_rad(15), Vec3::UnitZ()).toRotationMatrix();
   EXPECT_TRUE(consistent_with_prior(prior, near, v30));
   EXPECT_FALSE(consistent_with_prior(prior, far, v30));
+  // The two poses' own noise widens the test by 3 combined σ, no more: a small marker's tilt,
+  // known to 3°, may differ by 9° between two frames 33 ms apart; a frame-scale H's may not.
+  PlanarPose tilted = prior;
+  tilted.R_CT = Eigen::AngleAxisd(deg_to_rad(9), Vec3::UnitX()).toRotationMatrix();
+  const PoseNoise small{deg_to_rad(3), 0.002}, sharp{deg_to_rad(0.05), 0.0005};
+  EXPECT_FALSE(consistent_with_prior(prior, tilted, v30, sharp, sharp));
+  EXPECT_TRUE(consistent_with_prior(prior, tilted, v30, small, small));
+  EXPECT_FALSE(consistent_with_prior(prior, far, v30, small, small));
+  // The target's shift in C: 10 cm + 1 cm, and 1.8 m × 7.7° of rotation about the camera: 35 cm.
+  PlanarPose shifted = prior;
+  shifted.t_CT += Vec3(0.40, 0, 0);
+  EXPECT_FALSE(consistent_with_prior(prior, shifted, v30, small, small));
+  const PoseNoise loose{deg_to_rad(3), 0.03};
+  EXPECT_TRUE(consistent_with_prior(prior, shifted, v30, loose, loose));
 }
 
 // Nothing allocated per frame on the integrity paths: history dropped, reprocessed, cross-check.

@@ -158,12 +158,7 @@ TEST(SmallMarker, TracksThroughASequenceWithoutAllocating) {
   empty.h.draw_marker = false;
   empty.h.clutter_count = 16;
   const auto blank = f.renderer.render(empty);
-  // Bounds that fit this slow sweep (issue 18: the tracking prior is valid only as far as the
-  // bounds reach; the default 3 m/s and 200 °/s at 20 fps would cover most of the frame).
-  HMarkerSettings slow;
-  slow.motion.max_speed_m_s = 1.0;
-  slow.motion.max_angular_rate_rad_s = deg_to_rad(60);
-  HMarkerEstimator est(f.camera, f.target, slow);
+  HMarkerEstimator est(f.camera, f.target);
   est.process(grey(imgs[0]), 0, 0);  // warm-up
   AllocationScope scope;
   int ok = 0, tracked = 0, false_hits = 0;
