@@ -134,7 +134,7 @@ PixelRect HMarkerDetector::predicted_h_box(const PlanarPose& pose) const {
       .clipped(camera_.width(), camera_.height());
 }
 
-PixelRect HMarkerDetector::predicted_roi(const PlanarPose& pose) const {
+PixelRect HMarkerDetector::predicted_roi(const PlanarPose& pose, double extra_margin_px) const {
   double x0 = 1e9, y0 = 1e9, x1 = -1e9, y1 = -1e9;
   auto add = [&](const Vec2& p) {
     const auto u = camera_.project(pose.R_CT * Vec3(p.x(), p.y(), 0) + pose.t_CT);
@@ -158,7 +158,7 @@ PixelRect HMarkerDetector::predicted_roi(const PlanarPose& pose) const {
   if (x1 < x0) {
     return {};
   }
-  const double m = params_.roi_margin * std::max(x1 - x0, y1 - y0) + 16;
+  const double m = params_.roi_margin * std::max(x1 - x0, y1 - y0) + 16 + extra_margin_px;
   return PixelRect{static_cast<int>(x0 - m), static_cast<int>(y0 - m), static_cast<int>(x1 + m),
                    static_cast<int>(y1 + m)}
       .clipped(camera_.width(), camera_.height());
@@ -340,9 +340,13 @@ bool HMarkerDetector::finish(const ImageView& grey, const PnpResult& pnp, const 
     const bool tie =
         std::abs(sa - sb) <= params_.branch_tie_share * std::max(sa, sb) &&
         Eigen::AngleAxisd(a.pose.R_CT.transpose() * b.pose.R_CT).angle() > deg_to_rad(0.3);
-    if (tie && prior.valid) {
-      const double ca = (prior.pose.R_CT.transpose() * a.pose.R_CT).trace();
-      const double cb = (prior.pose.R_CT.transpose() * b.pose.R_CT).trace();
+    // Continuity by the plane normal z_T in C: the same for either labelling of the H's half
+    // turn (an identification in the tracking region may number it the other way).
+    const Vec3 za = a.pose.R_CT.col(2), zb = b.pose.R_CT.col(2);
+    if (tie && prior.valid &&
+        std::acos(std::clamp(za.dot(zb), -1.0, 1.0)) > 2 * prior.max_rotation_rad) {
+      const double ca = prior.pose.R_CT.col(2).dot(za);
+      const double cb = prior.pose.R_CT.col(2).dot(zb);
       use_alt = cb > ca;
       out.choice = PnpChoice::kContinuity;
     } else if (tie && prior.expected_z_T_in_C) {
@@ -426,6 +430,7 @@ bool HMarkerDetector::try_candidate(const ImageView& grey, const HCandidate& can
   PnpPriors pri;
   if (prior.valid) {
     pri.previous_R_CT = &prior.pose.R_CT;
+    pri.previous_max_rotation_rad = prior.max_rotation_rad;
   }
   if (prior.expected_z_T_in_C) {
     pri.expected_z_T_in_C = &*prior.expected_z_T_in_C;
@@ -625,16 +630,20 @@ const Detection& HMarkerDetector::detect(const ImageView& grey, const DetectPrio
   K << k.fx, 0, k.cx, 0, k.fy, k.cy, 0, 0, 1;
   if (params_.tracking && prior.valid && small_) {
     // A small H is tracked in its own upsampled patch: at frame scale it would fail first.
+    // The patch detector never tracks: the prior only breaks its IPPE ties (continuity, as
+    // far as max_rotation_rad allows), so it is handed on as an acquisition prior.
+    DetectPrior patch_prior = prior;
+    patch_prior.acquire_with_prior = true;
     const PixelRect hbox = predicted_h_box(prior.pose);
     if (!hbox.empty() && std::max(hbox.width(), hbox.height()) < params_.small.track_below_px &&
-        small_->search_region(grey, hbox, prior, r, 0.3)) {
+        small_->search_region(grey, hbox, patch_prior, r, 0.3)) {
       r.path = DetectPath::kTracking;
       r.zoom = small_->stats().zoom;
       return r;
     }
   }
-  if (params_.tracking && prior.valid) {
-    const PixelRect roi = predicted_roi(prior.pose);
+  if (params_.tracking && prior.valid && prior.track_region) {
+    const PixelRect roi = predicted_roi(prior.pose, prior.roi_extra_margin_px);
     if (!roi.empty()) {
       find_segments(grey, roi);
       r.segments = static_cast<std::uint32_t>(ideal_.size());
@@ -644,7 +653,7 @@ const Detection& HMarkerDetector::detect(const ImageView& grey, const DetectPrio
       Hp.col(1) = prior.pose.R_CT.col(1);
       Hp.col(2) = prior.pose.t_CT;
       HCandidate c;
-      bool ok = identifier_.fit(ideal_, K * Hp, c);
+      bool ok = prior.fit_from_prior && identifier_.fit(ideal_, K * Hp, c);
       lap(3);
       if (ok && try_candidate(grey, c, prior, r)) {
         r.path = DetectPath::kTracking;
@@ -665,10 +674,14 @@ const Detection& HMarkerDetector::detect(const ImageView& grey, const DetectPrio
       t = monotonic_ns();
     }
   }
+  // The full search: with the prior (altitude, continuity), or as a first frame (gravity only).
+  DetectPrior first_frame;
+  first_frame.expected_z_T_in_C = prior.expected_z_T_in_C;
+  const DetectPrior& aq = prior.acquire_with_prior ? prior : first_frame;
   if (params_.contour.enabled) {
     // Scale-free candidates first (h_contour.h): the frame's threshold, then Otsu's when it
     // differs (uneven light moves the paint across one of them).
-    const bool ok = try_contour(grey, r.threshold, prior, r);
+    const bool ok = try_contour(grey, r.threshold, aq, r);
     lap(2);
     if (ok) {
       return r;
@@ -677,7 +690,7 @@ const Detection& HMarkerDetector::detect(const ImageView& grey, const DetectPrio
     otsu.threshold_dn = otsu_threshold(grey_histogram(grey, full, params_.threshold.sample_step));
     otsu.method = ThresholdMethod::kOtsu;
     if (std::abs(otsu.threshold_dn - r.threshold.threshold_dn) >= 8) {
-      const bool ok2 = try_contour(grey, otsu, prior, r);
+      const bool ok2 = try_contour(grey, otsu, aq, r);
       lap(2);
       if (ok2) {
         return r;
@@ -691,7 +704,7 @@ const Detection& HMarkerDetector::detect(const ImageView& grey, const DetectPrio
   for (const IdealSegment& s : ideal_) {
     features_.push_back(feature_point(s));
   }
-  const double h_prior = prior.valid ? prior.pose.t_CT.z() : -1.0;
+  const double h_prior = aq.valid ? aq.pose.t_CT.z() : -1.0;
   cascade_.run({features_.data(), features_.size()}, grey, r.threshold, model_.polarity, h_prior,
                clusters_);
   r.clusters = cascade_.stats().clusters;
@@ -707,7 +720,7 @@ const Detection& HMarkerDetector::detect(const ImageView& grey, const DetectPrio
     for (const HCandidate& cand : candidates_) {
       ++r.identified;
       Detection d = r;
-      if (try_candidate(grey, cand, prior, d)) {
+      if (try_candidate(grey, cand, aq, d)) {
         const double score = d.refine.inliers_h + d.refine.inliers_ring;
         if (score > best_score) {
           best_score = score;
@@ -784,7 +797,7 @@ const Detection& HMarkerDetector::detect(const ImageView& grey, const DetectPrio
     r.path = path;
     return r;
   }
-  if (small_ && small_->search(grey, prior, r)) {
+  if (small_ && small_->search(grey, aq, r)) {
     r.path = DetectPath::kSmall;
     r.zoom = small_->stats().zoom;
   }

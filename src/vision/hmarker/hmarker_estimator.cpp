@@ -10,30 +10,28 @@ namespace deckhand::hmarker {
 namespace {
 
 constexpr std::string_view kExtraNames[kExCount] = {
-    "path",           "yaw_source",   "threshold_dn",  "bimodal",     "segments",
-    "clusters",       "cascade_rois", "inliers_h",     "attempted_h", "inliers_ring",
-    "attempted_ring", "edges",        "sigma_px",      "contrast_dn", "affine_w",
-    "affine_h",       "affine_a",     "affine_b",      "lines_seen",  "range_m",
-    "reject",         "pnp_choice",   "ring_coverage", "ring_rms_px", "ring_reject"};
+    "path",           "yaw_source",   "threshold_dn",    "bimodal",     "segments",
+    "clusters",       "cascade_rois", "inliers_h",       "attempted_h", "inliers_ring",
+    "attempted_ring", "edges",        "sigma_px",        "contrast_dn", "affine_w",
+    "affine_h",       "affine_a",     "affine_b",        "lines_seen",  "range_m",
+    "reject",         "pnp_choice",   "ring_coverage",   "ring_rms_px", "ring_reject",
+    "cross_check",    "history",      "displacement_px", "weak"};
 constexpr std::string_view kStageNames[7] = {"threshold", "segments", "cascade", "identify",
                                              "pnp",       "refine",   "ring"};
 constexpr double kPathRing = 20;  // CSV column `path` of a ring-only fix (10: corners mode)
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr std::int64_t kHintMaxAgeNs = 500'000'000;
 constexpr std::int64_t kYawRateMaxGapNs = 250'000'000;  // H fixes further apart give no rate
+constexpr double kVertexFloorPx = 0.15;       // the vertex-only PnP's σ per vertex, at least
+constexpr std::size_t kMinCheckVertices = 6;  // seen vertices the cross-check needs
+// The edges tell the IPPE branches apart when the chosen one has this many times the other's
+// edge inliers (5× the detector's tie margin).
+constexpr double kEdgesDecideRatio = 1.1;
 
 Mat3 rotz(double a) {
   Mat3 R;
   R << std::cos(a), -std::sin(a), 0, std::sin(a), std::cos(a), 0, 0, 0, 1;
   return R;
-}
-
-// Output vector of a pose: p_TB and the ZYX angles of R_TB.
-Vec6 output_of(const Pose& T_B) {
-  const EulerZyx e = euler_from_rotation(T_B.R);
-  Vec6 v;
-  v << T_B.p, e.roll_rad, e.pitch_rad, e.yaw_rad;
-  return v;
 }
 
 }  // namespace
@@ -44,7 +42,11 @@ HMarkerEstimator::HMarkerEstimator(const CameraFile& camera, const HMarkerTarget
       model_(HModel::from_target(target)),
       settings_(settings),
       mount_(mount),
+      alt_refiner_(camera.model, model_, settings.detector.refine),
       luma_(camera.model.width(), camera.model.height()) {
+  sigma_model_.scale = settings_.sigma_scale;
+  sigma_model_.edge_correlation = settings_.sigma_edge_correlation;
+  sigma_model_.floor_px = settings_.sigma_floor_px;
   if (settings_.mode == HMarkerMode::kCorners) {
     baseline_ = std::make_unique<CornerBaseline>(camera_, model_, settings_.corners);
   }
@@ -91,7 +93,7 @@ Pose HMarkerEstimator::body_from_camera_pose(const PlanarPose& pose_CT) const {
 
 void HMarkerEstimator::fill_covariance(VisionMeasurement& m, const PlanarPose& pose_CT,
                                        const Mat6& info, double sigma) {
-  // Σ of the pose parameters (ω, δt in C) from the refinement's normal equations, pushed
+  // Σ of the pose parameters (ω, δt in C) from the normal equations (corners baseline), pushed
   // through the output map numerically. The residual scale has a floor: a perfect fit to few
   // points must not claim more than the image can support.
   Eigen::LDLT<Mat6> ldlt(info);
@@ -99,18 +101,8 @@ void HMarkerEstimator::fill_covariance(VisionMeasurement& m, const PlanarPose& p
     return;
   }
   const Mat6 cov_params = sigma * sigma * ldlt.solve(Mat6::Identity());
-  const Vec6 f0 = output_of(body_from_camera_pose(pose_CT));
-  Mat6 J;
-  for (int k = 0; k < 6; ++k) {
-    Vec6 d = Vec6::Zero();
-    d(k) = 1e-6;
-    Vec6 df = output_of(body_from_camera_pose(perturbed(pose_CT, d))) - f0;
-    for (int a = 3; a < 6; ++a) {
-      df(a) = wrap_pi(df(a));
-    }
-    J.col(k) = df / 1e-6;
-  }
-  m.covariance = J * cov_params * J.transpose();
+  m.covariance = output_covariance(pose_CT, cov_params, mount_);
+  frame_noise_ = pose_noise(cov_params, HSigmaModel{.axis_scale = {1, 1, 1, 1, 1, 1}});
 }
 
 std::optional<Vec3> HMarkerEstimator::gravity_in_camera(std::int64_t t_ns) const {
@@ -123,22 +115,31 @@ std::optional<Vec3> HMarkerEstimator::gravity_in_camera(std::int64_t t_ns) const
   return Vec3(mount_.body_from_camera.R.transpose() * down_B);
 }
 
-bool HMarkerEstimator::measure(const ImageView& grey, VisionMeasurement& m, PlanarPose& pose_CT) {
+bool HMarkerEstimator::measure(const ImageView& grey, VisionMeasurement& m, PlanarPose& pose_CT,
+                               const HistoryValidity* history) {
   DetectPrior prior;
-  // The latest fix of either kind: after ring-only frames it is where the marker now is.
-  const bool recent =
-      have_latest_ &&
-      m.t_capture_ns - latest_t_ns_ <= static_cast<std::int64_t>(settings_.yaw_continuity_s * 1e9);
-  if (recent) {
+  // The latest fix of either kind (after ring-only frames it is where the marker now is), used
+  // only as far as its validity reaches (hmarker_integrity.h); the search after a failed
+  // tracking attempt is always a first frame's.
+  // The frame-scale region only while it stays a region (history->track); a small H's patch
+  // around its predicted box whenever the prior is recent (a patch found by it is verified
+  // like any other, and the consistency test below judges the pose).
+  if (history && history->have) {
     prior.valid = true;
+    prior.track_region = history->track;
     prior.pose = latest_pose_CT_;
+    prior.fit_from_prior = history->fit;
+    prior.roi_extra_margin_px = history->displacement_px;
+    prior.max_rotation_rad = history->max_rotation_rad;
+    prior.acquire_with_prior = false;
   }
   prior.expected_z_T_in_C = gravity_in_camera(m.t_capture_ns);
   auto& x = m.extra;
   if (settings_.mode == HMarkerMode::kCorners) {
     PnpPriors pri;
-    if (prior.valid) {
+    if (prior.valid && prior.track_region) {
       pri.previous_R_CT = &prior.pose.R_CT;
+      pri.previous_max_rotation_rad = prior.max_rotation_rad;
     }
     if (prior.expected_z_T_in_C) {
       pri.expected_z_T_in_C = &*prior.expected_z_T_in_C;
@@ -211,7 +212,11 @@ bool HMarkerEstimator::measure(const ImageView& grey, VisionMeasurement& m, Plan
   if (rr.attempted_h > 0 && rr.inliers_h < 0.9 * rr.attempted_h) {
     m.flags |= kFlagPartialTarget;
   }
-  fill_covariance(m, pose_CT, rr.information, std::max(rr.sigma_px, 0.05));
+  Mat6 cov_params;
+  if (h_pose_covariance(rr, sigma_model_, cov_params)) {
+    m.covariance = h_output_covariance(pose_CT, cov_params, mount_, sigma_model_);
+    frame_noise_ = pose_noise(cov_params, sigma_model_);
+  }
   // Lin et al. eq. 9: an undeformed pattern means a plane parallel to the image: 4-DoF.
   const bool level = settings_.attitude_gate == AttitudeGate::kAffine &&
                      std::abs(d.affine_w / d.affine_h - 1.0) < settings_.affine_scale_threshold &&
@@ -236,12 +241,25 @@ bool HMarkerEstimator::measure(const ImageView& grey, VisionMeasurement& m, Plan
   return true;
 }
 
-void HMarkerEstimator::resolve_yaw(VisionMeasurement& m, std::int64_t t_ns) {
+void HMarkerEstimator::resolve_yaw(VisionMeasurement& m, std::int64_t t_ns, bool continuity) {
   Pose& T_B = m.target_from_body;
   const double yaw = euler_from_rotation(T_B.R).yaw_rad;
   const bool hint_fresh = have_hint_ && std::abs(t_ns - hint_t_ns_) <= kHintMaxAgeNs;
-  const bool recent = have_prev_ && t_ns - prev_t_ns_ <=
-                                        static_cast<std::int64_t>(settings_.yaw_continuity_s * 1e9);
+  // Continuity from the last H fix: only while the rotation the bounds allow since then stays
+  // inside the half turn's margin, and only when this frame's yaw agrees with it (the frame's
+  // own evidence wins over a prior that a shuffle, a seek or a broken bound made wrong).
+  const double age_s = MotionBounds::seconds_between(prev_t_ns_, t_ns);
+  const double max_rot = settings_.motion.max_rotation_rad(age_s) + kPriorSlackRad;
+  bool recent = continuity && have_prev_ && age_s >= 0 && age_s <= settings_.yaw_continuity_s &&
+                max_rot < kYawMarginRad;
+  if (recent) {
+    // Within the bounds and the two fixes' own yaw noise (a small marker's, a carried yaw's),
+    // never past the half turn's margin.
+    const double d = std::abs(wrap_pi(yaw - prev_yaw_rad_));
+    const double noise = kConsistencySigmas * std::sqrt(std::max(prev_yaw_var_, 0.0) +
+                                                        std::max(m.covariance(5, 5), 0.0));
+    recent = std::min(d, kPi - d) <= std::min(max_rot + noise, kYawMarginRad);
+  }
   std::optional<double> predicted;
   YawSource src = YawSource::kUnresolved;
   if (hint_fresh && settings_.deck_yaw_rad) {
@@ -306,23 +324,89 @@ VisionMeasurement HMarkerEstimator::process(const ImageView& image, std::uint64_
     return m;
   }
   const ImageView grey = luma_view(image, luma_);
+  // The history's validity (hmarker_integrity.h): the latest fix of either kind, its age and the
+  // motion bounds.
+  HistoryValidity hv;
+  if (have_latest_) {
+    hv = history_validity(camera_, model_, settings_.motion, latest_pose_CT_,
+                          MotionBounds::seconds_between(latest_t_ns_, t_capture_ns),
+                          settings_.yaw_continuity_s);
+  }
+  // A piece of history is used only while it is valid; when none is, the frame is a first frame.
+  const bool usable = hv.have && (hv.track || hv.yaw);
+  frame_noise_ = PoseNoise{};
+  HistoryUse use = !have_latest_ ? HistoryUse::kNone
+                   : usable      ? HistoryUse::kUsed
+                                 : HistoryUse::kExpired;
   PlanarPose pose_CT;
-  if (!measure(grey, m, pose_CT)) {
-    if (measure_ring(grey, m)) {
+  bool found = measure(grey, m, pose_CT, &hv);
+  if (found && use == HistoryUse::kExpired && detector_->last().path == DetectPath::kTracking) {
+    use = HistoryUse::kUsed;  // a small H found in its predicted patch: judged like any tracking
+  }
+  if (found && use == HistoryUse::kUsed && !consistent_with_prior(latest_pose_CT_, pose_CT, hv, latest_noise_, frame_noise_)) {
+    use = HistoryUse::kInconsistent;
+    if (detector_->last().path == DetectPath::kTracking) {
+      // Found with the prior's help but out of its reach: the prior was wrong (shuffled frames,
+      // a seek, a bound broken). The frame wins: processed again as a first frame.
+      const std::array<std::int64_t, 8> first_ns = m.stage_ns;
+      m = VisionMeasurement{};
+      m.frame = frame;
+      m.t_capture_ns = t_capture_ns;
+      m.extra.fill(kNaN);
+      frame_noise_ = PoseNoise{};
+      found = measure(grey, m, pose_CT, nullptr);
+      for (std::size_t i = 0; i < m.stage_ns.size(); ++i) {
+        m.stage_ns[i] += first_ns[i];
+      }
+    }
+  }
+  bool checked = true;
+  if (found && settings_.cross_check && settings_.mode == HMarkerMode::kLines) {
+    checked = cross_check(m, pose_CT);
+    // The other branch may have been chosen: the prior must fit that one too.
+    if (checked && use == HistoryUse::kUsed &&
+        !consistent_with_prior(latest_pose_CT_, pose_CT, hv, latest_noise_, frame_noise_)) {
+      use = HistoryUse::kInconsistent;
+    }
+  }
+  const bool history_ok = use == HistoryUse::kUsed;
+  if (use == HistoryUse::kExpired || use == HistoryUse::kInconsistent) {
+    m.flags |= kFlagHistoryDropped;
+    ++stats_.history_dropped;
+  }
+  m.extra[kExHistory] = static_cast<double>(use);
+  m.extra[kExDisplacement] = have_latest_ ? hv.displacement_px : kNaN;
+  if (!checked) {
+    return m;  // lost: kFlagCrossCheckFailed
+  }
+  if (!found) {
+    if (measure_ring(grey, m, hv)) {
       ++stats_.found;
       ++stats_.ring_only;
       m.status = VisionStatus::kOk;
     }
     return m;
   }
+  // A fix whose own σ says it may be centimetres off is no landing fix: lost (the frame said so).
+  const double s_lat = std::sqrt(m.covariance(0, 0) + m.covariance(1, 1));
+  const double s_tilt = std::sqrt(std::max(m.covariance(3, 3), m.covariance(4, 4)));
+  // (Frame-scale detections only: a small marker's tilt is barely observable by nature and its
+  // covariance says so; the EKF weighs it — docs/hmarker.md, "Small markers".)
+  if (settings_.mode == HMarkerMode::kLines && detector_->last().zoom == 1.0 &&
+      (s_lat > settings_.max_sigma_lateral_m || s_tilt > settings_.max_sigma_tilt_rad)) {
+    m.extra[kExWeak] = 1;
+    ++stats_.weak;
+    return m;
+  }
   ++stats_.found;
   m.status = VisionStatus::kOk;
   m.target_from_body = body_from_camera_pose(pose_CT);
   const double yaw_before = prev_yaw_rad_;
-  resolve_yaw(m, t_capture_ns);
+  resolve_yaw(m, t_capture_ns, history_ok);
   // Yaw rate between two close H fixes: the ring cue extrapolates the yaw with it.
   const std::int64_t dt_ns = t_capture_ns - prev_t_ns_;
-  have_yaw_rate_ = have_prev_ && dt_ns > 0 && dt_ns <= kYawRateMaxGapNs;
+  have_yaw_rate_ = have_prev_ && history_ok && dt_ns > 0 && dt_ns <= kYawRateMaxGapNs &&
+                   (m.flags & kFlagYawFromContinuity) != 0;
   yaw_rate_rad_s_ = have_yaw_rate_
                         ? wrap_pi(prev_yaw_rad_ - yaw_before) / (static_cast<double>(dt_ns) * 1e-9)
                         : 0.0;
@@ -332,8 +416,145 @@ VisionMeasurement HMarkerEstimator::process(const ImageView& image, std::uint64_
   prev_yaw_var_ = m.covariance(5, 5);
   have_latest_ = true;
   latest_pose_CT_ = pose_CT;
+  latest_noise_ = frame_noise_;
   latest_t_ns_ = t_capture_ns;
   return m;
+}
+
+bool HMarkerEstimator::cross_check(VisionMeasurement& m, PlanarPose& pose_CT) {
+  // The H pose (joint edge refinement) against the vertex-only PnP of the same frame, each with
+  // its own σ; beyond the combined kσ on any output the other IPPE branch, refined on the same
+  // edges, is tried; if it neither verifies nor agrees the frame is lost (never `ok`).
+  const Detection& d = detector_->last();
+  vertex_ref_.valid = false;
+  if (d.zoom != 1.0) {
+    return true;  // a patch detection: its vertices live in the patch camera (not checked)
+  }
+  // Only vertices whose two lines were seen: a reconstructed vertex comes from the pattern fit,
+  // agrees with it by construction and says nothing of its own.
+  const Intrinsics& k = camera_.intrinsics();
+  std::array<Vec2, 12> xn{}, xm{};
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < 12; ++i) {
+    const auto& vl = model_.vertex_lines[i];
+    if (!d.candidate.line_seen[static_cast<std::size_t>(vl[1])] ||
+        !d.candidate.line_seen[static_cast<std::size_t>(4 + vl[0])]) {
+      continue;
+    }
+    const Vec2& p = d.candidate.vertices[i];
+    xn[n] = {(p.x() - k.cx) / k.fx, (p.y() - k.cy) / k.fy};
+    xm[n++] = model_.vertex[i];
+  }
+  if (n < kMinCheckVertices) {
+    return true;  // too few vertices of its own to check against (extra `cross_check` empty)
+  }
+  const VertexPnp v =
+      vertex_pnp(std::span(xm.data(), n), std::span(xn.data(), n), kVertexFloorPx / k.fx);
+  if (!v.ok) {
+    return true;
+  }
+  vertex_ref_.valid = true;
+  vertex_ref_.target_from_body = body_from_camera_pose(v.best);
+  vertex_ref_.covariance = settings_.vertex_sigma_scale * settings_.vertex_sigma_scale *
+                           output_covariance(v.best, v.cov_best, mount_);
+  const double ks = settings_.cross_check_sigmas;
+  const Vec6 h = output_of(body_from_camera_pose(pose_CT));
+  const Vec6 vb = output_of(body_from_camera_pose(v.best));
+  const Vec6 vo = output_of(body_from_camera_pose(v.other));
+  const double vs2 = settings_.vertex_sigma_scale * settings_.vertex_sigma_scale;
+  const Mat6 cb = vs2 * output_covariance(v.best, v.cov_best, mount_);
+  const Mat6 co = vs2 * output_covariance(v.other, v.cov_other, mount_);
+  // The vertices choose the branch when their reprojection errors are decisive; else either.
+  auto agrees = [&](const Vec6& x, const Mat6& cx, double* worst) {
+    double wb = 0, wo = 1e300;
+    const bool ab = outputs_agree(x, cx, vb, cb, ks, &wb);
+    const bool ao = !v.decisive && outputs_agree(x, cx, vo, co, ks, &wo);
+    *worst = std::min(wb, wo);
+    return ab || ao;
+  };
+  double worst = 0;
+  if (agrees(h, m.covariance, &worst)) {
+    m.extra[kExCrossCheck] = worst;
+    return true;
+  }
+  // The other branch, refined on this frame's edges and verified as the detector verifies.
+  const VerifyParams& vp = settings_.detector.verify;
+  const RefineResult alt = alt_refiner_.refine(detector_->edlines(), d.alternative);
+  const double share = alt.attempted_h > 0 ? double(alt.inliers_h) / alt.attempted_h : 0;
+  const int attempted = alt.attempted_h + alt.attempted_ring;
+  const double total = attempted > 0 ? double(alt.inliers_h + alt.inliers_ring) / attempted : 0;
+  Mat6 cov_alt = Mat6::Zero();
+  const bool verified = alt.ok && share >= vp.min_inlier_share && total >= vp.min_total_share &&
+                        alt.edges_supported() >= vp.min_edges && alt.sigma_px <= vp.max_sigma_px &&
+                        h_pose_covariance(alt, sigma_model_, cov_alt);
+  // The edges decide the branch when the other one is really another pose and finds clearly
+  // fewer edge points (or fails verification).
+  const RefineResult& rh = d.refine;
+  const double branch_sep = Eigen::AngleAxisd(pose_CT.R_CT.transpose() * alt.pose.R_CT).angle();
+  const double sh = rh.inliers_h + rh.inliers_ring, sa = alt.inliers_h + alt.inliers_ring;
+  const bool edges_decide =
+      branch_sep > deg_to_rad(1.0) && (!verified || sh >= kEdgesDecideRatio * sa);
+  double worst_alt = 1e300;
+  Mat6 c_alt = Mat6::Zero();
+  bool alt_agrees = false;
+  if (verified) {
+    c_alt = h_output_covariance(alt.pose, cov_alt, mount_, sigma_model_);
+    alt_agrees = agrees(output_of(body_from_camera_pose(alt.pose)), c_alt, &worst_alt);
+  }
+  auto take = [&](const RefineResult& r, const Mat6& c, const Mat6& c_params, double w) {
+    pose_CT = r.pose;
+    m.covariance = c;
+    frame_noise_ = pose_noise(c_params, sigma_model_);
+    m.flags |= kFlagCrossCheckResolved;
+    m.extra[kExCrossCheck] = w;
+    m.extra[kExInliersH] = r.inliers_h;
+    m.extra[kExAttemptedH] = r.attempted_h;
+    m.extra[kExInliersRing] = r.inliers_ring;
+    m.extra[kExAttemptedRing] = r.attempted_ring;
+    m.extra[kExSigma] = r.sigma_px;
+    ++stats_.cross_check_resolved;
+  };
+  if (alt_agrees && !edges_decide) {
+    take(alt, c_alt, cov_alt, worst_alt);  // the vertices choose the other branch; the edges allow it
+    return true;
+  }
+  // The edges refined from the vertex pose itself: back to the H pose means the edges have one
+  // pose there and the vertex fit is the outlier (a line fitted to an occluded edge moves three
+  // vertices); a pose of their own that verifies and agrees with the vertices, without the
+  // edges preferring the H pose, is taken instead.
+  const RefineResult rv = alt_refiner_.refine(detector_->edlines(), v.best);
+  const double back_rot = Eigen::AngleAxisd(pose_CT.R_CT.transpose() * rv.pose.R_CT).angle();
+  const double back_shift = (rv.pose.t_CT - pose_CT.t_CT).norm();
+  if (rv.ok && back_rot < deg_to_rad(0.2) && back_shift < 0.002 * pose_CT.t_CT.norm()) {
+    m.flags |= kFlagCrossCheckResolved;
+    m.extra[kExCrossCheck] = worst;
+    ++stats_.cross_check_resolved;
+    return true;
+  }
+  if (!alt_agrees && !edges_decide) {
+    const double srv = rv.inliers_h + rv.inliers_ring;
+    const double share_v = rv.attempted_h > 0 ? double(rv.inliers_h) / rv.attempted_h : 0;
+    Mat6 cov_v;
+    if (rv.ok && share_v >= vp.min_inlier_share && rv.edges_supported() >= vp.min_edges &&
+        rv.sigma_px <= vp.max_sigma_px && srv * kEdgesDecideRatio > sh &&
+        h_pose_covariance(rv, sigma_model_, cov_v)) {
+      const Mat6 c = h_output_covariance(rv.pose, cov_v, mount_, sigma_model_);
+      double wv = 0;
+      if (agrees(output_of(body_from_camera_pose(rv.pose)), c, &wv)) {
+        take(rv, c, cov_v, wv);
+        return true;
+      }
+    }
+  }
+  m.extra[kExCrossCheck] = worst;
+  m.flags |= kFlagCrossCheckFailed;
+  m.status = VisionStatus::kLost;
+  ++stats_.cross_check_failed;
+  if (log_) {
+    log_->log(LogLevel::kInfo, "h-marker: frame {} lost: H pose and vertex PnP disagree ({}σ)",
+              m.frame, worst);
+  }
+  return false;
 }
 
 PlanarPose HMarkerEstimator::with_yaw(const PlanarPose& pose_CT, double yaw_rad) const {
@@ -347,7 +568,8 @@ PlanarPose HMarkerEstimator::with_yaw(const PlanarPose& pose_CT, double yaw_rad)
   return out;
 }
 
-bool HMarkerEstimator::measure_ring(const ImageView& grey, VisionMeasurement& m) {
+bool HMarkerEstimator::measure_ring(const ImageView& grey, VisionMeasurement& m,
+                                    const HistoryValidity& latest) {
   // Tracking only: a recent verified H fix, never at acquisition.
   if (!ring_ || !have_prev_ || !have_latest_) {
     return false;
@@ -357,9 +579,20 @@ bool HMarkerEstimator::measure_ring(const ImageView& grey, VisionMeasurement& m)
   if (age_s < 0 || age_s > settings_.ring_cue_max_age_s) {
     return false;
   }
+  // The carried yaw is a prior like any other: valid while the rotation the bounds allow since
+  // the last H fix stays inside the half turn's margin; the ring's search and its consistency
+  // checks use the latest fix only as far as the bounds reach from it.
+  // (With a fresh IMU heading the yaw is bridged by the gyro, not carried blind.)
+  const bool imu_bridge =
+      have_hint_ && std::abs(t_ns - hint_t_ns_) <= kHintMaxAgeNs && imu_at_prev_valid_;
+  if ((!imu_bridge && settings_.motion.max_rotation_rad(age_s) + kPriorSlackRad >= kYawMarginRad) ||
+      !latest.have) {
+    return false;
+  }
   ++stats_.ring_attempts;
   const std::int64_t t0 = monotonic_ns();
   const std::optional<Vec3> g = gravity_in_camera(t_ns);
+  ring_->set_prior_limits(latest.max_translation_m, latest.max_rotation_rad);
   const RingCueResult& r = ring_->find(grey, latest_pose_CT_, g ? &*g : nullptr);
   m.stage_ns[6] = monotonic_ns() - t0;
   auto& x = m.extra;
@@ -402,8 +635,14 @@ bool HMarkerEstimator::measure_ring(const ImageView& grey, VisionMeasurement& m)
   if (ldlt.info() == Eigen::Success && r.information.diagonal().minCoeff() > 0) {
     Mat6 cov_in = Mat6::Zero();
     cov_in.topLeftCorner<5, 5>() = sigma * sigma * ldlt.solve(Mat5::Identity());
-    const double drift = settings_.ring_cue_yaw_drift_rad_s * age_s;
+    // The carried yaw's error grows with its age: the configured drift rate, and at least a
+    // fifth of the rotation the motion bounds allow since the last H fix (so that the carried
+    // yaw lies within 5σ whenever the bounds hold).
+    const double drift = std::max(settings_.ring_cue_yaw_drift_rad_s * age_s,
+                                  settings_.motion.max_rotation_rad(age_s) / 5);
     cov_in(5, 5) = prev_yaw_var_ + drift * drift;
+    frame_noise_.rotation_rad = std::sqrt(cov_in(0, 0) + cov_in(1, 1) + cov_in(5, 5));
+    frame_noise_.shift_m = std::sqrt(cov_in(2, 2) + cov_in(3, 3) + cov_in(4, 4));
     const Vec6 f0 = output_of(m.target_from_body);
     Mat6 J;
     for (int k = 0; k < 6; ++k) {
@@ -434,6 +673,7 @@ bool HMarkerEstimator::measure_ring(const ImageView& grey, VisionMeasurement& m)
   // yaw) stays the last H fix's, so the age limit and the yaw's continuity count from the H.
   have_latest_ = true;
   latest_pose_CT_ = pose_CT;
+  latest_noise_ = frame_noise_;
   if (prev_flipped_) {
     latest_pose_CT_.R_CT = pose_CT.R_CT * rotz(kPi);
   }
