@@ -1,5 +1,7 @@
 #include "vision/tof/deck_tracker.h"
 
+#include <cmath>
+
 namespace deckhand::tof {
 
 std::string_view to_string(RoiSource s) noexcept {
@@ -23,6 +25,13 @@ void DeckTracker::set_marker_pose(const Pose& target_from_body, std::int64_t t_n
   marker_pose_ = target_from_body;
   paint_pose_ = target_from_body;
   marker_t_ns_ = t_ns;
+  marker_sigma_ = settings_.default_marker_sigma;
+}
+
+void DeckTracker::set_marker_pose(const Pose& target_from_body, std::int64_t t_ns,
+                                  const Eigen::Matrix<double, 6, 6>& covariance) noexcept {
+  set_marker_pose(target_from_body, t_ns);
+  marker_sigma_ = MarkerPoseSigma::from_covariance(covariance, settings_.default_marker_sigma);
 }
 
 DeckMeasurement DeckTracker::measure(std::span<const std::uint8_t> frame,
@@ -52,7 +61,15 @@ DeckMeasurement DeckTracker::measure(std::span<const std::uint8_t> frame,
       m.roi == RoiSource::kMarker ? &*marker_pose_ : (paint_pose_ ? &*paint_pose_ : nullptr);
   std::optional<PaintMask> paint;
   if (paint_from != nullptr && marker_) {
-    paint = paint_mask(depth_, mount_, *paint_from, *marker_, settings_.paint_margin_m);
+    // The fresh marker pose is widened by its age; the window's predicted pose (re-aimed by
+    // every plane) only by the marker's σ: its drift in x, y and yaw is the robust weights' to
+    // catch, a margin growing with the time since the H was lost would mask the whole view.
+    const double age_s = m.roi == RoiSource::kMarker
+                             ? std::abs(static_cast<double>(t_ns - marker_t_ns_)) * 1e-9
+                             : 0.0;
+    m.paint_margin_m = paint_margin_m(depth_, mount_, *paint_from, *marker_, marker_sigma_, age_s,
+                                      settings_.paint);
+    paint = paint_mask(depth_, mount_, *paint_from, *marker_, m.paint_margin_m);
     m.paint_masked = true;
   }
   m.plane = fitter_.fit(counts_, roi, paint ? &*paint : nullptr);

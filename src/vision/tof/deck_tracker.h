@@ -23,9 +23,13 @@ namespace deckhand::tof {
 
 struct DeckTrackerSettings {
   DeckPlaneSettings fit;
-  double roi_margin_px = -2.0;   // the marker region shrunk off the deck's edge
-  double paint_margin_m = 0.02;  // the paint mask widened by the marker pose's error
-  double window_fraction = 0.6;  // the centred window once the marker is lost
+  double roi_margin_px = -2.0;  // the marker region shrunk off the deck's edge
+  // The paint mask widened by the marker pose's σ, its age and the mixed pixels at the paint's
+  // edges (depth_roi.h); the fit's robust weights take what gets past it.
+  PaintMarginSettings paint;
+  // The marker pose's σ when set_marker_pose() is given none (the H estimator's typical figures).
+  MarkerPoseSigma default_marker_sigma{0.003, 0.003, 0.1 * kPi / 180.0, 0.5 * kPi / 180.0};
+  double window_fraction = 0.6;                  // the centred window once the marker is lost
   std::int64_t marker_max_age_ns = 100'000'000;  // a marker pose older than this is "lost"
 };
 
@@ -40,6 +44,7 @@ struct DeckMeasurement {
   DeckPlane plane;
   RoiSource roi = RoiSource::kWindow;
   bool paint_masked = false;
+  double paint_margin_m = 0.0;  // how far the mask was widened (when paint_masked)
 };
 
 class DeckTracker {
@@ -49,8 +54,11 @@ class DeckTracker {
   DeckTracker(const DepthCamera& depth, const CameraMount& mount,
               std::optional<HMarkerTarget> marker, const DeckTrackerSettings& settings = {});
 
-  // The newest marker pose (T ← B) and its capture time.
+  // The newest marker pose (T ← B), its capture time and its covariance (x, y, z [m²], roll,
+  // pitch, yaw [rad²], the VisionMeasurement's); without one, settings.default_marker_sigma.
   void set_marker_pose(const Pose& target_from_body, std::int64_t t_ns) noexcept;
+  void set_marker_pose(const Pose& target_from_body, std::int64_t t_ns,
+                       const Eigen::Matrix<double, 6, 6>& covariance) noexcept;
   // One depth frame: width × height little-endian 16-bit counts (DepthCamera::frame_bytes()).
   // A frame of another size is reported as kBadFrame.
   DeckMeasurement measure(std::span<const std::uint8_t> frame, std::int64_t t_ns) noexcept;
@@ -66,6 +74,7 @@ class DeckTracker {
   std::vector<std::uint16_t> counts_;
   std::optional<Pose> marker_pose_;
   std::int64_t marker_t_ns_ = 0;
+  MarkerPoseSigma marker_sigma_;
   std::optional<Pose> paint_pose_;  // the marker pose, then updated by the planes
 };
 

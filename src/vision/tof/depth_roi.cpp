@@ -133,6 +133,44 @@ PaintMask paint_mask(const DepthCamera& depth, const CameraMount& mount,
   return mask;
 }
 
+MarkerPoseSigma MarkerPoseSigma::from_covariance(const Eigen::Matrix<double, 6, 6>& c,
+                                                 const MarkerPoseSigma& unknown) noexcept {
+  const auto sd = [&](int i, double fallback) {
+    const double v = c(i, i);
+    return std::isfinite(v) && v >= 0.0 ? std::sqrt(v) : fallback;
+  };
+  MarkerPoseSigma s;
+  s.lateral_m = std::max(sd(0, unknown.lateral_m), sd(1, unknown.lateral_m));
+  s.height_m = sd(2, unknown.height_m);
+  s.tilt_rad = std::max(sd(3, unknown.tilt_rad), sd(4, unknown.tilt_rad));
+  s.yaw_rad = sd(5, unknown.yaw_rad);
+  return s;
+}
+
+double paint_margin_m(const DepthCamera& depth, const CameraMount& mount,
+                      const Pose& target_from_body, const HMarkerTarget& marker,
+                      const MarkerPoseSigma& sigma, double age_s,
+                      const PaintMarginSettings& settings) noexcept {
+  // The depth camera's distance to the marker centre, and its pixel footprint there.
+  const Pose T_D = camera_pose_in_target(target_from_body, mount) * depth.main_from_depth;
+  const double range = std::max(0.0, T_D.p.norm());
+  const auto& k = depth.model.intrinsics();
+  const double footprint = range / std::max(1.0, std::min(k.fx, k.fy));
+  const double reach =
+      std::max(marker.ring_outer_radius_m, std::hypot(marker.length_m / 2.0, marker.width_m / 2.0));
+  const double half_view = 0.5;  // tan of the view's half-angle, roughly (±27°)
+  const double disp = std::sqrt(sigma.lateral_m * sigma.lateral_m +
+                                range * range * sigma.tilt_rad * sigma.tilt_rad +
+                                reach * reach * sigma.yaw_rad * sigma.yaw_rad +
+                                half_view * half_view * sigma.height_m * sigma.height_m);
+  const double age = std::max(0.0, age_s);
+  const double motion =
+      age * (settings.stale_speed_m_s + settings.stale_rate_rad_s * (range + reach));
+  const double m =
+      settings.base_m + settings.footprint_px * footprint + settings.pose_sigmas * disp + motion;
+  return std::isfinite(m) ? std::clamp(m, 0.0, settings.max_m) : settings.max_m;
+}
+
 std::optional<DepthRoi> roi_from_marker(const DepthCamera& depth, const CameraMount& mount,
                                         const Pose& target_from_body, const HMarkerTarget& marker,
                                         double radius_scale, double margin_px) {

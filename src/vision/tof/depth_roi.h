@@ -47,6 +47,37 @@ PaintMask paint_mask(const DepthCamera& depth, const CameraMount& mount,
                      const Pose& target_from_body, const HMarkerTarget& marker,
                      double margin_m = 0.02);
 
+// The 1σ of the marker pose that places the mask, as far as the mask is concerned.
+struct MarkerPoseSigma {
+  double lateral_m = 0.0;  // the larger of x and y
+  double height_m = 0.0;
+  double tilt_rad = 0.0;  // the larger of roll and pitch
+  double yaw_rad = 0.0;
+  // From a VisionMeasurement's covariance (x, y, z, roll, pitch, yaw); non-finite or negative
+  // variances count as unknown (`unknown` is used for them).
+  static MarkerPoseSigma from_covariance(const Eigen::Matrix<double, 6, 6>& c,
+                                         const MarkerPoseSigma& unknown) noexcept;
+};
+
+// How far the paint mask is widened beyond the painted shapes (issue 18): the marker pose that
+// places it is off by its σ and may be stale, and the pixels at the paint's edges mix paint and
+// deck. margin = base + footprint_px pixel footprints at the marker's range + pose_sigmas × the
+// deck displacement the pose's σ allows (lateral, tilt × range, yaw × the ring's radius,
+// height × the view's half-angle) + the motion since the pose at stale_speed / stale_rate,
+// capped at max_m. What gets past it is left to the fit's robust weights.
+struct PaintMarginSettings {
+  double base_m = 0.005;
+  double footprint_px = 1.0;
+  double pose_sigmas = 2.5;
+  double stale_speed_m_s = 0.25;
+  double stale_rate_rad_s = 0.1;  // ~6°/s
+  double max_m = 0.05;
+};
+double paint_margin_m(const DepthCamera& depth, const CameraMount& mount,
+                      const Pose& target_from_body, const HMarkerTarget& marker,
+                      const MarkerPoseSigma& sigma, double age_s,
+                      const PaintMarginSettings& settings) noexcept;
+
 // The deck region around the marker: the circle of the H-1 ring's outer radius (or the circle
 // through the H's corners when the target has no ring), scaled by `radius_scale`, projected into
 // the depth image from the marker pose `target_from_body` (the main camera's estimate), the

@@ -72,7 +72,9 @@ TEST(DeckPlane, AgreesWithSvdFit) {
   s.cam.noise_sigma_quad_per_m = 0.0;
   s.cam.noise_sigma0_m = 0.004;
   const render::DepthRenderer r(s.cam);
-  DeckPlaneFitter fit(s.cam, s.mount);
+  DeckPlaneSettings settings;
+  settings.coherent_passes = 0;  // the band alone selects the inliers
+  DeckPlaneFitter fit(s.cam, s.mount, settings);
   const Pose body = body_over_deck(0.0, 0.0, 1.0, 7.0, 3.0, 10.0);
   const auto frame = r.render(request(body, 5));
   const DepthRoi roi = DepthRoi::window(165, 120, 0.6);

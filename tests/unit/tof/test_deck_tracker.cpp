@@ -75,16 +75,24 @@ TEST(DeckTracker, RegionFromAFreshMarkerPoseElseTheWindow) {
 }
 
 // The H lost at 0.6 m, the vehicle sinks to 0.15 m while rolling and pitching: the paint mask
-// (the last H pose's x, y and yaw, each plane's height and tilt) keeps the paint, 1 cm off the
-// deck, out of the fit all the way down.
+// (the last H pose's x, y and yaw, each plane's height and tilt) and the robust weights keep the
+// paint, 1 cm off the deck, out of the fit all the way down. Without the mask the robust weights
+// and the integrity checks refuse most planes and keep the rest within the goal; with neither,
+// the paint tilts the plane by degrees.
 TEST(DeckTracker, PaintMaskFollowsThePlanesAfterTheMarkerIsLost) {
   Rig r;
   DeckTracker t(r.cam, r.mount, r.h);
   DeckTracker bare(r.cam, r.mount, std::nullopt);  // the same frames with the paint kept
+  DeckTrackerSettings plain;  // ... and no robust weights nor integrity checks (issue 11's fit)
+  plain.fit.coherent_passes = 0;
+  plain.fit.max_sigma_scale = 1e9;
+  plain.fit.max_coherent_fraction = 1.0;
+  plain.fit.max_tilt_sigma_rad = 1.0;
+  DeckTracker naive(r.cam, r.mount, std::nullopt, plain);
   const double x = 0.04, y = 0.02, yaw = 35.0;
   t.set_marker_pose(test::body_over_deck(x, y, 0.6, 0.0, 0.0, yaw), 0);
-  double worst_tracked = 0.0, worst_bare = 0.0;
-  int ok = 0;
+  double worst_tracked = 0.0, worst_bare = 0.0, worst_naive = 0.0;
+  int ok = 0, ok_bare = 0;
   for (int k = 0; k < 10; ++k) {
     const double height = 0.6 - 0.05 * k;
     const double roll = 3.0 * std::sin(0.7 * k), pitch = -2.0 * std::cos(0.5 * k);
@@ -93,7 +101,12 @@ TEST(DeckTracker, PaintMaskFollowsThePlanesAfterTheMarkerIsLost) {
     EXPECT_EQ(m.roi, RoiSource::kWindow);
     const DeckMeasurement b = bare.measure(f, (250 + 50 * k) * kMs);
     if (b.plane.ok()) {
+      ++ok_bare;
       worst_bare = std::max(worst_bare, tilt_error_deg(b.plane, roll, pitch));
+    }
+    const DeckMeasurement c = naive.measure(f, (250 + 50 * k) * kMs);
+    if (c.plane.ok()) {
+      worst_naive = std::max(worst_naive, tilt_error_deg(c.plane, roll, pitch));
     }
     if (!m.plane.ok()) {
       continue;
@@ -102,11 +115,15 @@ TEST(DeckTracker, PaintMaskFollowsThePlanesAfterTheMarkerIsLost) {
     EXPECT_NEAR(m.plane.height_m, height, 0.01) << height;
     worst_tracked = std::max(worst_tracked, tilt_error_deg(m.plane, roll, pitch));
   }
-  EXPECT_GE(ok, 8);
+  EXPECT_GE(ok, 7);
+  EXPECT_GE(ok_bare, 1);  // without the mask most planes are refused as inconsistent
   EXPECT_LT(worst_tracked, 1.0);
-  std::printf("worst tilt error: paint masked %.2f deg, paint kept %.2f deg\n", worst_tracked,
-              worst_bare);
-  EXPECT_GT(worst_bare, 2.0 * worst_tracked);  // the mask is what keeps it within the goal
+  EXPECT_LT(worst_bare, 1.0);
+  std::printf(
+      "worst tilt error: paint masked %.2f deg, paint kept %.2f deg, paint kept without "
+      "robust weights %.2f deg\n",
+      worst_tracked, worst_bare, worst_naive);
+  EXPECT_GT(worst_naive, 2.0);  // what the mask and the robust weights keep out
 }
 
 TEST(DeckTracker, MeasureDoesNotAllocate) {

@@ -102,14 +102,15 @@ TEST(TofAccuracy, WorkingRange) {
     }
     // A refusal is safe (the filter coasts on the IMU and the marker); a wrong plane is not. The
     // refusal checks sit at thresholds, and the poses come from libm's sin/cos, which differ in
-    // the last bits between architectures: aarch64 refuses one 2 m pose that x86-64 accepts.
+    // the last bits between architectures. From 1.5 m the 0.25° limit on the tilt's σ (issue 18:
+    // no plane a degree off) refuses the noisier fits.
     refused += bin.failed;
-    EXPECT_LE(bin.failed, 2) << "height " << height;
+    EXPECT_LE(bin.failed, height < 1.4 ? 2 : 5) << "height " << height;
     EXPECT_LT(bin.roll(), 1.0) << "height " << height;
     EXPECT_LT(bin.pitch(), 1.0) << "height " << height;
     EXPECT_LT(bin.height(), 0.01) << "height " << height;
   }
-  EXPECT_LE(refused, 4) << "more than 5 % of the poses from 0.2 to 2 m refused";
+  EXPECT_LE(refused, 10) << "more than 12 % of the poses from 0.2 to 2 m refused";
   std::printf("0.2-2 m   %5d  %13.3f  %14.3f  %14.2f  %11.3f\n", all.n, all.roll(), all.pitch(),
               1e3 * all.height(), all.max_tilt_deg);
 }
