@@ -2,6 +2,7 @@
 # front the daemon's estimator thread runs.
 deckhand_library(deckhand_estimation
   chi_square.cpp
+  nis.cpp
   deck_observer.cpp
   error_state_ekf.cpp
   per_axis_filter.cpp

@@ -237,6 +237,7 @@ void ErrorStateEkf::fuse_vision(State& s, const VisionSample& m) const {
     double nis = 0.0;
     const bool ok = update<3>(s, h, innovation, variance, vision_gate_[3], nis);
     s.counters.last_vision_nis = nis;
+    s.counters.nis.vision_position.add(nis, 3, ok);
     if (!ok) {
       ++s.counters.vision_rejected;
       if (++s.counters.consecutive_rejections >=
@@ -260,7 +261,9 @@ void ErrorStateEkf::fuse_vision(State& s, const VisionSample& m) const {
     Vec<1> innovation(yaw_innovation(s, m, R));
     Vec<1> variance(m.sigma_att_rad(2) * m.sigma_att_rad(2));
     double nis = 0.0;
-    if (update<1>(s, h, innovation, variance, vision_gate_[1], nis)) {
+    const bool ok = update<1>(s, h, innovation, variance, vision_gate_[1], nis);
+    s.counters.nis.vision_yaw.add(nis, 1, ok);
+    if (ok) {
       ++s.counters.yaw_accepted;
     } else {
       ++s.counters.yaw_rejected;
@@ -280,7 +283,9 @@ void ErrorStateEkf::fuse_vision(State& s, const VisionSample& m) const {
     const Vec2 variance(m.sigma_att_rad(0) * m.sigma_att_rad(0),
                         m.sigma_att_rad(1) * m.sigma_att_rad(1));
     double nis = 0.0;
-    if (update<2>(s, h, innovation, variance, vision_gate_[2], nis)) {
+    const bool ok = update<2>(s, h, innovation, variance, vision_gate_[2], nis);
+    s.counters.nis.vision_tilt.add(nis, 2, ok);
+    if (ok) {
       ++s.counters.tilt_accepted;
     } else {
       ++s.counters.tilt_rejected;
@@ -311,7 +316,9 @@ void ErrorStateEkf::fuse_range(State& s, const RangeSample& r) const {
   Vec<1> innovation(r.distance_m - (-pz / c));
   Vec<1> variance(sigma * sigma);
   double nis = 0.0;
-  if (update<1>(s, h, innovation, variance, range_gate_, nis)) {
+  const bool ok = update<1>(s, h, innovation, variance, range_gate_, nis);
+  s.counters.nis.range.add(nis, 1, ok);
+  if (ok) {
     ++s.counters.range_accepted;
   } else {
     ++s.counters.range_rejected;
@@ -339,7 +346,9 @@ void ErrorStateEkf::fuse_deck_plane(State& s, const DeckPlaneSample& m) const {
                         m.pitch_rad - e.pitch_rad);
   const Vec3 sigma = deck_sample_sigma(m, config_);
   double nis = 0.0;
-  if (update<3>(s, h, innovation, sigma.cwiseProduct(sigma), deck_gate_, nis)) {
+  const bool ok = update<3>(s, h, innovation, sigma.cwiseProduct(sigma), deck_gate_, nis);
+  s.counters.nis.deck.add(nis, 3, ok);
+  if (ok) {
     ++s.counters.deck_accepted;
     s.t_last_deck_ns = m.t_ns;
   } else {

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <limits>
 
+#include "estimation/nis.h"
 #include "geometry/pose.h"
 
 namespace deckhand::est {
@@ -43,6 +44,7 @@ struct FusionCounters {
   double last_vision_nis = 0.0;              // NIS of the last vision position innovation
   double last_range_nis = 0.0;
   double last_deck_nis = 0.0;
+  NisCounters nis;  // every update's NIS, per kind (estimation/nis.h)
 };
 
 struct NavState {

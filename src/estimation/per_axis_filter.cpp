@@ -168,6 +168,7 @@ void PerAxisFilter::fuse_vision(State& s, const VisionSample& m) const {
     nis += innovation[i] * innovation[i] / S[i];
   }
   s.counters.last_vision_nis = nis;
+  s.counters.nis.vision_position.add(nis, 3, nis <= vision_gate_);
   if (!(nis <= vision_gate_)) {
     ++s.counters.vision_rejected;
     if (++s.counters.consecutive_rejections >=
@@ -198,7 +199,11 @@ void PerAxisFilter::fuse_vision(State& s, const VisionSample& m) const {
   }
   const double yaw_var =
       m.sigma_att_rad(2) * m.sigma_att_rad(2) + kNominalYawSigmaRad * kNominalYawSigmaRad;
-  if (yaw_error * yaw_error / yaw_var <= yaw_gate_) {
+  // The complementary filter's yaw has no covariance: this "NIS" is the gate's statistic
+  // against the vision σ and a nominal filter yaw σ, not a Kalman NIS.
+  const double yaw_nis = yaw_error * yaw_error / yaw_var;
+  s.counters.nis.vision_yaw.add(yaw_nis, 1, yaw_nis <= yaw_gate_);
+  if (yaw_nis <= yaw_gate_) {
     const double fraction = std::min(1.0, config_.baseline_yaw_gain_per_s * since_s);
     s.q = (yaw_rotation(fraction * yaw_error) * s.q).normalized();
     ++s.counters.yaw_accepted;
@@ -217,7 +222,10 @@ void PerAxisFilter::fuse_range(State& s, const RangeSample& r) const {
     return;
   }
   const double sigma = (r.sigma_m > 0.0 ? r.sigma_m : config_.range_sigma_m) * c;
-  if (update_z(s, -r.distance_m * c, sigma, r.t_ns, range_gate_, s.counters.last_range_nis)) {
+  const bool ok =
+      update_z(s, -r.distance_m * c, sigma, r.t_ns, range_gate_, s.counters.last_range_nis);
+  s.counters.nis.range.add(s.counters.last_range_nis, 1, ok);
+  if (ok) {
     ++s.counters.range_accepted;
   } else {
     ++s.counters.range_rejected;
@@ -251,7 +259,9 @@ void PerAxisFilter::fuse_deck_plane(State& s, const DeckPlaneSample& m) const {
     return;
   }
   const double sigma = deck_sample_sigma(m, config_)(0);
-  if (update_z(s, -m.height_m, sigma, m.t_ns, deck_gate_, s.counters.last_deck_nis)) {
+  const bool ok = update_z(s, -m.height_m, sigma, m.t_ns, deck_gate_, s.counters.last_deck_nis);
+  s.counters.nis.deck.add(s.counters.last_deck_nis, 1, ok);
+  if (ok) {
     ++s.counters.deck_accepted;
     s.t_last_deck_ns = m.t_ns;
   } else {

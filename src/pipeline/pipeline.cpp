@@ -104,6 +104,28 @@ std::string format_report(const PipelineReport& r) {
                 static_cast<unsigned long long>(r.inputs.vision_lost),
                 static_cast<unsigned long long>(r.inputs.vision_invalid), r.fusion.initialisations);
   out += line;
+  // NIS (issue 18): per kind of update, the mean over the accepted ones and the 95 % band of a
+  // mean of that many χ²(dof) values (estimation/nis.h).
+  {
+    const est::NisCounters& n = r.fusion.nis;
+    const std::pair<const char*, const est::NisChannel*> channels[] = {
+        {"vision_position", &n.vision_position}, {"vision_yaw", &n.vision_yaw},
+        {"vision_tilt", &n.vision_tilt},         {"deck", &n.deck},
+        {"range", &n.range}};
+    std::string nis = "nis:";
+    for (const auto& [name, c] : channels) {
+      if (c->count + c->gated == 0) {
+        continue;
+      }
+      const est::NisBand band = est::nis_band(*c);
+      std::snprintf(line, sizeof line, " %s=%.4g/%u (n=%u gated=%u band %.4g..%.4g)", name,
+                    c->mean(), c->dof, c->count, c->gated, band.lo, band.hi);
+      nis += line;
+    }
+    if (nis.size() > 4) {
+      out += nis + "\n";
+    }
+  }
   std::snprintf(
       line, sizeof line, "delay: too_late=%llu dropped=%llu replays=%llu max_replay_steps=%u\n",
       static_cast<unsigned long long>(r.inputs.delay.measurements_too_late),
@@ -362,6 +384,7 @@ void Pipeline::vision_main() noexcept {
         if (depth_frames_) {
           MarkerFix& fix = marker_box_.writable();
           fix.target_from_body = msg.measurement.target_from_body;
+          fix.covariance = msg.measurement.covariance;  // widens the paint mask
           fix.t_capture_ns = t_capture;
           marker_box_.publish_written();
         }
@@ -424,7 +447,8 @@ void Pipeline::depth_main() noexcept {
       ++report_.depth_frames;
       if (marker_box_.refresh() && marker_box_.latest().t_capture_ns != marker_t) {
         marker_t = marker_box_.latest().t_capture_ns;
-        deck_tracker_->set_marker_pose(marker_box_.latest().target_from_body, marker_t);
+        deck_tracker_->set_marker_pose(marker_box_.latest().target_from_body, marker_t,
+                                       marker_box_.latest().covariance);
       }
       const ImageView v = frame.view();
       const std::int64_t t_capture = frame.info().t_capture_ns;

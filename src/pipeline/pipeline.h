@@ -195,6 +195,7 @@ class Pipeline {
   // dh-vision → dh-depth: the newest marker pose, for the depth frame's region.
   struct MarkerFix {
     Pose target_from_body;
+    Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Identity();
     std::int64_t t_capture_ns = -1;  // -1: none yet
   };
   Mailbox<MarkerFix> marker_box_;

@@ -76,8 +76,9 @@ std::int64_t DeckReplay::frame_time(std::uint64_t i) const {
   return std::llround(static_cast<double>(i) * (1e9 / fps_));
 }
 
-void DeckReplay::marker_pose(const Pose& target_from_body, std::int64_t t_ns) {
-  tracker_.set_marker_pose(target_from_body, t_ns);
+void DeckReplay::marker_pose(const Pose& target_from_body, std::int64_t t_ns,
+                             const Eigen::Matrix<double, 6, 6>& covariance) {
+  tracker_.set_marker_pose(target_from_body, t_ns, covariance);
 }
 
 void DeckReplay::run_until(std::int64_t t_ns) {

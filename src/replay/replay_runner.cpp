@@ -247,7 +247,7 @@ ReplaySummary run_replay(const ReplayOptions& o) {
       const VisionMeasurement m = estimator->process(view, frame_no, t_ns);
       writer.row(m);
       if (deck && m.ok()) {
-        deck->marker_pose(m.target_from_body, t_ns);
+        deck->marker_pose(m.target_from_body, t_ns, m.covariance);
       }
       ++sum.frames_processed;
       sum.frames_ok += m.ok() ? 1 : 0;

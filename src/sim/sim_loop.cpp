@@ -227,6 +227,7 @@ SimResult run_sim(const SimSettings& s) {
       rec.trainer_active = link.trainer_active();
       rec.deck_heave_m = ds.heave_m;
       rec.deck_att = ds.attitude;
+      rec.nis = nav.counters.nis;
       out.records.push_back(rec);
     }
     if (ppm_due.due(t)) {

@@ -85,6 +85,7 @@ struct SimRecord {
   bool trainer_active = false;
   double deck_heave_m = 0.0;
   EulerZyx deck_att;
+  est::NisCounters nis;  // the estimator's NIS counters after this cycle (cumulative)
 };
 
 struct SimCounters {

@@ -80,6 +80,25 @@ SimMetrics compute_metrics(const SimResult& r, double from_s, double hover_heigh
   if (!r.records.empty()) {
     m.final_mode = r.records.back().mode;
   }
+  // ---- NIS (issue 18): the updates between the window's first record and the last.
+  {
+    const SimRecord* first = nullptr;
+    for (const SimRecord& rec : r.records) {
+      if (rec.t_s >= from_s) {
+        first = &rec;
+        break;
+      }
+    }
+    if (first != nullptr) {
+      const est::NisCounters& a = first->nis;
+      const est::NisCounters& b = r.records.back().nis;
+      m.nis.vision_position = est::nis_between(a.vision_position, b.vision_position);
+      m.nis.vision_yaw = est::nis_between(a.vision_yaw, b.vision_yaw);
+      m.nis.vision_tilt = est::nis_between(a.vision_tilt, b.vision_tilt);
+      m.nis.range = est::nis_between(a.range, b.range);
+      m.nis.deck = est::nis_between(a.deck, b.deck);
+    }
+  }
   // From the start of the event that led to it: the latest one before the failsafe.
   double first_failsafe = -1.0;
   for (double t : {m.first_failsafe_s, m.first_handback_s}) {
@@ -136,6 +155,23 @@ std::string format_metrics(const SimMetrics& m, const SimResult& r) {
                 static_cast<unsigned long long>(r.counters.frames),
                 static_cast<unsigned long long>(r.counters.poses));
   out += line;
+  // ---- NIS (issue 18): mean over the window's accepted updates, beside the 95 % band of a mean
+  // of that many χ²(dof) values.
+  const std::pair<const char*, const est::NisChannel*> channels[] = {
+      {"nis_vision_position", &m.nis.vision_position}, {"nis_vision_yaw", &m.nis.vision_yaw},
+      {"nis_vision_tilt", &m.nis.vision_tilt},         {"nis_deck", &m.nis.deck},
+      {"nis_range", &m.nis.range}};
+  for (const auto& [name, c] : channels) {
+    if (c->count + c->gated == 0) {
+      continue;
+    }
+    const est::NisBand band = est::nis_band(*c);
+    std::snprintf(line, sizeof line,
+                  "%-22s %.4f (%u dof, %u updates, %u gated; 95 %% band %.4f .. %.4f: %s)\n", name,
+                  c->mean(), c->dof, c->count, c->gated, band.lo, band.hi,
+                  band.inside(c->mean()) ? "inside" : (c->mean() < band.lo ? "below" : "above"));
+    out += line;
+  }
   return out;
 }
 
@@ -144,8 +180,10 @@ std::string records_csv(const SimResult& r) {
       "t_s,x_m,y_m,z_m,roll_rad,pitch_rad,yaw_rad,vx_m_s,vy_m_s,vz_m_s,x_est_m,y_est_m,z_est_m,"
       "roll_est_rad,pitch_est_rad,yaw_est_rad,nav_status,mode,command_valid,trainer_active,"
       "collective,roll_stick,pitch_stick,yaw_stick,deck_heave_m,deck_roll_rad,deck_pitch_rad,"
-      "x_level_m,y_level_m,z_level_m\n";
+      "x_level_m,y_level_m,z_level_m,nis_vision_position,nis_vision_yaw,nis_vision_tilt,"
+      "nis_deck,nis_range\n";
   char line[512];
+  const SimRecord* prev = nullptr;
   for (const SimRecord& q : r.records) {
     std::snprintf(line, sizeof line,
                   "%.3f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,"
@@ -159,6 +197,23 @@ std::string records_csv(const SimResult& r) {
                   q.deck_att.roll_rad, q.deck_att.pitch_rad, q.p_level.x(), q.p_level.y(),
                   q.p_level.z());
     out += line;
+    out.pop_back();  // the NIS columns: the update fused since the previous row, else empty
+    const est::NisChannel* now[] = {&q.nis.vision_position, &q.nis.vision_yaw,
+                                    &q.nis.vision_tilt, &q.nis.deck, &q.nis.range};
+    const est::NisChannel* before[] = {
+        prev ? &prev->nis.vision_position : nullptr, prev ? &prev->nis.vision_yaw : nullptr,
+        prev ? &prev->nis.vision_tilt : nullptr, prev ? &prev->nis.deck : nullptr,
+        prev ? &prev->nis.range : nullptr};
+    for (int i = 0; i < 5; ++i) {
+      out += ',';
+      const std::uint32_t seen = before[i] ? before[i]->last_seq : 0;
+      if (now[i]->last_seq != seen && std::isfinite(now[i]->last)) {
+        std::snprintf(line, sizeof line, "%.6g", now[i]->last);
+        out += line;
+      }
+    }
+    out += '\n';
+    prev = &q;
   }
   return out;
 }

@@ -29,6 +29,8 @@ struct SimMetrics {
   double lost_lateral_max_m = 0.0;   // truth, while TARGET_LOST or FAILSAFE
   double trainer_released_s = -1.0;  // first cycle the transmitter went back to the pilot
   flight::FlightMode final_mode = flight::FlightMode::kDisarmed;
+  // NIS of the estimator's updates over [from_s, end] (issue 18, estimation/nis.h).
+  est::NisCounters nis;
 };
 
 SimMetrics compute_metrics(const SimResult& r, double from_s, double hover_height_m);
