@@ -279,6 +279,7 @@ SimResult run_sim(const SimSettings& s) {
       rec.deck_heave_m = ds.heave_m;
       rec.deck_att = ds.attitude;
       rec.on_ground = vs.on_ground;
+      rec.nis = nav.counters.nis;
       out.records.push_back(rec);
     }
     if (ppm_due.due(t)) {
