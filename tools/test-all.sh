@@ -16,6 +16,8 @@ jobs=${DECKHAND_JOBS:-$(nproc)}
 presets=${DECKHAND_PRESETS:-"release asan tsan aarch64 armhf i686-atom"}
 export CCACHE_DIR=${CCACHE_DIR:-$root/build/.ccache}
 export CTEST_OUTPUT_ON_FAILURE=1
+# The whole suite runs the real ArduCopter SITL (shared/ardupilot): missing, its tests fail.
+export DECKHAND_REQUIRE_SITL=${DECKHAND_REQUIRE_SITL:-1}
 
 declare -a summary=()
 step() {  # step NAME CMD...: runs a step, records its time and result, stops on failure
@@ -54,13 +56,14 @@ format_check() {
 # golden digests, the bundled sample's byte-identical CSV, static linkage) — the whole suite of
 # each is one DECKHAND_FULL=1 away.
 tsan_tests=(test_core test_daemon test_daemon_pipeline test_daemon_cli test_recorder test_drv_ppm
-            test_imu_driver test_serial test_camera test_dronecan)
+            test_imu_driver test_serial test_camera test_dronecan test_companion test_mavlink_link)
 cross_tests=(test_core test_geometry test_render test_moire test_hmarker test_replay
              test_replay_render test_estimation test_rc test_tof test_nested)
 cross_cli_tests=(replay_cli sample_replay deckhand_is_static deckhand_self_check deckhand_help
                  deckhand_check_config src_includes_no_drivers)
 aarch64_tests=("${cross_tests[@]}" test_daemon test_daemon_pipeline test_daemon_cli test_recorder
-               test_imu_codec test_dronecan test_telemetry test_control test_flight)
+               test_imu_codec test_dronecan test_telemetry test_control test_flight
+               test_companion test_telemetry_node_read test_mavlink_link)
 
 # The project's executables the tests of a build tree run, but for the excluded labels.
 needed_targets() {  # needed_targets PRESET EXCLUDED_LABEL...

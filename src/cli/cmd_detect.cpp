@@ -11,6 +11,7 @@
 // DIR/<name>.png: the image with the H's outline, the ring, the target's axes and the pose drawn. A
 // summary line at the end. Exit 0 when every image was read (found or not), 2 when an image or
 // option was bad (the other images are still processed).
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -114,6 +115,7 @@ int run_detect(const DetectOptions& o) {
   }
   if (!o.overlay_dir.empty()) {
     check_output_dir("--overlay", o.overlay_dir);
+    std::filesystem::create_directories(o.overlay_dir);
   }
   hmarker::HMarkerEstimator est(cam, target, settings);
   const hmarker::HModel file_model = hmarker::HModel::from_target(target);
@@ -179,6 +181,24 @@ int run_detect(const DetectOptions& o) {
       std::snprintf(cap, sizeof cap, "H found: x %.2f y %.2f z %.2f m yaw %.1f deg", T.p.x(),
                     T.p.y(), T.p.z(), rad_to_deg(e.yaw_rad));
       caption = cap;
+    } else if (d.found) {
+      // Seen, and refused by the estimator's integrity checks (docs/hmarker-integrity.md).
+      const bool failed_check = (m.flags & kFlagCrossCheckFailed) != 0;
+      char why[200];
+      if (failed_check) {
+        std::snprintf(why, sizeof why,
+                      "not found (H seen, refused: its edge and vertex poses disagree beyond 4 "
+                      "sigma)");
+      } else {
+        std::snprintf(
+            why, sizeof why,
+            "not found (H seen, refused: sigma lateral %.1f cm, tilt %.2f deg: too "
+            "uncertain to land on)",
+            100 * std::sqrt(std::max(0.0, m.covariance(0, 0) + m.covariance(1, 1))),
+            rad_to_deg(std::sqrt(std::max({0.0, m.covariance(3, 3), m.covariance(4, 4)}))));
+      }
+      line += why;
+      caption = failed_check ? "H seen, refused (cross-check)" : "H seen, refused (sigma)";
     } else {
       line += std::string("not found (") + reject_words(d.reject) + ")";
       caption = std::string("no H: ") + reject_words(d.reject);

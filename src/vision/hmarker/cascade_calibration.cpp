@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 
 namespace deckhand::hmarker {
@@ -165,7 +166,16 @@ bool segment_on_outline(const IdealSegment& s, const std::array<Vec2, 12>& outli
 CalibrationFrame capture_calibration_frame(HMarkerDetector& detector, const ImageView& grey,
                                            double altitude_m,
                                            const std::array<Vec2, 12>* outline_px, double tol_px) {
-  const Detection& d = detector.detect(grey, DetectPrior{});
+  // The cascade is calibrated on the full search's segments: the contour stage (h_contour.h)
+  // would find the H first and leave them unmade, so a detector without it reads the frame.
+  std::optional<HMarkerDetector> full_search;
+  if (detector.params().contour.enabled) {
+    DetectorParams p = detector.params();
+    p.contour.enabled = false;
+    full_search.emplace(detector.camera(), detector.model(), p);
+  }
+  HMarkerDetector& det = full_search ? *full_search : detector;
+  const Detection& d = det.detect(grey, DetectPrior{});
   CalibrationFrame f;
   f.altitude_m = altitude_m;
   f.has_marker = outline_px != nullptr;
@@ -180,9 +190,9 @@ CalibrationFrame capture_calibration_frame(HMarkerDetector& detector, const Imag
                 f.grey.begin() + static_cast<std::ptrdiff_t>(y) * grey.width);
   }
   f.threshold = d.threshold;
-  f.polarity = detector.model().polarity;
-  const auto& ideal = detector.ideal_segments();
-  const auto& features = detector.feature_points();
+  f.polarity = det.model().polarity;
+  const auto& ideal = det.ideal_segments();
+  const auto& features = det.feature_points();
   // The detector makes one feature point per ideal segment, in order (hmarker_detector.cpp).
   const std::size_t n = std::min(ideal.size(), features.size());
   f.points.assign(features.begin(), features.begin() + static_cast<std::ptrdiff_t>(n));

@@ -150,6 +150,8 @@ class HMarkerDetector {
   const Detection& last() const noexcept { return result_; }
 
   const DetectorParams& params() const noexcept { return params_; }
+  // The small-marker search tries its patch by lines first, then with the contour stage.
+  void set_contour_enabled(bool on) noexcept { params_.contour.enabled = on; }
   const HModel& model() const noexcept { return model_; }
   const CameraModel& camera() const noexcept { return camera_; }
   // Exposed for the calibration command and tests.

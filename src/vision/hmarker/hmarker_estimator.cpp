@@ -4,6 +4,7 @@
 #include <limits>
 
 #include "core/clock.h"
+#include "vision/hmarker/h_shape_fit.h"
 
 namespace deckhand::hmarker {
 
@@ -343,7 +344,8 @@ VisionMeasurement HMarkerEstimator::process(const ImageView& image, std::uint64_
   if (found && use == HistoryUse::kExpired && detector_->last().path == DetectPath::kTracking) {
     use = HistoryUse::kUsed;  // a small H found in its predicted patch: judged like any tracking
   }
-  if (found && use == HistoryUse::kUsed && !consistent_with_prior(latest_pose_CT_, pose_CT, hv, latest_noise_, frame_noise_)) {
+  if (found && use == HistoryUse::kUsed &&
+      !consistent_with_prior(latest_pose_CT_, pose_CT, hv, latest_noise_, frame_noise_)) {
     use = HistoryUse::kInconsistent;
     if (detector_->last().path == DetectPath::kTracking) {
       // Found with the prior's help but out of its reach: the prior was wrong (shuffled frames,
@@ -392,8 +394,15 @@ VisionMeasurement HMarkerEstimator::process(const ImageView& image, std::uint64_
   const double s_tilt = std::sqrt(std::max(m.covariance(3, 3), m.covariance(4, 4)));
   // (Frame-scale detections only: a small marker's tilt is barely observable by nature and its
   // covariance says so; the EKF weighs it — docs/hmarker.md, "Small markers".)
+  // The limits hold to sigma_gate_lengths H lengths of range and grow beyond as a full view's σ
+  // does, (range / size)^1.5 (each edge sample's angular noise grows with range/size and there
+  // are size/range fewer of them): the gate is on the geometry of what was seen (4 of 8 lines),
+  // not on how far or how small the H is.
+  const double gate_scale = std::pow(
+      std::max(1.0, pose_CT.t_CT.norm() / (settings_.sigma_gate_lengths * model_.length_m)), 1.5);
   if (settings_.mode == HMarkerMode::kLines && detector_->last().zoom == 1.0 &&
-      (s_lat > settings_.max_sigma_lateral_m || s_tilt > settings_.max_sigma_tilt_rad)) {
+      (s_lat > gate_scale * settings_.max_sigma_lateral_m ||
+       s_tilt > gate_scale * settings_.max_sigma_tilt_rad)) {
     m.extra[kExWeak] = 1;
     ++stats_.weak;
     return m;
@@ -433,6 +442,12 @@ bool HMarkerEstimator::cross_check(VisionMeasurement& m, PlanarPose& pose_CT) {
   // Only vertices whose two lines were seen: a reconstructed vertex comes from the pattern fit,
   // agrees with it by construction and says nothing of its own.
   const Intrinsics& k = camera_.intrinsics();
+  // The vertices of the model the H pose was refined with: the fitted proportions when the
+  // detector used them (issue 19: a user's file a few per cent off), else the file's.
+  const HModel fitted = d.shape_fitted
+                            ? with_proportions(model_, d.width_m, d.stroke_m, d.crossbar_m, 0, 0)
+                            : HModel{};
+  const HModel& vertex_model = d.shape_fitted ? fitted : model_;
   std::array<Vec2, 12> xn{}, xm{};
   std::size_t n = 0;
   for (std::size_t i = 0; i < 12; ++i) {
@@ -443,7 +458,7 @@ bool HMarkerEstimator::cross_check(VisionMeasurement& m, PlanarPose& pose_CT) {
     }
     const Vec2& p = d.candidate.vertices[i];
     xn[n] = {(p.x() - k.cx) / k.fx, (p.y() - k.cy) / k.fy};
-    xm[n++] = model_.vertex[i];
+    xm[n++] = vertex_model.vertex[i];
   }
   if (n < kMinCheckVertices) {
     return true;  // too few vertices of its own to check against (extra `cross_check` empty)
@@ -515,7 +530,8 @@ bool HMarkerEstimator::cross_check(VisionMeasurement& m, PlanarPose& pose_CT) {
     ++stats_.cross_check_resolved;
   };
   if (alt_agrees && !edges_decide) {
-    take(alt, c_alt, cov_alt, worst_alt);  // the vertices choose the other branch; the edges allow it
+    take(alt, c_alt, cov_alt,
+         worst_alt);  // the vertices choose the other branch; the edges allow it
     return true;
   }
   // The edges refined from the vertex pose itself: back to the H pose means the edges have one

@@ -161,6 +161,7 @@ HMarkerSettings read_hmarker_settings(TableReader& t) {
   s.sigma_floor_px = t.number_or("sigma_floor_px", s.sigma_floor_px, 0.0, 10.0);
   s.vertex_sigma_scale = t.number_or("vertex_sigma_scale", s.vertex_sigma_scale, 0.01, 100.0);
   s.max_sigma_lateral_m = t.number_or("max_sigma_lateral_m", s.max_sigma_lateral_m, 1e-5, 10.0);
+  s.sigma_gate_lengths = t.number_or("sigma_gate_lengths", s.sigma_gate_lengths, 0.1, 10000.0);
   if (t.has("max_sigma_tilt_deg")) {
     s.max_sigma_tilt_rad = deg_to_rad(t.number("max_sigma_tilt_deg", 1e-3, 90.0));
   }

@@ -53,6 +53,8 @@
 //   sigma_floor_px = 0.05          # edge residual scale, at least
 //   max_sigma_lateral_m = 0.01     # an H fix with a larger own lateral σ is lost (weak)
 //   max_sigma_tilt_deg = 0.5       # ... or roll/pitch σ
+//   sigma_gate_lengths = 6.67      # both limits hold to this range in H lengths (2 m for H-1)
+//                                  # and grow with it beyond (a fix's σ grows with range/size)
 //   vertex_sigma_scale = 1.5       # multiplies the vertex-only PnP's σ (the cross-check)
 //
 // Value type; reentrant.
@@ -94,6 +96,7 @@ struct HMarkerSettings {
   double vertex_sigma_scale = 1.5;
   double max_sigma_lateral_m = 0.01;
   double max_sigma_tilt_rad = deg_to_rad(0.5);
+  double sigma_gate_lengths = 2.0 / 0.30;
 };
 
 // Reads the [hmarker] table (unknown keys are errors, naming the file, line and key).

@@ -42,6 +42,7 @@ SmallMarkerSearch::SmallMarkerSearch(const CameraModel& camera, const HModel& mo
       base_gradient_(params.edlines.gradient_threshold),
       base_anchor_(params.edlines.anchor_threshold),
       base_sigma_px_(params.verify.max_sigma_px),
+      contour_in_patch_(params.contour.enabled),
       polarity_(model.polarity),
       integral_(camera.width() + 1, camera.height() + 1),
       mask_(camera.width(), camera.height()),
@@ -221,10 +222,22 @@ bool SmallMarkerSearch::search_region(const ImageView& grey, const PixelRect& bo
   patch_h_ = ph;
   const ImageView pv = last_patch();
   // The patch detector never tracks; the prior only breaks IPPE ties (continuity, gravity).
-  const Detection& d = detector_->detect(pv, prior);
+  // Lines first, the contour stage (h_contour.h) only when they fail: found by its regions
+  // first, the real photo helipad-yolo image0040 (H 24 px) came out 25° tilted and 19 % short
+  // in range (test_hmarker_realdata); by the lines, right.
+  detector_->set_contour_enabled(false);
+  const Detection* found = &detector_->detect(pv, prior);
   for (std::size_t i = 0; i < out.stage_ns.size(); ++i) {
-    out.stage_ns[i] += d.stage_ns[i];
+    out.stage_ns[i] += found->stage_ns[i];
   }
+  if (!found->found && contour_in_patch_) {
+    detector_->set_contour_enabled(true);
+    found = &detector_->detect(pv, prior);
+    for (std::size_t i = 0; i < out.stage_ns.size(); ++i) {
+      out.stage_ns[i] += found->stage_ns[i];
+    }
+  }
+  const Detection& d = *found;
   if (!d.found) {
     out.reject = d.reject;
     out.refine = d.refine;

@@ -98,6 +98,7 @@ class SmallMarkerSearch {
   SmallMarkerParams params_;
   int base_gradient_, base_anchor_;
   double base_sigma_px_;
+  bool contour_in_patch_;  // the frame's contour stage: the patch's second try
   MarkerPolarity polarity_;
   double fill_min_ = 0, fill_max_ = 1;        // the H's own fill range over yaw
   double side_min_px_ = 0, side_max_px_ = 0;  // its box over the altitude envelope

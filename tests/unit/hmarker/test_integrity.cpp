@@ -266,7 +266,11 @@ TEST(HMarkerIntegrity, ValidityFollowsTheMotionBounds) {
   const PoseNoise small{deg_to_rad(3), 0.002}, sharp{deg_to_rad(0.05), 0.0005};
   EXPECT_FALSE(consistent_with_prior(prior, tilted, v30, sharp, sharp));
   EXPECT_TRUE(consistent_with_prior(prior, tilted, v30, small, small));
-  EXPECT_FALSE(consistent_with_prior(prior, far, v30, small, small));
+  // ... by no more: 6.7° of motion and 3 × 4.2° of noise reach 15° (far), not 30°.
+  PlanarPose turned = prior;
+  turned.R_CT = Eigen::AngleAxisd(deg_to_rad(30), Vec3::UnitZ()).toRotationMatrix();
+  EXPECT_TRUE(consistent_with_prior(prior, far, v30, small, small));
+  EXPECT_FALSE(consistent_with_prior(prior, turned, v30, small, small));
   // The target's shift in C: 10 cm + 1 cm, and 1.8 m × 7.7° of rotation about the camera: 35 cm.
   PlanarPose shifted = prior;
   shifted.t_CT += Vec3(0.40, 0, 0);

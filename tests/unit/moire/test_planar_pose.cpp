@@ -226,7 +226,12 @@ TEST(Identify, FourLightsFromTheLineOrFromHistory) {
       prev.present[static_cast<std::size_t>(k)] = true;
     }
     prev.count = 5;
-    ASSERT_TRUE(identify_lights(blobs, f.cam, light_layout(f.mt), &prev, {}, &out));
+    // The gate is the motion bound (history_prior.h): 7 px of motion needs no more than 12, and
+    // a gate that also reaches a neighbour's last position (A is 5 cm from B) makes the labels
+    // uncertain, so they are refused rather than guessed.
+    IdentifySettings gated;
+    gated.gate_px = 12.0;
+    ASSERT_TRUE(identify_lights(blobs, f.cam, light_layout(f.mt), &prev, gated, &out));
     EXPECT_TRUE(out.from_history || line_complete);
     for (int k = 0; k < 5; ++k) {
       if (k != missing) {

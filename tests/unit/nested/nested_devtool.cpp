@@ -79,6 +79,14 @@ int main(int argc, char** argv) {
           m.target_from_body = rig->to_target(m.target_from_body);
         }
         st.add(m, s.truth, mod_pi, marker_of(*rig, m));
+        if (std::getenv("NESTED_VERBOSE") != nullptr) {  // flags and the estimator's columns
+          std::printf("  %d ok %d flags 0x%x |", i, m.ok() ? 1 : 0, m.flags);
+          const auto names = rig->est->extra_column_names();
+          for (std::size_t c = 0; c < names.size(); ++c) {
+            std::printf(" %.*s %g", static_cast<int>(names[c].size()), names[c].data(), m.extra[c]);
+          }
+          std::printf("\n");
+        }
       }
       std::printf("%s\n", st.line().c_str());
       std::fflush(stdout);

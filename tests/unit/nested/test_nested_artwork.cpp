@@ -86,8 +86,9 @@ TEST(NestedArtwork, Mt1nFilmsCarryBothCellsAtExactScale) {
     EXPECT_EQ(mine[i].attr, ref[i].attr);
   }
   // The inner cell's bars: for each window, pitch λ, 50 % duty, inside the window, starting at
-  // s0 + λ/4 (page: origin of T at (150, 150) mm, +x up, +y right; I = T for MT-1N).
-  const auto px = [](double y_m) { return 150 + 1000 * y_m; };
+  // s0 + λ/4 (page: origin of T at (150, 150) mm, +x up, +y LEFT: the top sheet is printed
+  // mirrored, laid toner side down; I = T for MT-1N).
+  const auto px = [](double y_m) { return 150 - 1000 * y_m; };
   const auto py = [](double x_m) { return 150 - 1000 * x_m; };
   for (const MoireWindow& w : inner.windows) {
     std::vector<std::pair<double, double>> iv;
@@ -98,9 +99,9 @@ TEST(NestedArtwork, Mt1nFilmsCarryBothCellsAtExactScale) {
       if (w.axis == MoireAxis::kX) {
         const double hi = (150 - b.num("y")) / 1000, lo = hi - b.num("height") / 1000;
         iv.emplace_back(lo, hi);
-        EXPECT_NEAR(b.num("x"), px(w.min_m.y()), 1e-4);
+        EXPECT_NEAR(b.num("x"), px(w.max_m.y()), 1e-4);
       } else {
-        const double lo = (b.num("x") - 150) / 1000, hi = lo + b.num("width") / 1000;
+        const double hi = (150 - b.num("x")) / 1000, lo = hi - b.num("width") / 1000;
         iv.emplace_back(lo, hi);
         EXPECT_NEAR(b.num("y"), py(w.max_m.x()), 1e-4);
       }

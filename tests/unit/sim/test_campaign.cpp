@@ -124,7 +124,9 @@ TEST(Dispersion, DrawsAreReproducibleAndInRange) {
     EXPECT_LE(a.wind_speed_m_s, d.wind_speed_m_s[1] + 1e-9);
     EXPECT_NEAR(a.mass_kg / sc.settings.vehicle.mass_kg, 1.0, d.mass_pm + 1e-12);
     EXPECT_NEAR(a.max_thrust_n / sc.settings.vehicle.max_thrust_n, 1.0, d.thrust_pm + 1e-12);
-    EXPECT_NEAR(s.initial.rotor_n[0] * 4.0, a.mass_kg * 9.80665, 1e-9) << "released hovering";
+    // Released hovering, leaning into the mean wind: the thrust's vertical part holds the weight.
+    const double up = s.initial.q_TB.toRotationMatrix()(2, 2);
+    EXPECT_NEAR(s.initial.rotor_n[0] * 4.0 * up, a.mass_kg * 9.80665, 1e-9) << "released hovering";
     EXPECT_DOUBLE_EQ(s.stop_after_landing_s, 0.5);
     spread_x = std::max(spread_x, std::abs(off.x()));
   }
