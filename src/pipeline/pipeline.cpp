@@ -115,8 +115,10 @@ std::string format_report(const PipelineReport& r) {
   {
     const est::NisCounters& n = r.fusion.nis;
     const std::pair<const char*, const est::NisChannel*> channels[] = {
-        {"vision_position", &n.vision_position}, {"vision_yaw", &n.vision_yaw},
-        {"vision_tilt", &n.vision_tilt},         {"deck", &n.deck},
+        {"vision_position", &n.vision_position},
+        {"vision_yaw", &n.vision_yaw},
+        {"vision_tilt", &n.vision_tilt},
+        {"deck", &n.deck},
         {"range", &n.range}};
     std::string nis = "nis:";
     for (const auto& [name, c] : channels) {

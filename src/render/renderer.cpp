@@ -7,8 +7,8 @@
 #include <string>
 
 #include "render/det_math.h"
-#include "render/nested_shaders.h"
 #include "render/light_profile.h"
+#include "render/nested_shaders.h"
 #include "render/polygon.h"
 #include "render/pose_math.h"
 #include "render/random.h"

@@ -57,7 +57,8 @@ class DeckReplay {
 
   // Every depth frame captured before `t_ns` (all of them: INT64_MAX).
   void run_until(std::int64_t t_ns);
-  // The marker pose (and its covariance, which widens the paint mask) for the depth frames after it.
+  // The marker pose (and its covariance, which widens the paint mask) for the depth frames after
+  // it.
   void marker_pose(const Pose& target_from_body, std::int64_t t_ns,
                    const Eigen::Matrix<double, 6, 6>& covariance);
   // Ground truth of the main dump (matched by frame number), optional.

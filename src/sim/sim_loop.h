@@ -101,7 +101,7 @@ struct SimRecord {
   double deck_heave_m = 0.0;
   EulerZyx deck_att;
   bool on_ground = false;  // the skids on the deck (the vehicle's contact model)
-  est::NisCounters nis;  // the estimator's NIS counters after this cycle (cumulative)
+  est::NisCounters nis;    // the estimator's NIS counters after this cycle (cumulative)
 };
 
 struct SimCounters {

@@ -194,8 +194,10 @@ std::string format_metrics(const SimMetrics& m, const SimResult& r, const Goals*
   // ---- NIS (issue 18): mean over the window's accepted updates, beside the 95 % band of a mean
   // of that many χ²(dof) values.
   const std::pair<const char*, const est::NisChannel*> channels[] = {
-      {"nis_vision_position", &m.nis.vision_position}, {"nis_vision_yaw", &m.nis.vision_yaw},
-      {"nis_vision_tilt", &m.nis.vision_tilt},         {"nis_deck", &m.nis.deck},
+      {"nis_vision_position", &m.nis.vision_position},
+      {"nis_vision_yaw", &m.nis.vision_yaw},
+      {"nis_vision_tilt", &m.nis.vision_tilt},
+      {"nis_deck", &m.nis.deck},
       {"nis_range", &m.nis.range}};
   for (const auto& [name, c] : channels) {
     if (c->count + c->gated == 0) {
@@ -234,8 +236,8 @@ std::string records_csv(const SimResult& r) {
                   q.p_level.z(), q.on_ground ? 1 : 0);
     out += line;
     out.pop_back();  // the NIS columns: the update fused since the previous row, else empty
-    const est::NisChannel* now[] = {&q.nis.vision_position, &q.nis.vision_yaw,
-                                    &q.nis.vision_tilt, &q.nis.deck, &q.nis.range};
+    const est::NisChannel* now[] = {&q.nis.vision_position, &q.nis.vision_yaw, &q.nis.vision_tilt,
+                                    &q.nis.deck, &q.nis.range};
     const est::NisChannel* before[] = {
         prev ? &prev->nis.vision_position : nullptr, prev ? &prev->nis.vision_yaw : nullptr,
         prev ? &prev->nis.vision_tilt : nullptr, prev ? &prev->nis.deck : nullptr,

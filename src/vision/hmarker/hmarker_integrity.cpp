@@ -64,9 +64,10 @@ bool consistent_with_prior(const PlanarPose& prior, const PlanarPose& now, const
   // The target's position in C moves with the camera's translation and with its rotation about
   // the optical centre (|t|·θ).
   const double shift = (now.t_CT - prior.t_CT).norm();
-  const double rot_noise = kConsistencySigmas * std::hypot(prior_noise.rotation_rad,
-                                                           now_noise.rotation_rad);
-  const double shift_noise = kConsistencySigmas * std::hypot(prior_noise.shift_m, now_noise.shift_m);
+  const double rot_noise =
+      kConsistencySigmas * std::hypot(prior_noise.rotation_rad, now_noise.rotation_rad);
+  const double shift_noise =
+      kConsistencySigmas * std::hypot(prior_noise.shift_m, now_noise.shift_m);
   return rot <= v.max_rotation_rad + rot_noise &&
          shift <= v.max_translation_m + prior.t_CT.norm() * v.max_rotation_rad + shift_noise;
 }

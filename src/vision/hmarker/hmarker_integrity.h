@@ -64,7 +64,6 @@ HistoryValidity history_validity(const CameraModel& camera, const HModel& model,
                                  const MotionBounds& bounds, const PlanarPose& prior, double dt_s,
                                  double max_age_s);
 
-
 // The output vector of a body pose: p_TB and the ZYX angles of R_TB.
 Vec6 output_of(const Pose& T_B);
 
