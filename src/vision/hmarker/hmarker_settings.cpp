@@ -2,6 +2,8 @@
 
 #include <sstream>
 
+#include "core/number_text.h"
+
 namespace deckhand::hmarker {
 
 const char* to_string(HMarkerMode m) noexcept {
@@ -63,8 +65,9 @@ CascadeParams load_cascade_file(const std::string& path) {
 }
 
 std::string cascade_params_text(const CascadeParams& p, const std::string& comment) {
+  // Numbers for people: the shortest text that reads back as the same double.
   std::ostringstream os;
-  os.precision(17);
+  const auto n = [](double v) { return shortest_text(v); };
   if (!comment.empty()) {
     std::istringstream in(comment);
     for (std::string line; std::getline(in, line);) {
@@ -72,22 +75,22 @@ std::string cascade_params_text(const CascadeParams& p, const std::string& comme
     }
   }
   auto curve = [&](const char* k, const CascadeCurve& c, const char* what) {
-    os << k << " = [" << c.a << ", " << c.b << ", " << c.c << "]  # " << what << "\n";
+    os << k << " = [" << n(c.a) << ", " << n(c.b) << ", " << n(c.c) << "]  # " << what << "\n";
   };
   os << "[cascade]\n";
   os << "min_pts = " << p.min_pts << "\n";
   curve("eps_px", p.eps_px, "eq. 3: a / (h + b) + c, pixels");
   curve("points", p.points, "eq. 4: feature points in the marker's cluster");
-  os << "points_delta = " << p.points_delta << "  # δ1\n";
+  os << "points_delta = " << n(p.points_delta) << "  # δ1\n";
   curve("roi_px", p.roi_px, "eq. 5: ROI side, pixels");
-  os << "white_ratio = " << p.white_ratio << "  # eq. 6\n";
-  os << "white_delta = " << p.white_delta << "  # δ2\n";
-  os << "in_roi_share = " << p.in_roi_share << "  # layer 3\n";
+  os << "white_ratio = " << n(p.white_ratio) << "  # eq. 6\n";
+  os << "white_delta = " << n(p.white_delta) << "  # δ2\n";
+  os << "in_roi_share = " << n(p.in_roi_share) << "  # layer 3\n";
   os << "min_junctions = " << p.min_junctions << "  # layer 4\n";
   os << "local_threshold = " << (p.local_threshold ? "true" : "false") << "\n";
   os << "altitude_hypotheses_m = [";
   for (int i = 0; i < p.n_hypotheses; ++i) {
-    os << (i ? ", " : "") << p.altitude_hypotheses_m[static_cast<std::size_t>(i)];
+    os << (i ? ", " : "") << n(p.altitude_hypotheses_m[static_cast<std::size_t>(i)]);
   }
   os << "]\n";
   return os.str();
