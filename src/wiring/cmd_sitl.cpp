@@ -1,11 +1,9 @@
 // deckhand sitl --autopilot tcp:HOST:PORT --camera CAM --target TGT --target-at N,E
 //     --takeoff-m H --approach-offset-m R [--speedup S] [--fps F] [faults ...]
 // Companion mode with an ArduCopter SITL in the loop (docs/autopilot.md).
-#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -60,15 +58,7 @@ int sitl_command(CliSitlOptions& o) {
                                : LandingTargetForm::kArduPilot;
   }
   if (!o.diag_out.empty()) {
-    const std::filesystem::path out(o.diag_out);
-    const std::filesystem::path dir = out.has_parent_path() ? out.parent_path() : ".";
-    if (!std::filesystem::is_directory(dir) || access(dir.c_str(), W_OK) != 0) {
-      std::fprintf(stderr,
-                   "deckhand sitl: --diag-out \"%s\": the directory \"%s\" does not exist or is "
-                   "not writable\n",
-                   o.diag_out.c_str(), dir.c_str());
-      return kExitBadInput;
-    }
+    check_output_file("--diag-out", o.diag_out);  // before the flight, not after it
   }
   try {
     wiring::SitlResult result;
