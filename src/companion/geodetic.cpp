@@ -78,7 +78,9 @@ double clamp_to_cell(double v, std::int64_t d, double metres_per_unit) {
 
 // Metres per 1e-7 degree of longitude where the SITL offsets from lat0 by dlat units.
 double sitl_east_scale(std::int32_t lat0, std::int64_t dlat) {
-  const double lat = static_cast<double>(lat0 + dlat / 2) * 1.0e-7 * (kPi / 180.0);
+  // The SITL's own integer arithmetic (Location::offset): the middle latitude truncated.
+  const std::int64_t mid_e7 = lat0 + dlat / 2;
+  const double lat = static_cast<double>(mid_e7) * 1.0e-7 * (kPi / 180.0);
   return SitlPositionDecoder::kMetresPerE7 * std::max(std::cos(lat), 0.01);
 }
 
