@@ -17,7 +17,7 @@ cmake --build --preset release -j "$(nproc)" --target deckhand
 tools/make-sample.sh build/release/deckhand build/sample
 build/release/deckhand replay build/sample/mt1-hover.yuyv \
   --camera config/cameras/cam-moire.toml --target config/targets/mt1.toml \
-  --out build/sample/mt1-hover.poses.csv
+  -c config/samples/mt1-hover.toml --out build/sample/mt1-hover.poses.csv
 
 # deckhand on PATH, as the README's commands call it.
 tools/put-on-path.sh build/release/deckhand

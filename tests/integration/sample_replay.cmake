@@ -2,7 +2,7 @@
 # A deliberate change of the renderer or the moiré estimator changes the digests: re-record them
 # here (x86-64) and check that every cross flavour reproduces them.
 set(kDumpSha256 6e4d286eff087d75816d947d6e6b3c60a96dd1d50e756d3f4692f8c8c7d682d5)
-set(kPosesSha256 d645da010414525c4f631bef440d63cd9a1e470fdac5f8bdc96740d6a308ce5f)
+set(kPosesSha256 c4700a7f44cb1b1af1df14a480031b2250e9f985975bc7c043976329a923faae)
 
 file(REMOVE_RECURSE ${DIR})
 file(MAKE_DIRECTORY ${DIR})
@@ -23,7 +23,7 @@ endif()
 execute_process(
   COMMAND ${EMULATOR} ${DECKHAND} replay ${DIR}/mt1-hover.yuyv
           --camera ${SRC}/config/cameras/cam-moire.toml --target ${SRC}/config/targets/mt1.toml
-          --out ${DIR}/mt1-hover.poses.csv
+          -c ${SRC}/config/samples/mt1-hover.toml --out ${DIR}/mt1-hover.poses.csv
   RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 message(STATUS "${out}")
 if(NOT rc EQUAL 0)

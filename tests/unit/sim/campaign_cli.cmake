@@ -60,7 +60,7 @@ endif()
 
 # Refused before any work, one line each.
 foreach(case "--runs 0|--runs" "--jobs 2|--jobs needs --runs"
-             "--runs 2 --csv ${DIR}/x.csv|--csv-dir"
+             "--runs 2 --out ${DIR}/x.csv|--csv-dir"
              "--runs 2 --summary-json ${DIR}/no_such_dir/s.json|--summary-json: .*no_such_dir")
   string(REPLACE "|" ";" parts "${case}")
   list(GET parts 0 args)
