@@ -216,14 +216,6 @@ void AutopilotLink::on_frame(const tm::Frame& f, std::int64_t rx_ns) noexcept {
           status_.ack = m;
           ++status_.ack_count;
         } else if constexpr (std::is_same_v<M, tm::SimState>) {
-          if (last_sim_rx_ns_ != 0) {
-            sim_time_s_ += static_cast<double>(rx_ns - last_sim_rx_ns_) * 1e-9 *
-                           (clock_.valid() ? clock_.rate() : 1.0);
-          }
-          last_sim_rx_ns_ = rx_ns;
-          sim_position_.update(m, sim_time_s_);
-          truth_.p_N = status_.sim_p_N = sim_position_.p_N();
-          status_.sim_raw_p_N = sim_position_.raw_p_N();
           truth_.sim = m;
           truth_.t_rx_ns = rx_ns;
           truth_.t_remote_ns = clock_.valid() ? clock_.to_remote(rx_ns) : 0;

@@ -27,7 +27,6 @@
 #include <span>
 
 #include "companion/byte_link.h"
-#include "companion/geodetic.h"
 #include "core/log.h"
 #include "core/mailbox.h"
 #include "core/spsc_ring.h"
@@ -101,8 +100,6 @@ struct AutopilotStatus {
   telemetry::SimState sim;
   std::int64_t sim_rx_ns = 0;  // when it arrived (CLOCK_MONOTONIC)
   std::uint64_t sim_count = 0;
-  Vec3 sim_p_N = Vec3::Zero();      // NED from the SITL's origin (companion/geodetic.h decoder)
-  Vec3 sim_raw_p_N = Vec3::Zero();  // the same from SIM_STATE's integers alone
   // The clock sync (telemetry/clock_sync.h).
   bool clock_valid = false;
   double clock_rate = 1.0;
@@ -117,7 +114,6 @@ struct AutopilotStatus {
 // SIM_STATE with the time it arrived (the truth a SITL run renders from).
 struct TruthSample {
   telemetry::SimState sim;
-  Vec3 p_N = Vec3::Zero();       // NED from the SITL's origin, to the mm (SitlPositionDecoder)
   std::int64_t t_rx_ns = 0;      // CLOCK_MONOTONIC
   std::int64_t t_remote_ns = 0;  // the same instant on the autopilot's clock (0: no sync yet)
   std::uint64_t count = 0;
@@ -190,9 +186,6 @@ class AutopilotLink {
 
   AutopilotStatus status_;
   TruthSample truth_;
-  SitlPositionDecoder sim_position_;
-  double sim_time_s_ = 0;  // the simulator's time, for the refiner
-  std::int64_t last_sim_rx_ns_ = 0;
   std::array<std::uint8_t, 512> rx_{};
   std::array<std::uint8_t, telemetry::kMaxFrameBytes> tx_{};
 

@@ -66,9 +66,13 @@ pipeline::SourcePoll TruthFrameSource::next(FrameRef& out, int timeout_ms) noexc
     if (box.refresh() && box.latest().count != seen_) {
       const TruthSample& t = box.latest();
       seen_ = t.count;
+      if (!have_origin_) {
+        origin_ = {t.sim.lat_int, t.sim.lon_int, static_cast<double>(t.sim.alt)};
+        have_origin_ = true;
+      }
       if (t.t_remote_ns > 0 && t.t_remote_ns >= next_due_remote_) {
         next_due_remote_ = std::max(next_due_remote_ + period, t.t_remote_ns);
-        const TruthState truth = truth_from_sim_state(t.sim, t.p_N);
+        const TruthState truth = truth_from_sim_state(t.sim, origin_);
         const Pose mid = target_from_body(truth, s_.target);
         const double height = -(truth.p_N(2) - s_.target.p_N(2));
         bool covered = false;

@@ -81,6 +81,9 @@ class TruthFrameSource final : public pipeline::FrameSource {
 
   // Read after the pipeline stopped (or racy-but-harmless for progress lines).
   const TruthCameraStats& stats() const noexcept { return stats_; }
+  // The origin (home: the first truth, on the ground) once known.
+  bool has_origin() const noexcept { return have_origin_; }
+  const GeoOrigin& origin() const noexcept { return origin_; }
   // Diagnostics (`deckhand sitl --diag-out`): record the truth of each frame in `log` (lent,
   // written on dh-capture; read after the pipeline stopped). Call before the pipeline starts.
   void set_truth_log(FrameTruthLog* log) noexcept { truth_log_ = log; }
@@ -95,6 +98,8 @@ class TruthFrameSource final : public pipeline::FrameSource {
   std::uint64_t seen_ = 0;
   std::int64_t next_due_remote_ = 0;
   std::uint64_t sequence_ = 0;
+  bool have_origin_ = false;
+  GeoOrigin origin_;
   std::int64_t cover_until_remote_ = -1;  // -1: not started
   bool cover_done_ = false;
   int late_left_ = -1;  // -1: not started

@@ -144,6 +144,8 @@ int run_sitl(const SitlOptions& o, SitlResult* result) {
   Mailbox<companion::AutopilotStatus>& box = link.status_box();
   companion::MissionPhase shown = companion::MissionPhase::kWaitLink;
   std::uint64_t texts_seen = 0;
+  bool have_origin = false;
+  companion::GeoOrigin origin;
   bool dropped = false;
   const char* failure = nullptr;
   double land_started_s = -1.0;
@@ -158,9 +160,13 @@ int run_sitl(const SitlOptions& o, SitlResult* result) {
       std::printf("%7.2f autopilot: %.*s\n", t_s, static_cast<int>(s.last_text.view().size()),
                   s.last_text.view().data());
     }
-    if (s.have_sim && s.sim_count != sim_seen) {
+    if (!have_origin && s.have_sim) {
+      origin = {s.sim.lat_int, s.sim.lon_int, static_cast<double>(s.sim.alt)};
+      have_origin = true;
+    }
+    if (have_origin && s.sim_count != sim_seen) {
       sim_seen = s.sim_count;
-      const companion::TruthState truth = companion::truth_from_sim_state(s.sim, s.sim_p_N);
+      const companion::TruthState truth = companion::truth_from_sim_state(s.sim, origin);
       truth_track.append({s.sim_rx_ns, truth.p_N, euler_from_rotation(truth.R_NB)});
     }
     const companion::MissionPhase phase = mission.step(
@@ -175,9 +181,9 @@ int run_sitl(const SitlOptions& o, SitlResult* result) {
       }
     }
     std::fflush(stdout);
-    if (s.have_sim && o.drop_link_below_m > 0 && !dropped &&
+    if (have_origin && s.have_sim && o.drop_link_below_m > 0 && !dropped &&
         phase == companion::MissionPhase::kLand) {
-      const companion::TruthState truth = companion::truth_from_sim_state(s.sim, s.sim_p_N);
+      const companion::TruthState truth = companion::truth_from_sim_state(s.sim, origin);
       if (height_above(truth, cs.target) < o.drop_link_below_m && truth.v_N(2) > 0.1) {
         dropped = true;
         std::printf("%7.2f sitl: fault: link dropped for %g s at %.2f m\n", t_s, o.drop_link_s,
@@ -185,11 +191,11 @@ int run_sitl(const SitlOptions& o, SitlResult* result) {
         link.request_drop(o.drop_link_s);
       }
     }
-    if (o.truth_sensor && s.have_sim && s.clock_valid) {
+    if (o.truth_sensor && have_origin && s.have_sim && s.clock_valid) {
       const std::int64_t remote = now + s.clock_offset_ns;  // rate: only the spacing matters
       if (remote >= next_truth_remote) {
         next_truth_remote = remote + static_cast<std::int64_t>(1e9 / o.fps / s.clock_rate);
-        const companion::TruthState truth = companion::truth_from_sim_state(s.sim, s.sim_p_N);
+        const companion::TruthState truth = companion::truth_from_sim_state(s.sim, origin);
         companion::Sighting sg;
         sg.t_capture_ns = s.sim_rx_ns;  // the truth's own instant
         sg.t_B = truth.R_NB.transpose() * (cs.target.p_N - truth.p_N);
@@ -273,17 +279,13 @@ int run_sitl(const SitlOptions& o, SitlResult* result) {
                 failure);
     return 1;
   }
-  const companion::TruthState truth = companion::truth_from_sim_state(s.sim, s.sim_p_N);
+  const companion::TruthState truth = companion::truth_from_sim_state(s.sim, origin);
   const Vec2 miss = truth.p_N.head<2>() - cs.target.p_N.head<2>();
   const double wall = static_cast<double>(monotonic_ns() - start) * 1e-9;
   std::printf(
       "touchdown: %.4f m from the target centre (north %+.4f m, east %+.4f m); landed %.1f s "
       "after LAND, flight %.1f s wall clock\n",
       miss.norm(), miss(0), miss(1), wall - land_started_s, wall);
-  const Vec2 raw_miss = s.sim_raw_p_N.head<2>() - cs.target.p_N.head<2>();
-  std::printf(
-      "  (from SIM_STATE's 1e-7 degree integers alone: %.4f m, north %+.4f m, east %+.4f m)\n",
-      raw_miss.norm(), raw_miss(0), raw_miss(1));
   std::printf("touchdown_m=%.4f\n", miss.norm());
   return 0;
 }

@@ -8,7 +8,6 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
-#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -104,58 +103,6 @@ TEST(Geodetic, TruthAsTheBodyPoseInTheTargetFrame) {
   const Pose q = target_from_body(t, target);
   EXPECT_NEAR(q.p(1), -0.9983, 1e-3);
   EXPECT_NEAR(euler_from_rotation(q.R).yaw_rad, 0.0, 1e-6);
-}
-
-// SIM_STATE as ArduPilot's SITL makes it (written here from its description: Location::offset's
-// truncations from the origin on a sphere, alt in truncated cm, the report's double round trip),
-// for a vehicle flying a smooth figure through and around the origin at 50 Hz: the decoder's
-// position against the physics'.
-tm::SimState sitl_sim_state(double n, double e, double d, const Vec3& v) {
-  const std::int32_t lat0 = -353632610, lon0 = 1491652299, alt0_cm = 58410;
-  constexpr double k = 1.0 / SitlPositionDecoder::kMetresPerE7;
-  const auto dlat = static_cast<std::int32_t>(n * k);
-  const double scale = std::cos(static_cast<double>(lat0 + dlat / 2) * 1e-7 * kPi / 180.0);
-  const auto dlng = static_cast<std::int64_t>(e * k / scale);
-  const std::int32_t lat = lat0 + dlat;
-  const auto lng = static_cast<std::int32_t>(lon0 + dlng);
-  const auto alt_cm = static_cast<std::int32_t>(alt0_cm - d * 100.0);
-  tm::SimState s;
-  s.lat_int = static_cast<std::int32_t>(lat * 1.0e-7 * 1.0e7);
-  s.lon_int = static_cast<std::int32_t>(lng * 1.0e-7 * 1.0e7);
-  s.alt = static_cast<float>(alt_cm * 1.0e-2);
-  s.vn = static_cast<float>(v(0));
-  s.ve = static_cast<float>(v(1));
-  s.vd = static_cast<float>(v(2));
-  return s;
-}
-
-TEST(Geodetic, SitlDecoderFollowsThePhysicsBelowTheIntegers) {
-  SitlPositionDecoder dec;
-  double worst_raw = 0, worst = 0, worst_after_crossing = 0;
-  const double dt = 0.02, w = 2.0 * kPi / 20.0;
-  for (int k = 0; k <= 1500; ++k) {  // 30 s: 5 s at rest, 20 s a figure, 5 s at rest
-    const double t = k * dt;
-    const double u = std::clamp(t - 5.0, 0.0, 20.0);
-    // The phase runs 0 → 2π with zero rate at both ends (a real vehicle's velocity is
-    // continuous); the figure passes the origin in the middle, north/east of both signs.
-    const double ph = w * u - std::sin(w * u), dph = w * (1.0 - std::cos(w * u));
-    const double n = 1.5 * std::sin(ph), e = -1.0 * std::sin(2.0 * ph),
-                 d = -2.0 * std::sin(0.5 * ph);
-    const Vec3 v(1.5 * std::cos(ph) * dph, -2.0 * std::cos(2.0 * ph) * dph,
-                 -std::cos(0.5 * ph) * dph);
-    dec.update(sitl_sim_state(n, e, d, v), t);
-    const Vec3 truth(n, e, d);
-    const double err = (dec.p_N() - truth).norm();
-    worst_raw = std::max(worst_raw, (dec.raw_p_N() - truth).head<2>().norm());
-    worst = std::max(worst, err);
-    if (t > 8.0) {  // every axis crossed a cell boundary by then
-      worst_after_crossing = std::max(worst_after_crossing, err);
-    }
-  }
-  EXPECT_GT(worst_raw, 0.008);             // the integers alone: up to a cell (~1 cm)
-  EXPECT_LT(worst, 0.0075);                // the altitude's centimetre before it moved
-  EXPECT_LT(worst_after_crossing, 0.001);  // in flight: under a millimetre
-  EXPECT_LT((dec.p_N() - Vec3(0, 0, 0)).norm(), 0.001);  // back at the origin, at rest
 }
 
 AutopilotStatus ready_status() {
