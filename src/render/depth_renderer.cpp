@@ -12,13 +12,13 @@ namespace {
 
 constexpr double kFlyingThreshold_m = 0.05;
 
-struct Ray {
+struct DepthRay {
   bool ok = false;
   Vec3 r_D = Vec3::Zero();  // (x, y, 1): z-depth is the ray parameter
 };
 
-Ray pixel_ray(const CameraModel& model, double u, double v) {
-  Ray ray;
+DepthRay pixel_ray(const CameraModel& model, double u, double v) {
+  DepthRay ray;
   if (const auto xn = model.undistort_pixel(Vec2(u, v))) {
     ray.ok = true;
     ray.r_D = Vec3(xn->x(), xn->y(), 1.0);
@@ -137,7 +137,7 @@ DepthRenderStats DepthRenderer::render_into(const DepthRenderRequest& req,
       int deck = 0, returns = 0;
       for (int j = 0; j < S; ++j) {
         for (int i = 0; i < S; ++i) {
-          const Ray ray = pixel_ray(m, u - 0.5 + (i + 0.5) / S, v - 0.5 + (j + 0.5) / S);
+          const DepthRay ray = pixel_ray(m, u - 0.5 + (i + 0.5) / S, v - 0.5 + (j + 0.5) / S);
           if (!ray.ok) {
             continue;
           }
@@ -167,7 +167,7 @@ DepthRenderStats DepthRenderer::render_into(const DepthRenderRequest& req,
         radial += fpn;
         double value = radial;
         if (camera_.kind == DepthKind::kZ) {
-          const Ray c = pixel_ray(m, u, v);
+          const DepthRay c = pixel_ray(m, u, v);
           value = c.ok ? radial / c.r_D.norm() : 0.0;
         }
         if (value >= camera_.min_range_m && value <= camera_.max_range_m) {
@@ -197,7 +197,7 @@ std::vector<std::uint16_t> DepthRenderer::render(const DepthRenderRequest& req,
 
 double DepthRenderer::deck_depth_m(const DepthRenderRequest& req, double u, double v) const {
   const Pose T_D = camera_pose_in_target(req.target_from_body, req.mount) * camera_.main_from_depth;
-  const Ray ray = pixel_ray(camera_.model, u, v);
+  const DepthRay ray = pixel_ray(camera_.model, u, v);
   if (!ray.ok) {
     return 0.0;
   }
