@@ -125,6 +125,9 @@ MoireEstimator::MoireEstimator(const CameraModel& camera, const SensorModel& sen
   const auto w = find_windows(target);
   s_ = std::make_unique<State>(camera, sensor, target, mount, settings, w,
                                make_optics(target, w, settings.refraction));
+  // The windows the estimator reads are its own copy's: the caller's target may not outlive it
+  // (ASan: a nested rig built the estimator from a local TargetFile).
+  s_->windows = find_windows(s_->target);
 }
 
 MoireEstimator::~MoireEstimator() = default;

@@ -71,7 +71,8 @@ TEST(NestedTarget, Mt1NestedIsMt1PlusABlueInnerCell) {
 TEST(NestedTarget, H1NestedIsH1PlusADarkInnerHOnTheCrossbar) {
   const TargetFile n = load_target_file(src("config/targets/h1-nested.toml"));
   const auto& a = std::get<HMarkerTarget>(n.target);
-  const auto& b = std::get<HMarkerTarget>(load_target_file(src("config/targets/h1.toml")).target);
+  const TargetFile h1 = load_target_file(src("config/targets/h1.toml"));
+  const auto& b = std::get<HMarkerTarget>(h1.target);
   EXPECT_EQ(a.vertices(), b.vertices());
   EXPECT_EQ(a.ring_outer_radius_m, b.ring_outer_radius_m);
   EXPECT_EQ(a.ring_width_m, b.ring_width_m);
