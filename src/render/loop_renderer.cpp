@@ -1160,7 +1160,7 @@ struct LoopRenderer::Impl {
     const float ky = 147.0442f * on, ku = 139.5134f * on, kv = 147.3228f * on;
     const float* ny = nz;
     const float* nc = nz + kT;
-    std::uint8_t yc[kT], uv[kT];
+    std::uint8_t yc[kT]{}, uv[kT]{};  // (zeroed: i686 GCC -O3 cannot see every slot written)
     // floor(q / 256) as a truncation of a positive number (the offset is taken off after).
     for (int i = 0; i < tw; ++i) {
       const int y = static_cast<int>((220.0f * dn[i] + ky * sg[i] * ny[i] + (128.0f + 65536.0f)) *
