@@ -32,6 +32,10 @@ struct EkfConfig {
   double gyro_bias_walk_rad_s2_rthz = 5e-5;
   double accel_bias_walk_m_s3_rthz = 5e-4;
   double gravity_m_s2 = 9.80665;
+  // The target's own acceleration, as a white-noise density the relative velocity walks with
+  // (0 for a still target; a heaving, rolling deck moves under the vehicle, which the IMU does
+  // not see: without it the filter trusts its prediction over the camera and gates the deck out).
+  double target_accel_noise_m_s2_rthz = 0.0;
 
   // Initial uncertainty.
   double init_velocity_sigma_m_s = 0.3;
@@ -103,6 +107,8 @@ inline EkfConfig read_ekf_config(TableReader& t) {
   c.accel_bias_walk_m_s3_rthz =
       t.number_or("accel_bias_walk_m_s3_rthz", c.accel_bias_walk_m_s3_rthz, 0.0, 10.0);
   c.gravity_m_s2 = t.number_or("gravity_m_s2", c.gravity_m_s2, 9.7, 9.9);
+  c.target_accel_noise_m_s2_rthz =
+      t.number_or("target_accel_noise_m_s2_rthz", c.target_accel_noise_m_s2_rthz, 0.0, 10.0);
   c.init_velocity_sigma_m_s =
       t.number_or("init_velocity_sigma_m_s", c.init_velocity_sigma_m_s, 1e-3, 10.0);
   c.init_tilt_sigma_rad =

@@ -95,7 +95,10 @@ void ErrorStateEkf::propagate(State& s, const ImuSample& prev, const ImuSample& 
   set_block(F, kTheta, kBg, I * (-dt));
 
   Mat<15, 15> P = mul_bt_sparse_b<15, 15, 15>(mul_sparse_a<15, 15, 15>(F, s.P), F);
-  const double qv = config_.accel_noise_m_s2_rthz * config_.accel_noise_m_s2_rthz * dt;
+  // The relative velocity walks with the IMU's noise and the target's own acceleration.
+  const double qv = (config_.accel_noise_m_s2_rthz * config_.accel_noise_m_s2_rthz +
+                     config_.target_accel_noise_m_s2_rthz * config_.target_accel_noise_m_s2_rthz) *
+                    dt;
   const double qt = config_.gyro_noise_rad_s_rthz * config_.gyro_noise_rad_s_rthz * dt;
   const double qbg = config_.gyro_bias_walk_rad_s2_rthz * config_.gyro_bias_walk_rad_s2_rthz * dt;
   const double qba = config_.accel_bias_walk_m_s3_rthz * config_.accel_bias_walk_m_s3_rthz * dt;

@@ -8,6 +8,7 @@
 
 #include "render/det_math.h"
 #include "render/light_profile.h"
+#include "render/nested_shaders.h"
 #include "render/pose_math.h"
 #include "render/random.h"
 #include "render/ray_table.h"
@@ -269,14 +270,28 @@ struct HScene {
   const HShader* s = nullptr;
   const NormalCdf* cdf = nullptr;
   const SinTable* sin_table = nullptr;
+  // H-1N (SPEC §9): the inner H as ink on the outer's paint, three rectangles in its frame I
+  // (NestedHShader's geometry and ink); null for H-1. Tiles that reach it are edge tiles.
+  const NestedHShader* nested = nullptr;
 
   struct Prep {
     bool h = true, ring = true;  // within the tile's reach
+    bool ink = false;
     double ring_lo2 = 0, ring_hi2 = 0;
+    double ink_isx = 0, ink_isy = 0;  // the blur along I's axes
   };
 
+  bool near_inner(const PlaneHit& c, double rho) const noexcept {
+    double xi = 0, yi = 0;
+    nested->f.point(c.x, c.y, xi, yi);
+    const double r = std::sqrt(nested->inner_reach2) + rho;
+    return xi * xi + yi * yi < r * r;
+  }
   bool interior(const PlaneHit& c, double rho, int& region) const noexcept {
-    return s->interior(c, rho, region);
+    if (!s->interior(c, rho, region)) {
+      return false;
+    }
+    return nested == nullptr || region != HShader::kPaint || !near_inner(c, rho);
   }
   // Layers an interior region reads (bit mask), or all for an edge tile (region −1).
   unsigned layers_for(int region) const noexcept {
@@ -308,20 +323,29 @@ struct HScene {
     const double lo = std::max(0.0, s->rin - reach), hi = s->rout + reach;
     p.ring_lo2 = lo * lo;
     p.ring_hi2 = hi * hi;
+    p.ink = nested != nullptr && p.h && near_inner(c, rho);
+    if (p.ink) {
+      const InnerFrame& f = nested->f;
+      p.ink_isx = 1.0 / std::sqrt(b.cov.along(f.c, f.s));
+      p.ink_isy = 1.0 / std::sqrt(b.cov.along(-f.s, f.c));
+    }
   }
 
-  double cover(double x, double y, const TileBlur& b, const Prep& p) const noexcept {
+  // Coverage of the three rectangles of an H of half-sizes (L, W, I, C) at (x, y) in its frame.
+  double h_cover(const HShader& h, double x, double y, double isx, double isy) const noexcept {
     double c = 0.0;
-    if (p.h) {
-      const double bx = cdf->box(x, -s->L, s->L, b.isx);
-      if (bx > 0.0) {
-        c += bx * (cdf->box(y, s->I, s->W, b.isy) + cdf->box(y, -s->W, -s->I, b.isy));
-      }
-      const double cx = cdf->box(x, -s->C, s->C, b.isx);
-      if (cx > 0.0) {
-        c += cx * cdf->box(y, -s->I, s->I, b.isy);
-      }
+    const double bx = cdf->box(x, -h.L, h.L, isx);
+    if (bx > 0.0) {
+      c += bx * (cdf->box(y, h.I, h.W, isy) + cdf->box(y, -h.W, -h.I, isy));
     }
+    const double cx = cdf->box(x, -h.C, h.C, isx);
+    if (cx > 0.0) {
+      c += cx * cdf->box(y, -h.I, h.I, isy);
+    }
+    return c;
+  }
+  double cover(double x, double y, const TileBlur& b, const Prep& p) const noexcept {
+    double c = p.h ? h_cover(*s, x, y, b.isx, b.isy) : 0.0;
     if (p.ring) {
       const double r2 = x * x + y * y;
       if (r2 < p.ring_hi2 && r2 > p.ring_lo2) {
@@ -335,7 +359,16 @@ struct HScene {
   Rgb edge_pixel(const PlaneHit& h, const TileBlur& b, const float* layer,
                  const Prep& p) const noexcept {
     const float k = static_cast<float>(cover(h.x, h.y, b, p));
-    const float v = k * layer[0] + (1.0f - k) * layer[1];
+    float v = k * layer[0] + (1.0f - k) * layer[1];
+    if (p.ink) {
+      double xi = 0, yi = 0;
+      nested->f.point(h.x, h.y, xi, yi);
+      const float ki =
+          std::min(k, static_cast<float>(h_cover(nested->inner, xi, yi, p.ink_isx, p.ink_isy)));
+      if (ki > 0.0f) {
+        v += ki * (nested->ink_at(h.x, h.y) - layer[0]);
+      }
+    }
     return {v, v, v};
   }
 };
@@ -569,7 +602,7 @@ struct LoopRenderer::Impl {
         NX((W + kT - 1) / kT),
         NY((H + kT - 1) / kT),
         sensor(cam.sensor, cam.model.width(), cam.model.height()) {
-    refuse(!LoopRenderer::supports(tgt), "loop renderer: not a reference MT-1 or H-1 target");
+    refuse(!LoopRenderer::supports(tgt), "loop renderer: not an MT-1, H-1 or H-1N target");
     refuse(format != PixelFormat::kGrey && format != PixelFormat::kYuyv &&
                format != PixelFormat::kRgb24,
            "loop renderer: the camera's pixel format must be GREY, YUYV or RGB24");
@@ -1266,8 +1299,12 @@ struct LoopRenderer::Impl {
                    clipped);
     } else {
       const HShader s = h_shader(req, g);
-      render_tiles(HScene{&s, &cdf, &sin_table}, g, req.exposure_gain, req.noise, rng, out,
-                   clipped);
+      NestedHShader n{};
+      if (target.is_nested()) {
+        n = nested_h_shader(s, *target.inner);
+      }
+      render_tiles(HScene{&s, &cdf, &sin_table, target.is_nested() ? &n : nullptr}, g,
+                   req.exposure_gain, req.noise, rng, out, clipped);
     }
     st.saturated_values = clipped;
     return st;
@@ -1275,7 +1312,8 @@ struct LoopRenderer::Impl {
 };
 
 bool LoopRenderer::supports(const TargetFile& target) noexcept {
-  return target.is_moire() || target.is_h_marker();
+  // H-1N's inner H is drawn here too; MT-1N's inner cell by the full renderer only.
+  return target.is_h_marker() || (target.is_moire() && !target.is_nested());
 }
 
 LoopRenderer::LoopRenderer(const CameraFile& camera, const TargetFile& target)

@@ -1,6 +1,6 @@
 #pragma once
-// The closed-loop simulator's camera path (issue 20): frames of the reference targets as the
-// full renderer (renderer.h) makes them, an order of magnitude cheaper, so that hundreds of
+// The closed-loop simulator's camera path (issue 20): frames of the reference targets (and of
+// H-1N, whose inner H is ink on the outer's paint) as the full renderer (renderer.h) makes them, an order of magnitude cheaper, so that hundreds of
 // simulated landings fit in minutes. Replay, the vision tests and the benchmarks keep the full
 // renderer; docs/render.md ("The loop renderer") says what differs and what it was tested on.
 //

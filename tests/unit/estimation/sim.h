@@ -75,7 +75,16 @@ struct SimConfig {
   double range_sigma_m = 0.01;
   Vec3 gyro_bias0{0.01, -0.008, 0.005};  // [rad/s]
   Vec3 accel_bias0{0.08, -0.06, 0.1};    // [m/s²]
+  // A target that moves on its own (a heaving deck), unseen by the IMU: the relative position
+  // the camera measures (and the truth) is the vehicle's minus deck_amplitude_m·sin(ω t).
+  Vec3 deck_amplitude_m = Vec3::Zero();
+  double deck_freq_rad_s = 0.75;
   std::uint64_t seed = 1;
+
+  Vec3 deck_at(double t) const { return deck_amplitude_m * std::sin(deck_freq_rad_s * t); }
+  Vec3 deck_velocity_at(double t) const {
+    return deck_amplitude_m * (deck_freq_rad_s * std::cos(deck_freq_rad_s * t));
+  }
 };
 
 struct Event {
@@ -107,6 +116,9 @@ inline std::vector<Event> simulate(const SimConfig& c, const EkfConfig& noise) {
     const double t = static_cast<double>(k) * dt;
     Truth x = c.trajectory.at(t);
     x.t_ns = to_ns(t);
+    const Vec3 a_inertial = x.a;  // what the accelerometer feels
+    x.p -= c.deck_at(t);
+    x.v -= c.deck_velocity_at(t);
     if (k > 0) {
       bg += gauss3() * (noise.gyro_bias_walk_rad_s2_rthz * std::sqrt(dt));
       ba += gauss3() * (noise.accel_bias_walk_m_s3_rthz * std::sqrt(dt));
@@ -119,8 +131,8 @@ inline std::vector<Event> simulate(const SimConfig& c, const EkfConfig& noise) {
     e.truth = x;
     e.imu.t_ns = x.t_ns;
     e.imu.gyro_rad_s = x.omega_B + bg + gauss3() * (noise.gyro_noise_rad_s_rthz / std::sqrt(dt));
-    e.imu.accel_m_s2 =
-        mat_t_vec(x.R, x.a - g_T) + ba + gauss3() * (noise.accel_noise_m_s2_rthz / std::sqrt(dt));
+    e.imu.accel_m_s2 = mat_t_vec(x.R, a_inertial - g_T) + ba +
+                       gauss3() * (noise.accel_noise_m_s2_rthz / std::sqrt(dt));
     out.push_back(e);
   }
   // Vision captures start off the IMU grid so the sub-step offset is exercised.
@@ -130,6 +142,8 @@ inline std::vector<Event> simulate(const SimConfig& c, const EkfConfig& noise) {
     const double t = tv0 + static_cast<double>(k) / c.vision_rate_hz;
     Truth x = c.trajectory.at(t);
     x.t_ns = to_ns(t);
+    x.p -= c.deck_at(t);
+    x.v -= c.deck_velocity_at(t);
     Event e;
     e.kind = Event::Kind::kVision;
     e.truth = x;

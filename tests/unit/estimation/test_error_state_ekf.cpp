@@ -1,5 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <cstdio>
+#include <utility>
+
 #include "core/alloc_counter.h"
 #include "run_helpers.h"
 
@@ -201,6 +204,40 @@ TEST(ErrorStateEkf, RangeImprovesAltitude) {
   const double z_with = sim::run(with, sim::simulate(s, c), 2.0).fused.rmse()(2);
   EXPECT_GT(with.nav().counters.range_accepted, 250u);
   EXPECT_LT(z_with, 0.7 * z_without);
+}
+
+// A heaving deck (0.15 m at 0.12 Hz, ~0.09 m/s² peak) under a quiet IMU: the relative velocity
+// changes by what the IMU does not feel. Told nothing of it the filter trusts its prediction and
+// gates the camera out; with target_accel_noise_m_s2_rthz (the deck's own acceleration) it
+// follows the deck with its poses' own noise and gates almost none.
+TEST(ErrorStateEkf, MovingTargetNeedsItsAccelerationInTheProcessNoise) {
+  sim::SimConfig s;
+  s.seed = 21;
+  s.duration_s = 30.0;
+  s.trajectory.amplitude_m = Vec3(0.02, 0.02, 0.01);
+  s.vision_sigma_p_m = 0.002;
+  s.deck_amplitude_m = Vec3(0.0, 0.0, 0.15);
+  s.deck_freq_rad_s = 2.0 * kPi * 0.12;
+  auto fly = [&](double target_accel) {
+    EkfConfig c = eskf_config();
+    c.gyro_noise_rad_s_rthz = 8.7e-5;  // an MPU-6000-class unit
+    c.accel_noise_m_s2_rthz = 0.004;
+    c.target_accel_noise_m_s2_rthz = target_accel;
+    StateEstimator est(c);
+    const sim::RunStats r = sim::run(est, sim::simulate(s, c), 3.0);
+    return std::pair{est.nav().counters.vision_rejected, r.fused.rmse()(2)};
+  };
+  const auto [rejected_still, z_still] = fly(0.0);
+  const auto [rejected_deck, z_deck] = fly(0.1);
+  std::printf(
+      "heaving deck: %u poses gated, z RMSE %.2f mm (target still); %u, %.2f mm "
+      "(target_accel_noise 0.1)\n",
+      static_cast<unsigned>(rejected_still), z_still * 1e3, static_cast<unsigned>(rejected_deck),
+      z_deck * 1e3);
+  EXPECT_GT(rejected_still, 30u);
+  EXPECT_LT(rejected_deck, 5u);
+  EXPECT_LT(z_deck, 0.004);
+  EXPECT_LT(z_deck, z_still);
 }
 
 TEST(ErrorStateEkf, NoAllocationPerStep) {

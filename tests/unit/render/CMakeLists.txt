@@ -31,6 +31,6 @@ set_tests_properties(deckhand_render_help deckhand_render_bad_trajectory deckhan
 # The loop renderer (issue 20: the simulator's camera path) against the full renderer, the
 # sensor model, and the moiré and H estimators' accuracy goals on its frames: "slow".
 deckhand_add_test(NAME test_loop_renderer SOURCES test_loop_renderer.cpp
-  LIBS deckhand_render deckhand_vision_moire deckhand_vision_hmarker hmarker_scenarios
-       deckhand_alloc_counter
+  LIBS deckhand_render deckhand_vision_moire deckhand_vision_hmarker deckhand_vision_nested
+       hmarker_scenarios deckhand_alloc_counter
   LABELS unit slow TIMEOUT 900)

@@ -19,6 +19,7 @@
 #include "scenarios.h"
 #include "tests/unit/moire/moire_scenes.h"
 #include "vision/hmarker/hmarker_estimator.h"
+#include "vision/nested/nested_factory.h"
 
 namespace deckhand::render {
 namespace {
@@ -30,6 +31,9 @@ CameraFile pelican() {
 }
 TargetFile h1() {
   return load_target_file(kSrc + "/config/targets/h1.toml");
+}
+TargetFile h1n() {
+  return load_target_file(kSrc + "/config/targets/h1-nested.toml");
 }
 
 struct Diff {
@@ -78,6 +82,9 @@ TEST(LoopRenderer, NoiseFreeFramesAgreeWithTheFullRenderer) {
       {pelican(), h1(), moire::test::pose_from(0.03, -0.02, -2.5, 2, -1, 30), "H-1 2.5 m"},
       {pelican(), h1(), moire::test::pose_from(0.01, 0.02, -1.0, -3, 2, 100), "H-1 1.0 m"},
       {pelican(), h1(), moire::test::pose_from(0.0, 0.01, -0.45, 1, 1, -20), "H-1 0.45 m"},
+      // H-1N's inner H (ink on the crossbar) where the nested estimator reads it.
+      {pelican(), h1n(), moire::test::pose_from(0.004, -0.003, -0.30, 2, -1, 25), "H-1N 0.30 m"},
+      {pelican(), h1n(), moire::test::pose_from(0.002, 0.004, -0.15, -1, 2, -60), "H-1N 0.15 m"},
       {moire::test::cam_moire(), moire::test::mt1(),
        moire::test::pose_from(0.02, 0.03, -0.9, 2, -2, 60), "MT-1 0.9 m"},
       {moire::test::cam_moire(), moire::test::mt1(),
@@ -303,6 +310,56 @@ TEST(LoopRendererEstimators, HMarkerCleanAccuracyGoal) {
   EXPECT_LT(rad_to_deg(st.rmse(3)), 0.1);
   EXPECT_LT(rad_to_deg(st.rmse(4)), 0.1);
   EXPECT_LT(rad_to_deg(st.rmse(5)), 0.05);
+}
+
+// H-1N on loop frames: a descent from 0.5 m to 0.1 m over the inner H (on the deck's last
+// decimetres the outer H leaves the view): the nested estimator hands over to the inner H and
+// reads it to the millimetre, as it does on the full renderer's frames (test_nested_accuracy).
+// Without the inner H in the loop's frames (H-1 drawn instead) this finds no inner pose.
+TEST(LoopRendererEstimators, NestedHInnerMarkerIsReadToTheDeck) {
+  const CameraFile cam = pelican();
+  const TargetFile tgt = h1n();
+  LoopRenderer loop(cam, tgt);
+  const auto est = nested::make_nested_estimator(
+      cam, tgt, moire::MoireSettings{}, hmarker::HMarkerSettings{}, nested::NestedConfig{});
+  std::vector<std::uint8_t> frame(loop.frame_bytes());
+  const int n = 60;
+  int inner = 0, ok_low = 0, low = 0;
+  double worst_lateral = 0.0, worst_height = 0.0;
+  for (int i = 0; i < n; ++i) {
+    const double z = -0.5 + 0.4 * i / (n - 1);
+    const Pose body = moire::test::pose_from(0.004 * std::sin(0.3 * i), -0.003 * std::cos(0.2 * i),
+                                             z, 1.5 * std::sin(0.1 * i), -1.0, 20.0 + 0.5 * i);
+    RenderRequest req;
+    req.target_from_body = body;
+    req.scene_seed = 5;
+    req.seed = static_cast<std::uint64_t>(i) + 1;
+    loop.render_into(req, frame);
+    const VisionMeasurement m =
+        est->process(make_view(frame, PixelFormat::kGrey, 752, 480), static_cast<std::uint64_t>(i),
+                     static_cast<std::int64_t>(i) * 33'000'000LL);
+    const bool below = -z < 0.25;  // the outer H no longer whole in view
+    low += below ? 1 : 0;
+    if (!m.ok()) {
+      continue;
+    }
+    if ((m.flags & kFlagInnerMarker) != 0) {
+      ++inner;
+    }
+    if (below) {
+      ++ok_low;
+      worst_lateral = std::max(worst_lateral, (m.target_from_body.p - body.p).head<2>().norm());
+      worst_height = std::max(worst_height, std::abs(m.target_from_body.p.z() - body.p.z()));
+    }
+  }
+  std::printf(
+      "H-1N loop descent 0.5-0.1 m: %d inner poses of %d frames, %d of %d ok below "
+      "0.25 m, worst lateral %.2f mm, height %.2f mm\n",
+      inner, n, ok_low, low, worst_lateral * 1e3, worst_height * 1e3);
+  EXPECT_GE(ok_low, low - 1);
+  EXPECT_GE(inner, low - 1);
+  EXPECT_LT(worst_lateral, 0.005);
+  EXPECT_LT(worst_height, 0.005);
 }
 
 }  // namespace
