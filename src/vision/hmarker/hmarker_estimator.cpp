@@ -287,8 +287,15 @@ void HMarkerEstimator::resolve_yaw(VisionMeasurement& m, std::int64_t t_ns, bool
     const Mat3 Rz = rotz(kPi);
     T_B.R = Rz * T_B.R;
     T_B.p = Rz * T_B.p;
-    // Rotating T about z flips the x/y (and roll/pitch-yaw coupled) variances consistently: the
-    // covariance of (x, y) is invariant under a half turn, angles keep theirs.
+    // Rotating T about z by a half turn negates x and y and keeps the angles (ZYX roll and pitch
+    // are unchanged, yaw moves by π): the variances stay, the x/y–angle covariances change sign
+    // (a filter that uses the correlation of position and tilt reads them).
+    for (int i = 0; i < 2; ++i) {
+      for (int j = 2; j < 6; ++j) {
+        m.covariance(i, j) = -m.covariance(i, j);
+        m.covariance(j, i) = -m.covariance(j, i);
+      }
+    }
   }
   m.flags |= src == YawSource::kContinuity ? kFlagYawFromContinuity
              : src == YawSource::kImu      ? kFlagYawFromImu

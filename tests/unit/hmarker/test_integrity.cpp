@@ -224,6 +224,54 @@ TEST(HMarkerIntegrity, PlausibleButWrongHistoryGivesTheTruePoseOrLost) {
   EXPECT_GE(dropped, 18);
 }
 
+// A half turn of the output (here the IMU's heading points at the other branch) is a change of
+// frame: x and y change sign, roll and pitch stay, so the covariances of x and y with z and the
+// angles change sign with them. A filter that uses the correlation of position and tilt (a
+// small H's lateral position moves with its tilt) reads these; left unchanged they said the
+// opposite of the truth on every flipped frame.
+TEST(HMarkerIntegrity, HalfTurnTransformsTheCovariance) {
+  const auto seq =
+      test::make_sequence(Condition::kClean, 6, 4242, scenes().target, scenes().camera.model);
+  int checked = 0;
+  double strongest = 0.0;
+  for (const test::Frame& f : seq) {
+    const auto img = scenes().render(f);
+    const ImageView view = make_view(img, PixelFormat::kGrey, 752, 480);
+    const EulerZyx truth = euler_from_rotation(f.request.target_from_body.R);
+    EulerZyx other = truth;
+    other.yaw_rad = wrap_pi(truth.yaw_rad + kPi);
+    const std::int64_t t = 1'000'000'000;
+    HMarkerSettings anchored;
+    anchored.deck_yaw_rad = 0.0;  // the IMU's heading anchors the branch (a known deck heading)
+    HMarkerEstimator a(scenes().camera, scenes().target, anchored);
+    HMarkerEstimator b(scenes().camera, scenes().target, anchored);
+    a.set_attitude_hint(truth, t);
+    b.set_attitude_hint(other, t);
+    const VisionMeasurement ma = a.process(view, 0, t);
+    const VisionMeasurement mb = b.process(view, 0, t);
+    if (!ma.ok() || !mb.ok()) {
+      continue;
+    }
+    ++checked;
+    const Vec3 pa = ma.target_from_body.p, pb = mb.target_from_body.p;
+    EXPECT_NEAR(pb.x(), -pa.x(), 1e-9);
+    EXPECT_NEAR(pb.y(), -pa.y(), 1e-9);
+    EXPECT_NEAR(pb.z(), pa.z(), 1e-9);
+    for (int i = 0; i < 6; ++i) {
+      for (int j = 0; j < 6; ++j) {
+        const double sign = ((i < 2) != (j < 2)) ? -1.0 : 1.0;
+        const double want = sign * ma.covariance(i, j);
+        EXPECT_NEAR(mb.covariance(i, j), want, 1e-9 * std::abs(want) + 1e-18)
+            << "frame " << f.request.seed << " (" << i << ", " << j << ")";
+      }
+    }
+    strongest = std::max(strongest, std::abs(ma.covariance(0, 4)) /
+                                        std::sqrt(ma.covariance(0, 0) * ma.covariance(4, 4)));
+  }
+  EXPECT_GE(checked, 5);
+  EXPECT_GT(strongest, 0.3) << "the x–pitch correlation the test is about";
+}
+
 // The prior's validity follows the motion bounds: the same 20 cm / 15° jump is a valid motion
 // over 1 s at 3 m/s and 200 °/s for the tracking region, but not for the half turn.
 TEST(HMarkerIntegrity, ValidityFollowsTheMotionBounds) {
