@@ -52,15 +52,12 @@ format_check() {
 # programs). tsan: the programs with threads (rings, mailboxes, pool, logger, daemon, recorder,
 # drivers' threads). aarch64: the armhf/i686 set below plus the daemon, recorder, links codecs,
 # control and flight suites. armhf and i686-atom: the deckhand binary, the
-# architecture-sensitive suites (maths, renderer, moiré, H marker, ToF deck plane, replay
-# golden digests, the bundled sample's byte-identical CSV, static linkage) — the whole suite of
-# each is one DECKHAND_FULL=1 away.
+# architecture-sensitive suites (maths, renderer, moiré, H marker, nested targets' golden
+# frames, ToF deck plane, replay golden digests, the bundled sample's byte-identical CSV, static
+# linkage) — the whole suite of each is one DECKHAND_FULL=1 away.
 tsan_tests=(test_core test_daemon test_daemon_pipeline test_daemon_cli test_recorder test_drv_ppm
             test_imu_driver test_serial test_camera test_dronecan test_companion test_mavlink_link)
-# (test_nested is off the cross set for now: since the merge of issues 18-20 its H-1N golden
-# frame hashes differ on aarch64 while x86-64 matches — an open cross-architecture difference
-# in the nested H rendering, see the stop note; it runs in release and both sanitizers.)
-cross_tests=(test_core test_geometry test_render test_moire test_hmarker test_replay
+cross_tests=(test_core test_geometry test_render test_moire test_hmarker test_nested test_replay
              test_replay_render test_estimation test_rc test_tof)
 cross_cli_tests=(replay_cli sample_replay deckhand_is_static deckhand_self_check deckhand_help
                  deckhand_check_config src_includes_no_drivers)

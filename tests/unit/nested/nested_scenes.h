@@ -75,15 +75,25 @@ inline Scene landing_scene(std::mt19937_64& rng, double h, const SceneOptions& o
   } while (x * x + y * y > 1.0);
   const double r = o.lateral_share * h + o.lateral_min_m;
   const double yaw = o.any_yaw ? 180.0 * u(rng) : o.yaw_deg;
+  // One draw per statement: the order in which a call's arguments are evaluated is unspecified
+  // (GCC evaluates them right to left on x86-64 and i686, left to right on aarch64 and armhf),
+  // so draws inside one argument list gave each architecture a different scene (the nested
+  // golden frames differed on aarch64). The order is the one x86-64 had: pitch, then roll;
+  // the velocity's z, y, then x (the goldens and the recorded figures stay as they were).
+  const double pitch = o.tilt_max_deg * u(rng);
+  const double roll = o.tilt_max_deg * u(rng);
   Scene s;
-  s.truth = pose_of(r * x, r * y, -h, o.tilt_max_deg * u(rng), o.tilt_max_deg * u(rng), yaw);
+  s.truth = pose_of(r * x, r * y, -h, roll, pitch, yaw);
   s.request.target_from_body = s.truth;
   s.request.seed = rng();
   s.request.scene_seed = 7;
   if (o.realistic) {
     s.request.moire.lights = render::random_light_appearance(rng(), 1.2e-3, 0.3);
     const double half_exposure = 0.004;
-    Vec3 v(u(rng), u(rng), u(rng));
+    Vec3 v;
+    v.z() = u(rng);
+    v.y() = u(rng);
+    v.x() = u(rng);
     v *= o.max_speed_m_s * u01(rng) / std::max(v.norm(), 1e-9);
     const double w = deg_to_rad(o.max_rate_deg_s);
     Pose end = s.truth;
