@@ -144,7 +144,11 @@ SimSettings disperse(const SimSettings& base, const Dispersion& d, std::uint64_t
   const Vec3 gyro_bias = r.normal3(d.gyro_bias_sigma_deg_s) * kDispersionDegToRad;
   const Vec3 accel_bias = r.normal3(d.accel_bias_sigma_m_s2);
   const double noise = 1.0 + r.uniform_pm(d.imu_noise_pm);
-  const Vec2 ahrs(r.normal(d.ahrs_tilt_bias_sigma_deg), r.normal(d.ahrs_tilt_bias_sigma_deg));
+  // One draw per statement (a call's arguments are evaluated in an unspecified order: GCC goes
+  // right to left on x86-64/i686, left to right on aarch64/armhf): y first, as x86-64 had it.
+  const double ahrs_y = r.normal(d.ahrs_tilt_bias_sigma_deg);
+  const double ahrs_x = r.normal(d.ahrs_tilt_bias_sigma_deg);
+  const Vec2 ahrs(ahrs_x, ahrs_y);
   s.imu.gyro_bias_rad_s += gyro_bias;
   s.imu.accel_bias_m_s2 += accel_bias;
   s.imu.gyro_noise_rad_s_rthz *= noise;

@@ -59,7 +59,12 @@ bool random_pose(const CameraModel& cam, const HModel& m, double h, double max_t
   const Mat3 R_TB = render::rotation_from_euler_det(e);
   const Intrinsics& k = cam.intrinsics();
   const Vec2 c(k.cx, k.cy);
-  const Vec2 u(rng.uniform(-0.5, cam.width() - 0.5), rng.uniform(-0.5, cam.height() - 0.5));
+  // One draw per statement: a call's arguments are evaluated in an unspecified order (GCC:
+  // right to left on x86-64/i686, left to right on aarch64/armhf), so Vec2(draw, draw) gave the
+  // architectures different poses. y first, then x: the order x86-64 had.
+  const double v_px = rng.uniform(-0.5, cam.height() - 0.5);
+  const double u_px = rng.uniform(-0.5, cam.width() - 0.5);
+  const Vec2 u(u_px, v_px);
   for (int i = 20; i >= 0; --i) {
     const Vec2 px = c + (i / 20.0) * (u - c);
     const auto xn = cam.undistort_pixel(px);
