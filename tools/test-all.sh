@@ -51,7 +51,7 @@ format_check() {
 # test but slow/system (and only the programs those run: no tools, benchmarks or slow-only test
 # programs). tsan: the programs with threads (rings, mailboxes, pool, logger, daemon, recorder,
 # drivers' threads). aarch64: the armhf/i686 set below plus the daemon, recorder, links codecs,
-# control and flight suites. armhf and i686-atom: the deckhand binary, the
+# MAVLink transports, control and flight suites. armhf and i686-atom: the deckhand binary, the
 # architecture-sensitive suites (maths, renderer, moiré, H marker, nested targets' golden
 # frames, ToF deck plane, replay golden digests, the bundled sample's byte-identical CSV, static
 # linkage) — the whole suite of each is one DECKHAND_FULL=1 away.
@@ -63,9 +63,7 @@ cross_cli_tests=(replay_cli sample_replay deckhand_is_static deckhand_self_check
                  deckhand_check_config src_includes_no_drivers)
 aarch64_tests=("${cross_tests[@]}" test_daemon test_daemon_pipeline test_daemon_cli test_recorder
                test_imu_codec test_dronecan test_telemetry test_control test_flight
-               test_companion test_telemetry_node_read)
-# (test_mavlink_link's pty case fails under qemu-user — seen on aarch64, not yet investigated;
-# it runs on the host in release, ASan and TSan.)
+               test_companion test_telemetry_node_read test_mavlink_link)
 
 # The project's executables the tests of a build tree run, but for the excluded labels.
 needed_targets() {  # needed_targets PRESET EXCLUDED_LABEL...

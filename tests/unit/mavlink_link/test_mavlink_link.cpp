@@ -6,15 +6,18 @@
 #include <gtest/gtest.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
+#include <termios.h>
 #include <unistd.h>
 
 #include <array>
+#include <cstdio>
 #include <thread>
 
 #include "drivers/mavlink/make_link.h"
 #include "drivers/mavlink/serial_mavlink_link.h"
 #include "drivers/mavlink/tcp_link.h"
 #include "drivers/mavlink/udp_link.h"
+#include "drivers/serial/termios2.h"
 #include "tests/support/pty_pair.h"
 
 namespace deckhand::mavlink_link {
@@ -92,9 +95,43 @@ TEST(UdpLink, ListenerAnswersTheSender) {
   EXPECT_EQ(in[1], 8);
 }
 
+// Whether this kernel path can hold 921600 baud on a tty, through termios2 or the classic
+// B921600 code. A Linux kernel can. qemu-user 7.2 (the cross flavours' test runner) can do
+// neither: TCGETS2/TCSETS2 are not emulated (ENOSYS), and its termios translation knows the
+// c_cflag speed codes only up to B460800, so tcsetattr() with B921600 returns 0 while the host
+// tty is set to B0 (hang-up) and reads back as B0. SerialPort must then refuse the rate.
+bool can_hold_921600() {
+  testing::PtyPair probe;
+  std::uint32_t in = 0;
+  std::uint32_t out = 0;
+  if (serial::detail::get_baud_termios2(probe.master_fd(), in, out) == 0) {
+    return true;
+  }
+  termios t{};
+  termios back{};
+  if (tcgetattr(probe.master_fd(), &t) != 0) {
+    return false;
+  }
+  cfsetospeed(&t, B921600);
+  cfsetispeed(&t, B921600);
+  return tcsetattr(probe.master_fd(), TCSANOW, &t) == 0 &&
+         tcgetattr(probe.master_fd(), &back) == 0 && cfgetospeed(&back) == B921600;
+}
+
 TEST(SerialMavlinkLink, PtyBothWaysAndHangUp) {
+  std::uint32_t baud = 921600;  // the usual companion-port rate
+  if (!can_hold_921600()) {
+    std::printf(
+        "note: 921600 baud cannot be expressed on this kernel path (qemu-user?): checking that "
+        "open() refuses it, then the link at 115200\n");
+    testing::PtyPair fast_pty;
+    SerialMavlinkLink fast(fast_pty.slave_path(), 921600);
+    EXPECT_FALSE(fast.open());
+    EXPECT_EQ(fast.last_status(), serial::SerialStatus::kUnsupportedBaud);
+    baud = 115200;
+  }
   testing::PtyPair pty;
-  SerialMavlinkLink link(pty.slave_path(), 921600);
+  SerialMavlinkLink link(pty.slave_path(), baud);
   ASSERT_TRUE(link.open()) << serial::to_string(link.last_status());
   pty.release_slave();
   const std::array<std::uint8_t, 3> out{0xFD, 0x10, 0x20};
