@@ -11,6 +11,7 @@ deckhand_library(deckhand_render
   render_job.cpp
   renderer.cpp
   sensor.cpp
+  shader_setup.cpp
   texture.cpp
 )
 target_link_libraries(deckhand_render PUBLIC deckhand_geometry deckhand_targets)

@@ -1,79 +1,43 @@
+// The loop renderer (loop_renderer.h): the tile engine — tile corners on the plane, the frame's
+// grid of smooth layers, interior and edge tiles, each pixel on its own where a tile's corners
+// miss the plane — and the sensor chain's encoding of a tile. The scenes it draws are in
+// loop_scenes.h, their closed-form optics in loop_optics.h, the shaders' setup from the target
+// and the request (shared with the full renderer) in shader_setup.h.
 #include "render/loop_renderer.h"
 
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <vector>
 
-#include "render/det_math.h"
-#include "render/light_profile.h"
+#include "render/loop_optics.h"
+#include "render/loop_scenes.h"
 #include "render/nested_shaders.h"
 #include "render/pose_math.h"
 #include "render/random.h"
 #include "render/ray_table.h"
 #include "render/sensor.h"
+#include "render/shader_setup.h"
 #include "render/shaders.h"
 #include "render/texture.h"
 
 namespace deckhand::render {
 namespace {
 
-constexpr int kT = LoopRenderer::kTile;
+using loop::Cov2;
+using loop::HScene;
+using loop::kMaxLayers;
+using loop::kReachSigma;
+using loop::kT;
+using loop::MoireScene;
+using loop::NormalCdf;
+using loop::SinTable;
+using loop::TileBlur;
+
 constexpr int kNoiseBits = 16;  // 256 KiB: the table stays in the L2 cache
 constexpr std::uint32_t kNoiseMask = (1u << kNoiseBits) - 1u;
-// An edge further than this many σ of the blur is entirely on one side (Φ(3.5) = 1 − 2.3e-4,
-// 0.05 DN of the H's contrast).
-constexpr double kReachSigma = 3.5;
-
-// Φ, the standard normal CDF, tabulated on [−kZ, kZ] and interpolated linearly (error < 2e-6),
-// built by Simpson's rule over det::exp so the table is the same on every architecture.
-class NormalCdf {
- public:
-  static constexpr double kZ = kReachSigma;
-  static constexpr int kPerUnit = 256;
-  static constexpr int kN = static_cast<int>(2 * kZ) * kPerUnit + 1;
-
-  NormalCdf() {
-    const double h = 1.0 / kPerUnit;
-    const double norm = 1.0 / std::sqrt(2.0 * kPi);
-    auto pdf = [&](double x) { return norm * det::exp(-0.5 * x * x); };
-    double acc = 2.3262907903552504e-4;  // Φ(−3.5)
-    table_[0] = acc;
-    for (int i = 1; i < kN; ++i) {
-      const double a = -kZ + (i - 1) * h;
-      acc += h / 6.0 * (pdf(a) + 4.0 * pdf(a + 0.5 * h) + pdf(a + h));
-      table_[static_cast<std::size_t>(i)] = acc;
-    }
-  }
-  double operator()(double z) const noexcept {
-    if (z <= -kZ) {
-      return 0.0;
-    }
-    if (z >= kZ) {
-      return 1.0;
-    }
-    const double f = (z + kZ) * kPerUnit;
-    const int i = static_cast<int>(f);
-    const double t = f - i;
-    const double a = table_[static_cast<std::size_t>(i)];
-    return a + t * (table_[static_cast<std::size_t>(i) + 1] - a);
-  }
-  // Blurred indicator of [lo, hi] at v for a blur of 1/inv_sigma.
-  double box(double v, double lo, double hi, double inv_sigma) const noexcept {
-    const double a = (v - lo) * inv_sigma, b = (hi - v) * inv_sigma;
-    if (a <= -kZ || b <= -kZ) {
-      return 0.0;
-    }
-    if (a >= kZ && b >= kZ) {
-      return 1.0;
-    }
-    return std::max(0.0, (*this)(a) + (*this)(b)-1.0);
-  }
-
- private:
-  std::array<double, kN> table_{};
-};
 
 // N(0, 1) samples shared by every loop renderer (built once, read-only).
 const std::vector<float>& noise_table() {
@@ -86,481 +50,11 @@ const std::vector<float>& noise_table() {
   return table;
 }
 
-// The pixel's blur in the target plane: Σ = σ²(eu euᵀ + ev evᵀ) + Δ Δᵀ / 12.
-struct Cov2 {
-  double xx = 0, xy = 0, yy = 0;
-  double along(double nx, double ny) const noexcept {
-    return nx * nx * xx + 2.0 * nx * ny * xy + ny * ny * yy;
-  }
-};
-
-FrameGeometry loop_geometry(const Pose& T_TC) {
-  FrameGeometry g{};
-  for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) {
-      g.R[3 * i + j] = T_TC.R(i, j);
-    }
-    g.o[i] = T_TC.p(i);
-  }
-  return g;
-}
-
 void refuse(bool bad, const char* what) {
   if (bad) {
     throw std::invalid_argument(what);
   }
 }
-
-// ---- the two scenes ----------------------------------------------------------------------------
-//
-// What the tile rasteriser asks a scene: its regions (the full renderer's own interior test),
-// the smooth layers it evaluates on a coarse grid and interpolates across a tile (the textured
-// surfaces), what of the scene lies within a tile's reach (prepare), and a pixel's radiance —
-// inside one region, or in an edge tile with each boundary weighted by its blurred coverage in
-// closed form.
-
-constexpr int kMaxLayers = 2;
-
-// What a pixel of one tile needs besides its position: the footprint (for the moiré ruling, with
-// the exposure's sweep), the blur in the plane and its reciprocal σ along x and y.
-struct TileBlur {
-  double eu[2] = {0, 0}, ev[2] = {0, 0};
-  Cov2 cov;
-  double isx = 0, isy = 0;
-};
-
-// sin and cos of 2π·x (x in periods) from a 4096-entry table, linearly interpolated (error
-// < 3e-7, far below what an 8-bit pixel shows), built with det_math: the same everywhere.
-class SinTable {
- public:
-  static constexpr int kN = 4096;
-  SinTable() {
-    for (int i = 0; i <= kN + kN / 4; ++i) {
-      t_[static_cast<std::size_t>(i)] = det::sin(2.0 * kPi * i / kN);
-    }
-  }
-  void sincos(double x, double& s, double& c) const noexcept {
-    const double f = (x - det::floor_fast(x)) * kN;
-    const int i = static_cast<int>(f);
-    const double r = f - i;
-    const double* p = &t_[static_cast<std::size_t>(i)];
-    s = p[0] + r * (p[1] - p[0]);
-    c = p[kN / 4] + r * (p[kN / 4 + 1] - p[kN / 4]);
-  }
-
- private:
-  std::array<double, kN + kN / 4 + 1> t_{};
-};
-
-// The moiré window's ruling over a pixel (ruling.h, ruling_pair_filtered with lens_only) with
-// what is constant across a tile worked out once: the footprint's widths along the window's
-// axis, the harmonics the lens lets through and each one's weight (amplitude, the footprint's
-// box, the lens's attenuation). Per pixel only the fringe phase and the carrier's phase remain.
-struct TileRuling {
-  static constexpr int kMaxHarmonics = 16;
-  int n_max = 0;
-  bool exact = false;  // outside the fast path's range: ruling_pair_filtered itself
-  double weight[kMaxHarmonics + 1] = {};
-
-  void prepare(const MoireShader::Window& w, const TileBlur& b, const RulingOptics& o) noexcept {
-    const int k = w.axis;
-    const double a = std::fabs(b.eu[k]) * w.inv_lambda, bb = std::fabs(b.ev[k]) * w.inv_lambda;
-    exact = o.sharp();
-    n_max = 0;
-    const double f2 = a * a + bb * bb;
-    if (exact || f2 >= o.cut2) {
-      return;
-    }
-    const int n = static_cast<int>(std::sqrt(o.cut2 / f2));
-    if (n > kMaxHarmonics) {
-      exact = true;
-      return;
-    }
-    n_max = n;
-    for (int h = 1; h <= n; ++h) {
-      const double dn = h;
-      double sa = 0, ca = 0, sb = 0, cb = 0;
-      det::sincos_pi(dn * a, sa, ca);
-      det::sincos_pi(dn * bb, sb, cb);
-      const double box_a = a > 1e-9 ? sa / (kPi * dn * a) : 1.0;
-      const double box_b = bb > 1e-9 ? sb / (kPi * dn * bb) : 1.0;
-      weight[h] = 2.0 / (kPi * dn) * box_a * box_b *
-                  ruling_detail::neg_exp(o.two_pi2_sigma2 * dn * dn * f2);
-    }
-  }
-
-  // Transmission at carrier phase u and fringe phase phi (periods).
-  double transmission(double u, double phi, const SinTable& sin_table) const noexcept {
-    const double pw = phi - det::floor_fast(phi + 0.5);
-    const double w = 0.5 - std::fabs(pw);
-    if (w <= 0.0 || n_max == 0) {
-      return w > 0.0 ? w : 0.0;
-    }
-    double s_t = 0, c_t = 0, s_w = 0, c_w = 0;
-    sin_table.sincos(u + 0.5 * pw, s_t, c_t);  // 2π(u − c), c = −pw/2
-    sin_table.sincos(0.5 * w, s_w, c_w);       // πw
-    double cos_n1 = 1.0, cos_n = c_t, sw_n1 = 0.0, sw_n = s_w, t = w;
-    for (int n = 1; n <= n_max; ++n) {
-      t += weight[n] * sw_n * cos_n;
-      const double cos_next = 2.0 * c_t * cos_n - cos_n1;
-      cos_n1 = cos_n;
-      cos_n = cos_next;
-      const double sw_next = 2.0 * c_w * sw_n - sw_n1;
-      sw_n1 = sw_n;
-      sw_n = sw_next;
-    }
-    return t;
-  }
-
-  // sin and cos of 2πr as polynomials (the reduction and the quadrant folding are selects), so
-  // that a row of them vectorises. Error < 4e-8.
-  static void sincos_2pi(double r, double& s, double& c) noexcept {
-    double t = static_cast<double>(static_cast<int>(r + 0.5));
-    t = t > r + 0.5 ? t - 1.0 : t;
-    const double z0 = 2.0 * (r - t);  // [−1, 1)
-    const bool fold = z0 > 0.5 || z0 < -0.5;
-    const double z = fold ? (z0 > 0.0 ? 1.0 : -1.0) - z0 : z0;  // [−1/2, 1/2]
-    const double x = kPi * z, x2 = x * x;
-    s = x * (1.0 + x2 * (-1.0 / 6 +
-                         x2 * (1.0 / 120 +
-                               x2 * (-1.0 / 5040 + x2 * (1.0 / 362880 + x2 * (-1.0 / 39916800))))));
-    const double cz =
-        1.0 + x2 * (-0.5 + x2 * (1.0 / 24 +
-                                 x2 * (-1.0 / 720 + x2 * (1.0 / 40320 + x2 * (-1.0 / 3628800 +
-                                                                              x2 / 479001600.0)))));
-    c = fold ? -cz : cz;
-  }
-
-  // `scale` × the transmission of n pixels whose phases run linearly from (u0, phi0) to
-  // (u1, phi1) over kT pixels, starting at pixel i0; four at a time.
-  void row(double u0, double u1, double phi0, double phi1, int i0, int n, float scale,
-           float* __restrict out) const noexcept {
-    double t[kT];
-    for (int i = 0; i < n; ++i) {
-      const double f = static_cast<double>(i0 + i) * (1.0 / kT);
-      const double phi = phi0 + f * (phi1 - phi0), u = u0 + f * (u1 - u0);
-      double rp = static_cast<double>(static_cast<int>(phi + 0.5 + 64.0)) - 64.0;
-      rp = rp > phi + 0.5 ? rp - 1.0 : rp;
-      const double pw = phi - rp;
-      const double w = 0.5 - std::fabs(pw);
-      double s_t = 0, c_t = 0, s_w = 0, c_w = 0;
-      sincos_2pi(u + 0.5 * pw, s_t, c_t);
-      sincos_2pi(0.5 * w, s_w, c_w);
-      double cos_n1 = 1.0, cos_n = c_t, sw_n1 = 0.0, sw_n = s_w, acc = w;
-      for (int h = 1; h <= n_max; ++h) {
-        acc += weight[h] * sw_n * cos_n;
-        const double cos_next = 2.0 * c_t * cos_n - cos_n1;
-        cos_n1 = cos_n;
-        cos_n = cos_next;
-        const double sw_next = 2.0 * c_w * sw_n - sw_n1;
-        sw_n1 = sw_n;
-        sw_n = sw_next;
-      }
-      t[i] = w > 0.0 ? acc : 0.0;
-    }
-    for (int i = 0; i < n; ++i) {
-      out[i] = scale * static_cast<float>(t[i]);
-    }
-  }
-};
-
-// H-1: the H as three rectangles (uprights and crossbar, disjoint: their blurred indicators
-// add up to the union's), the ring along its radius. Layers: paint, deck.
-struct HScene {
-  const HShader* s = nullptr;
-  const NormalCdf* cdf = nullptr;
-  const SinTable* sin_table = nullptr;
-  // H-1N (SPEC §9): the inner H as ink on the outer's paint, three rectangles in its frame I
-  // (NestedHShader's geometry and ink); null for H-1. Tiles that reach it are edge tiles.
-  const NestedHShader* nested = nullptr;
-
-  struct Prep {
-    bool h = true, ring = true;  // within the tile's reach
-    bool ink = false;
-    double ring_lo2 = 0, ring_hi2 = 0;
-    double ink_isx = 0, ink_isy = 0;  // the blur along I's axes
-  };
-
-  bool near_inner(const PlaneHit& c, double rho) const noexcept {
-    double xi = 0, yi = 0;
-    nested->f.point(c.x, c.y, xi, yi);
-    const double r = std::sqrt(nested->inner_reach2) + rho;
-    return xi * xi + yi * yi < r * r;
-  }
-  bool interior(const PlaneHit& c, double rho, int& region) const noexcept {
-    if (!s->interior(c, rho, region)) {
-      return false;
-    }
-    return nested == nullptr || region != HShader::kPaint || !near_inner(c, rho);
-  }
-  // Layers an interior region reads (bit mask), or all for an edge tile (region −1).
-  unsigned layers_for(int region) const noexcept {
-    return region == HShader::kPaint ? 1u : (region == HShader::kDeck ? 2u : 3u);
-  }
-  void layers_at(double x, double y, unsigned mask, float* out) const noexcept {
-    if ((mask & 1u) != 0) {
-      out[0] = s->paint_at(x, y);
-    }
-    if ((mask & 2u) != 0) {
-      out[1] = s->deck_at(x, y);
-    }
-  }
-  bool grey_tile(const PlaneHit&, double) const noexcept { return true; }
-  bool layer_region(int) const noexcept { return true; }
-  int region_layer(int region) const noexcept { return region == HShader::kPaint ? 0 : 1; }
-  Rgb interior_pixel(int, const PlaneHit&, const TileBlur&, const Prep&) const noexcept {
-    return {};
-  }
-  bool interior_row(int, const PlaneHit&, const PlaneHit&, int, int, const TileBlur&, const Prep&,
-                    float*) const noexcept {
-    return false;
-  }
-  void prepare(const PlaneHit& c, double rho, const TileBlur& b, Prep& p) const noexcept {
-    const double reach = kReachSigma * std::sqrt(b.cov.xx + b.cov.yy);
-    p.h = s->draw_marker && std::fabs(c.x) < s->L + rho && std::fabs(c.y) < s->W + rho;
-    const double r = std::hypot(c.x, c.y);
-    p.ring = s->draw_ring && r < s->rout + rho && r > s->rin - rho;
-    const double lo = std::max(0.0, s->rin - reach), hi = s->rout + reach;
-    p.ring_lo2 = lo * lo;
-    p.ring_hi2 = hi * hi;
-    p.ink = nested != nullptr && p.h && near_inner(c, rho);
-    if (p.ink) {
-      const InnerFrame& f = nested->f;
-      p.ink_isx = 1.0 / std::sqrt(b.cov.along(f.c, f.s));
-      p.ink_isy = 1.0 / std::sqrt(b.cov.along(-f.s, f.c));
-    }
-  }
-
-  // Coverage of the three rectangles of an H of half-sizes (L, W, I, C) at (x, y) in its frame.
-  double h_cover(const HShader& h, double x, double y, double isx, double isy) const noexcept {
-    double c = 0.0;
-    const double bx = cdf->box(x, -h.L, h.L, isx);
-    if (bx > 0.0) {
-      c += bx * (cdf->box(y, h.I, h.W, isy) + cdf->box(y, -h.W, -h.I, isy));
-    }
-    const double cx = cdf->box(x, -h.C, h.C, isx);
-    if (cx > 0.0) {
-      c += cx * cdf->box(y, -h.I, h.I, isy);
-    }
-    return c;
-  }
-  double cover(double x, double y, const TileBlur& b, const Prep& p) const noexcept {
-    double c = p.h ? h_cover(*s, x, y, b.isx, b.isy) : 0.0;
-    if (p.ring) {
-      const double r2 = x * x + y * y;
-      if (r2 < p.ring_hi2 && r2 > p.ring_lo2) {
-        const double r = std::sqrt(r2);
-        const double sr = std::sqrt(b.cov.along(x / r, y / r));
-        c += cdf->box(r, s->rin, s->rout, 1.0 / sr);
-      }
-    }
-    return c < 1.0 ? c : 1.0;
-  }
-  Rgb edge_pixel(const PlaneHit& h, const TileBlur& b, const float* layer,
-                 const Prep& p) const noexcept {
-    const float k = static_cast<float>(cover(h.x, h.y, b, p));
-    float v = k * layer[0] + (1.0f - k) * layer[1];
-    if (p.ink) {
-      double xi = 0, yi = 0;
-      nested->f.point(h.x, h.y, xi, yi);
-      const float ki =
-          std::min(k, static_cast<float>(h_cover(nested->inner, xi, yi, p.ink_isx, p.ink_isy)));
-      if (ki > 0.0f) {
-        v += ki * (nested->ink_at(h.x, h.y) - layer[0]);
-      }
-    }
-    return {v, v, v};
-  }
-};
-
-// MT-1: the board and the windows as rectangles, the lights along their radius; inside the
-// board the windows' ruling and the lights' hotspots as the full renderer shades them. Layer:
-// the floor's texture.
-struct MoireScene {
-  const MoireShader* s = nullptr;
-  const NormalCdf* cdf = nullptr;
-  const SinTable* sin_table = nullptr;
-
-  struct Prep {
-    bool board_edge = true;  // the board's boundary within reach (else: inside or outside)
-    bool inside_board = true;
-    int windows[4] = {0, 1, 2, 3};
-    int window_count = 0;
-    int lights[5] = {0, 1, 2, 3, 4};
-    int light_count = 0;
-    TileRuling ruling[4];
-  };
-
-  bool interior(const PlaneHit& c, double rho, int& region) const noexcept {
-    return s->interior(c, rho, region);
-  }
-  unsigned layers_for(int region) const noexcept {
-    return region < 0 || region == MoireShader::kFloor ? 1u : 0u;
-  }
-  void layers_at(double x, double y, unsigned mask, float* out) const noexcept {
-    if ((mask & 1u) != 0) {
-      out[0] = kFloorGrey * (0.5f + s->texture->sample(x, y));
-    }
-  }
-  bool grey_tile(const PlaneHit& c, double rho) const noexcept {
-    for (const MoireShader::Light& l : s->lights) {
-      const double dx = c.x - l.cx, dy = c.y - l.cy;
-      if (dx * dx + dy * dy < (l.r + rho) * (l.r + rho)) {
-        return false;
-      }
-    }
-    return true;
-  }
-  bool layer_region(int region) const noexcept {
-    return region == MoireShader::kFloor || region == MoireShader::kBoard;
-  }
-  int region_layer(int region) const noexcept { return region == MoireShader::kFloor ? 0 : -1; }
-
-  void prepare(const PlaneHit& c, double rho, const TileBlur& b, Prep& p) const noexcept {
-    const double m = std::max(std::fabs(c.x), std::fabs(c.y));
-    p.board_edge = m > s->half - rho && m < s->half + rho;
-    p.inside_board = m <= s->half;
-    p.window_count = 0;
-    for (int i = 0; i < s->window_count; ++i) {
-      const MoireShader::Window& w = s->windows[static_cast<std::size_t>(i)];
-      const double out =
-          std::max(std::max(w.x0 - c.x, c.x - w.x1), std::max(w.y0 - c.y, c.y - w.y1));
-      if (out < rho) {
-        p.ruling[p.window_count].prepare(w, b, s->pixel_optics);
-        p.windows[p.window_count++] = i;
-      }
-    }
-    p.light_count = 0;
-    for (int i = 0; i < 5; ++i) {
-      const MoireShader::Light& l = s->lights[static_cast<std::size_t>(i)];
-      const double dx = c.x - l.cx, dy = c.y - l.cy;
-      if (dx * dx + dy * dy < (l.r + rho) * (l.r + rho)) {
-        p.lights[p.light_count++] = i;
-      }
-    }
-  }
-
-  // The carrier's and the fringe's phase (periods) of window w at a hit (window_radiance's).
-  void phases(const MoireShader::Window& w, const PlaneHit& h, double& u,
-              double& phi) const noexcept {
-    const double dperp2 = h.dx * h.dx + h.dy * h.dy;
-    const double denom = std::sqrt(s->n2 * h.dz * h.dz + s->n2m1 * dperp2);
-    const double ds = w.axis == 0 ? h.dx : h.dy;
-    const double pos = w.axis == 0 ? h.x : h.y;
-    phi = (s->gap * ds / denom - w.delta) * w.inv_lambda;
-    u = (pos - w.s0) * w.inv_lambda;
-  }
-
-  // A row of a block inside a window: the phases at the tile row's two ends, linear between
-  // (the refraction's phase bends over the window, not over 16 pixels).
-  bool interior_row(int region, const PlaneHit& left, const PlaneHit& right, int i0, int n,
-                    const TileBlur&, const Prep& p, float* out) const noexcept {
-    if (region < MoireShader::kWindow) {
-      return false;
-    }
-    for (int k = 0; k < p.window_count; ++k) {
-      if (p.windows[k] == region - MoireShader::kWindow && !p.ruling[k].exact) {
-        const MoireShader::Window& w = s->windows[static_cast<std::size_t>(p.windows[k])];
-        double u0 = 0, u1 = 0, phi0 = 0, phi1 = 0;
-        phases(w, left, u0, phi0);
-        phases(w, right, u1, phi1);
-        p.ruling[k].row(u0, u1, phi0, phi1, i0, n, static_cast<float>(s->backlight), out);
-        return true;
-      }
-    }
-    return false;
-  }
-
-  // The window's radiance at a pixel (MoireShader::window_radiance with the tile's ruling).
-  float window(int slot, const PlaneHit& h, const TileBlur& b, const Prep& p) const noexcept {
-    const MoireShader::Window& w = s->windows[static_cast<std::size_t>(p.windows[slot])];
-    if (p.ruling[slot].exact) {
-      return s->window_radiance(w, h, b.eu, b.ev, s->pixel_optics).r;
-    }
-    const double dperp2 = h.dx * h.dx + h.dy * h.dy;
-    const double denom = std::sqrt(s->n2 * h.dz * h.dz + s->n2m1 * dperp2);
-    const double ds = w.axis == 0 ? h.dx : h.dy;
-    const double pos = w.axis == 0 ? h.x : h.y;
-    const double phi = (s->gap * ds / denom - w.delta) * w.inv_lambda;
-    const double u = (pos - w.s0) * w.inv_lambda;
-    return static_cast<float>(s->backlight * p.ruling[slot].transmission(u, phi, *sin_table));
-  }
-
-  Rgb interior_pixel(int region, const PlaneHit& h, const TileBlur& b,
-                     const Prep& p) const noexcept {
-    if (region >= MoireShader::kWindow) {
-      for (int k = 0; k < p.window_count; ++k) {
-        if (p.windows[k] == region - MoireShader::kWindow) {
-          const float v = window(k, h, b, p);
-          return {v, v, v};
-        }
-      }
-      return s->window_radiance(s->windows[static_cast<std::size_t>(region - MoireShader::kWindow)],
-                                h, b.eu, b.ev, s->pixel_optics);
-    }
-    if (region >= MoireShader::kLight) {
-      return s->light_at(region - MoireShader::kLight, h.x, h.y);
-    }
-    return {kBoardBlack, kBoardBlack, kBoardBlack};
-  }
-
-  Rgb edge_pixel(const PlaneHit& h, const TileBlur& b, const float* layer,
-                 const Prep& p) const noexcept {
-    const double x = h.x, y = h.y;
-    const double board =
-        p.board_edge ? cdf->box(x, -s->half, s->half, b.isx) * cdf->box(y, -s->half, s->half, b.isy)
-                     : (p.inside_board ? 1.0 : 0.0);
-    Rgb out{};
-    if (board < 1.0) {
-      const float f = (1.0f - static_cast<float>(board)) * layer[0];
-      out = {f, f, f};
-    }
-    if (board <= 0.0) {
-      return out;
-    }
-    double rest = 1.0;
-    Rgb inner{};
-    for (int k = 0; k < p.window_count; ++k) {
-      const MoireShader::Window& w = s->windows[static_cast<std::size_t>(p.windows[k])];
-      const double bx = cdf->box(x, w.x0, w.x1, b.isx);
-      if (bx <= 0.0) {
-        continue;
-      }
-      const double c = bx * cdf->box(y, w.y0, w.y1, b.isy);
-      if (c <= 0.0) {
-        continue;
-      }
-      const float v = static_cast<float>(c) * window(k, h, b, p);
-      inner.r += v;
-      inner.g += v;
-      inner.b += v;
-      rest -= c;
-    }
-    for (int k = 0; k < p.light_count; ++k) {
-      const int i = p.lights[k];
-      const MoireShader::Light& l = s->lights[static_cast<std::size_t>(i)];
-      const double qx = x - l.cx, qy = y - l.cy;
-      const double d = std::sqrt(qx * qx + qy * qy);
-      const double sr =
-          d > 0.0 ? std::sqrt(b.cov.along(qx / d, qy / d)) : std::sqrt(0.5 * (b.cov.xx + b.cov.yy));
-      const double c = (*cdf)((l.r - d) / sr);
-      if (c <= 0.0) {
-        continue;
-      }
-      const Rgb v = s->light_at(i, x, y);
-      inner.r += static_cast<float>(c) * v.r;
-      inner.g += static_cast<float>(c) * v.g;
-      inner.b += static_cast<float>(c) * v.b;
-      rest -= c;
-    }
-    const float black = static_cast<float>(std::max(rest, 0.0)) * kBoardBlack;
-    const float bw = static_cast<float>(board);
-    out.r += bw * (inner.r + black);
-    out.g += bw * (inner.g + black);
-    out.b += bw * (inner.b + black);
-    return out;
-  }
-};
 
 }  // namespace
 
@@ -587,9 +81,7 @@ struct LoopRenderer::Impl {
   };
   std::vector<Node> nodes;
   std::vector<float> lin;  // one tile's linear radiance, C planes of kT × kT
-  std::array<LightAppearance, 5> lights_key{};
-  std::array<double, 5> kappa{}, tilt_mean{};
-  bool lights_valid = false;
+  LightTilts light_tilts;
   std::uint32_t interior_tiles = 0;
 
   Impl(const CameraFile& cam, const TargetFile& tgt)
@@ -646,95 +138,15 @@ struct LoopRenderer::Impl {
     }
   }
 
-  void update_lights(const MoireSceneOptions& o, const MoireTarget& m) {
-    bool same = lights_valid;
-    for (std::size_t i = 0; i < 5 && same; ++i) {
-      same = o.lights[i].hotspot_offset_m == lights_key[i].hotspot_offset_m;
-    }
-    if (same) {
-      return;
-    }
-    for (std::size_t i = 0; i < 5; ++i) {
-      const double off = o.lights[i].hotspot_offset_m.norm();
-      kappa[i] = kappa_for_centroid(std::min(off / m.lights[i].radius_m, 0.9));
-      double c = 0, mean = 1;
-      tilt_moments(kappa[i], c, mean);
-      tilt_mean[i] = mean;
-    }
-    lights_key = o.lights;
-    lights_valid = true;
-  }
-
-  // The full renderer's MT-1 shader (renderer.cpp), without occluders.
+  // The full renderer's MT-1 shader (shader_setup.h) without occluders and gradient, its optics
+  // the lens alone (no image-space PSF follows).
   MoireShader moire_shader(const RenderRequest& req, const FrameGeometry& g) {
     const MoireTarget& m = std::get<MoireTarget>(target.target);
-    update_lights(req.moire, m);
-    MoireShader s;
-    s.g = g;
-    s.half = 0.5 * m.board_size_m;
-    s.n2 = m.refractive_index * m.refractive_index;
-    s.n2m1 = s.n2 - 1.0;
-    s.gap = m.gap_m;
-    for (std::size_t i = 0; i < 5; ++i) {
-      const MoireLight& l = m.lights[i];
-      const LightAppearance& a = req.moire.lights[i];
-      MoireShader::Light& L = s.lights[i];
-      L.cx = l.position_m.x();
-      L.cy = l.position_m.y();
-      L.r = l.radius_m;
-      L.r2 = l.radius_m * l.radius_m;
-      L.inv_r = 1.0 / l.radius_m;
-      const double off = a.hotspot_offset_m.norm();
-      L.kappa = off > 0 ? kappa[i] : 0.0;
-      L.ux = off > 0 ? a.hotspot_offset_m.x() / off : 0.0;
-      L.uy = off > 0 ? a.hotspot_offset_m.y() / off : 0.0;
-      L.scale = static_cast<float>(a.brightness / (off > 0 ? tilt_mean[i] : 1.0));
-    }
-    s.window_count = 0;
-    for (const MoireWindow& w : m.windows) {
-      if (s.window_count == 4) {
-        break;
-      }
-      s.windows[static_cast<std::size_t>(s.window_count++)] = {w.min_m.x(),
-                                                               w.max_m.x(),
-                                                               w.min_m.y(),
-                                                               w.max_m.y(),
-                                                               w.axis == MoireAxis::kX ? 0 : 1,
-                                                               1.0 / w.wavelength_m,
-                                                               w.start_m,
-                                                               w.misalignment_m};
-    }
-    s.texture = &texture;
-    s.backlight = kBacklight * req.moire.backlight_gain;
-    s.gradient_per_m = 0.0;
+    light_tilts.update(req.moire, m);
+    MoireShader s = moire_shader_of(m, req.moire, light_tilts, g, texture);
     s.optics = RulingOptics(camera.sensor.psf_sigma_px, 1);
-    s.optics.lens_only = true;  // no image-space PSF follows
+    s.optics.lens_only = true;
     s.pixel_optics = s.optics;
-    return s;
-  }
-
-  // The full renderer's H-1 shader (renderer.cpp), without clutter and occluders.
-  HShader h_shader(const RenderRequest& req, const FrameGeometry& g) {
-    const HMarkerTarget& hm = std::get<HMarkerTarget>(target.target);
-    HShader s;
-    s.g = g;
-    s.L = 0.5 * hm.length_m;
-    s.W = 0.5 * hm.width_m;
-    s.I = s.W - hm.stroke_m;
-    s.C = 0.5 * hm.crossbar_height_m;
-    s.rin = hm.ring_outer_radius_m - hm.ring_width_m;
-    s.rout = hm.ring_outer_radius_m;
-    const double reach = std::max(std::hypot(s.L, s.W), s.rout) + 2 * s.band;
-    s.reach2 = reach * reach;
-    s.draw_marker = req.h.draw_marker;
-    s.draw_ring = req.h.draw_ring && hm.ring_width_m > 0;
-    const bool light_on_dark = hm.polarity == MarkerPolarity::kLightOnDark;
-    const float paint = static_cast<float>(sensor.linear_from_dn(req.h.paint_dn));
-    const float deck = static_cast<float>(sensor.linear_from_dn(req.h.deck_dn));
-    s.marker = light_on_dark ? paint : deck;
-    s.deck = light_on_dark ? deck : paint;
-    s.wear = 0.0;
-    s.texture = &texture;
     return s;
   }
 
@@ -1146,20 +558,12 @@ struct LoopRenderer::Impl {
       const float* enc = sensor.dn_of_level();
       const float* sig = sensor.sigma_of_level();
       for (int i = 0; i < n; ++i) {
-        const int level = adc_level(v[i], scale, clip);
+        const int level = SensorChain::adc_level(v[i], scale, clip);
         dn[i] = enc[level];
         sg[i] = sig[level];
       }
     }
     clipped += clip;
-  }
-
-  static int adc_level(float v, float scale, std::uint32_t& clipped) noexcept {
-    float level_f = v * scale + 0.5f;
-    level_f = level_f > 0.0f ? level_f : 0.0f;
-    const bool clip = level_f >= static_cast<float>(SensorChain::kAdcLevels);
-    clipped += clip ? 1u : 0u;
-    return clip ? SensorChain::kAdcLevels - 1 : static_cast<int>(level_f);
   }
 
   // One row of grey pixels; `nz` holds 3·kT samples for it.
@@ -1244,29 +648,19 @@ struct LoopRenderer::Impl {
         for (int c = 0; c < 3; ++c) {
           const float v = lin[static_cast<std::size_t>(c) * plane +
                               static_cast<std::size_t>(j) * kT + static_cast<std::size_t>(i)];
-          const int level = adc_level(v, scale, clipped);
+          const int level = SensorChain::adc_level(v, scale, clipped);
           float dn = enc[level];
           if (noisy) {
             dn += sig[level] * nz[idx++];
           }
-          int q = static_cast<int>(dn + 256.5f) - 256;
-          q = q < 0 ? 0 : (q > 255 ? 255 : q);
-          codes[i * 3 + c] = static_cast<std::uint8_t>(q);
+          codes[i * 3 + c] = code_of_dn(dn);
         }
       }
       std::uint8_t* o = out_row(out, x0, y0 + j);
       if (format == PixelFormat::kRgb24) {
         std::copy(codes, codes + 3 * tw, o);
       } else {
-        for (int x = 0; x + 1 < tw; x += 2) {
-          const std::uint8_t* p = &codes[x * 3];
-          const int r2 = p[0] + p[3], g2 = p[1] + p[4], b2 = p[2] + p[5];
-          o[0] = bt601_y(p[0], p[1], p[2]);
-          o[1] = bt601_u_pair(r2, g2, b2);
-          o[2] = bt601_y(p[3], p[4], p[5]);
-          o[3] = bt601_v_pair(r2, g2, b2);
-          o += 4;
-        }
+        yuyv_from_rgb(codes, tw, o);
       }
     }
   }
@@ -1279,12 +673,12 @@ struct LoopRenderer::Impl {
       texture.regenerate(req.scene_seed);
     }
     const FrameGeometry g =
-        loop_geometry(compose(req.target_from_body, req.mount.body_from_camera));
+        frame_geometry(compose(req.target_from_body, req.mount.body_from_camera));
     if (req.target_from_body_end) {
       const Pose start = interpolate(req.target_from_body, *req.target_from_body_end, -1.0);
-      const FrameGeometry g0 = loop_geometry(compose(start, req.mount.body_from_camera));
+      const FrameGeometry g0 = frame_geometry(compose(start, req.mount.body_from_camera));
       const FrameGeometry g1 =
-          loop_geometry(compose(*req.target_from_body_end, req.mount.body_from_camera));
+          frame_geometry(compose(*req.target_from_body_end, req.mount.body_from_camera));
       hit_nodes(g, &g0, &g1);
     } else {
       hit_nodes(g, nullptr, nullptr);
@@ -1298,7 +692,9 @@ struct LoopRenderer::Impl {
       render_tiles(MoireScene{&s, &cdf, &sin_table}, g, req.exposure_gain, req.noise, rng, out,
                    clipped);
     } else {
-      const HShader s = h_shader(req, g);
+      // The full renderer's H-1 shader (shader_setup.h): no clutter, occluders or wear here.
+      const HShader s =
+          h_shader_of(std::get<HMarkerTarget>(target.target), req.h, sensor, g, texture);
       NestedHShader n{};
       if (target.is_nested()) {
         n = nested_h_shader(s, *target.inner);

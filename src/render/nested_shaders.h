@@ -18,6 +18,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "render/shader_setup.h"
 #include "render/shaders.h"
 #include "targets/target_file.h"
 
@@ -172,20 +173,7 @@ inline NestedMoireShader nested_moire_shader(const MoireShader& outer,
                    0.0,
                    1.0f};
   }
-  s.window_count = 0;
-  for (const MoireWindow& w : m.windows) {
-    if (s.window_count == 4) {
-      break;
-    }
-    s.windows[static_cast<std::size_t>(s.window_count++)] = {w.min_m.x(),
-                                                             w.max_m.x(),
-                                                             w.min_m.y(),
-                                                             w.max_m.y(),
-                                                             w.axis == MoireAxis::kX ? 0 : 1,
-                                                             1.0 / w.wavelength_m,
-                                                             w.start_m,
-                                                             w.misalignment_m};
-  }
+  set_moire_windows(m, s);
   s.occluders = {};  // the outer's classify handles them first
   s.light_rgb = light_rgb_for(m.light_colour);
   return n;

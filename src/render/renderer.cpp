@@ -7,13 +7,13 @@
 #include <string>
 
 #include "render/det_math.h"
-#include "render/light_profile.h"
 #include "render/nested_shaders.h"
 #include "render/polygon.h"
 #include "render/pose_math.h"
 #include "render/random.h"
 #include "render/ray_table.h"
 #include "render/sensor.h"
+#include "render/shader_setup.h"
 #include "render/shaders.h"
 #include "render/texture.h"
 
@@ -23,15 +23,7 @@ namespace {
 constexpr int kMaxClutter = 256;
 
 FrameGeometry geometry_of(const Pose& target_from_body, const CameraMount& mount) {
-  const Pose T_TC = compose(target_from_body, mount.body_from_camera);
-  FrameGeometry g{};
-  for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) {
-      g.R[3 * i + j] = T_TC.R(i, j);
-    }
-    g.o[i] = T_TC.p(i);
-  }
-  return g;
+  return frame_geometry(compose(target_from_body, mount.body_from_camera));
 }
 
 // Distorted pixel of a target point for the camera pose, if in front of the camera.
@@ -116,9 +108,7 @@ struct Renderer::Impl {
   PolygonCoverage coverage;
 
   // Caches keyed by the request, so a steady request costs nothing extra per frame.
-  std::array<LightAppearance, 5> lights_key{};
-  std::array<double, 5> kappa{}, tilt_mean{};
-  bool lights_valid = false;
+  LightTilts light_tilts;
   std::vector<ClutterShape> clutter;
   int clutter_key_count = -1;
   std::uint64_t clutter_key_seed = 0;
@@ -260,69 +250,11 @@ struct Renderer::Impl {
     return {c.r / n, c.g / n, c.b / n};
   }
 
-  void update_lights(const MoireSceneOptions& o, const MoireTarget& m) {
-    bool same = lights_valid;
-    for (std::size_t i = 0; i < 5 && same; ++i) {
-      same = o.lights[i].hotspot_offset_m == lights_key[i].hotspot_offset_m;
-    }
-    if (same) {
-      return;
-    }
-    for (std::size_t i = 0; i < 5; ++i) {
-      const double r = m.lights[i].radius_m;
-      const double off = o.lights[i].hotspot_offset_m.norm();
-      // The tilted profile can move the centroid anywhere inside the disc; 0.9 r is the cap.
-      kappa[i] = kappa_for_centroid(std::min(off / r, 0.9));
-      double c = 0, mean = 1;
-      tilt_moments(kappa[i], c, mean);
-      tilt_mean[i] = mean;
-    }
-    lights_key = o.lights;
-    lights_valid = true;
-  }
-
   MoireShader moire_shader(const RenderRequest& req, const FrameGeometry& g) {
     const MoireTarget& m = std::get<MoireTarget>(target.target);
-    update_lights(req.moire, m);
-    MoireShader s;
-    s.g = g;
-    s.half = 0.5 * m.board_size_m;
-    s.n2 = m.refractive_index * m.refractive_index;
-    s.n2m1 = s.n2 - 1.0;
-    s.gap = m.gap_m;
-    for (std::size_t i = 0; i < 5; ++i) {
-      const MoireLight& l = m.lights[i];
-      const LightAppearance& a = req.moire.lights[i];
-      MoireShader::Light& L = s.lights[i];
-      L.cx = l.position_m.x();
-      L.cy = l.position_m.y();
-      L.r = l.radius_m;
-      L.r2 = l.radius_m * l.radius_m;
-      L.inv_r = 1.0 / l.radius_m;
-      const double off = a.hotspot_offset_m.norm();
-      L.kappa = off > 0 ? kappa[i] : 0.0;
-      L.ux = off > 0 ? a.hotspot_offset_m.x() / off : 0.0;
-      L.uy = off > 0 ? a.hotspot_offset_m.y() / off : 0.0;
-      L.scale = static_cast<float>(a.brightness / (off > 0 ? tilt_mean[i] : 1.0));
-    }
-    s.window_count = 0;
-    for (const MoireWindow& w : m.windows) {
-      if (s.window_count == 4) {
-        break;
-      }
-      MoireShader::Window& W4 = s.windows[static_cast<std::size_t>(s.window_count++)];
-      W4 = {w.min_m.x(),
-            w.max_m.x(),
-            w.min_m.y(),
-            w.max_m.y(),
-            w.axis == MoireAxis::kX ? 0 : 1,
-            1.0 / w.wavelength_m,
-            w.start_m,
-            w.misalignment_m};
-    }
+    light_tilts.update(req.moire, m);
+    MoireShader s = moire_shader_of(m, req.moire, light_tilts, g, texture);
     s.occluders = req.moire.occluders;
-    s.texture = &texture;
-    s.backlight = kBacklight * req.moire.backlight_gain;
     s.gradient_per_m = req.moire.backlight_gradient / s.half;
     s.optics = RulingOptics(camera.sensor.psf_sigma_px, S);
     s.pixel_optics = RulingOptics(camera.sensor.psf_sigma_px, 1);
@@ -368,26 +300,8 @@ struct Renderer::Impl {
   HShader h_shader(const RenderRequest& req, const FrameGeometry& g) {
     const HMarkerTarget& hm = std::get<HMarkerTarget>(target.target);
     update_clutter(req, hm);
-    HShader s;
-    s.g = g;
-    s.L = 0.5 * hm.length_m;
-    s.W = 0.5 * hm.width_m;
-    s.I = s.W - hm.stroke_m;
-    s.C = 0.5 * hm.crossbar_height_m;
-    s.rin = hm.ring_outer_radius_m - hm.ring_width_m;
-    s.rout = hm.ring_outer_radius_m;
-    const double reach = std::max(std::hypot(s.L, s.W), s.rout) + 2 * s.band;
-    s.reach2 = reach * reach;
-    s.draw_marker = req.h.draw_marker;
-    s.draw_ring = req.h.draw_ring && hm.ring_width_m > 0;
-    const bool light_on_dark = hm.polarity == MarkerPolarity::kLightOnDark;
-    const float paint = static_cast<float>(sensor.linear_from_dn(req.h.paint_dn));
-    const float deck = static_cast<float>(sensor.linear_from_dn(req.h.deck_dn));
-    s.marker = light_on_dark ? paint : deck;
-    s.deck = light_on_dark ? deck : paint;
+    HShader s = h_shader_of(hm, req.h, sensor, g, texture);
     s.occluder = static_cast<float>(sensor.linear_from_dn(req.h.occluder_dn));
-    s.wear = req.h.wear;
-    s.texture = &texture;
     s.occluders = req.h.occluders;
     occluder_bounds.clear();
     for (const auto& poly : req.h.occluders) {

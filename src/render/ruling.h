@@ -104,6 +104,14 @@ inline double neg_exp(double x) noexcept {
 }
 }  // namespace ruling_detail
 
+// One step of the recurrence x_{n+1} = 2cos(θ)·x_n − x_{n−1} that gives cos(nθ) and sin(nθ)
+// from their first two terms, with c = cos(θ): (prev, cur) ← (cur, next).
+inline void harmonic_step(double c, double& prev, double& cur) noexcept {
+  const double next = 2.0 * c * cur - prev;
+  prev = cur;
+  cur = next;
+}
+
 // The optics the carrier sees, fixed per frame.
 struct RulingOptics {
   double psf_sigma_px = 0;
@@ -158,7 +166,7 @@ inline double ruling_pair_filtered(double u, double phi, double a, double b,
   det::sincos_pi(a, s_a, c_a);
   det::sincos_pi(b, s_b, c_b);
   constexpr double kPiLocal = 3.14159265358979323846;
-  // cos(nθ), sin(nπw), sin(nπa), sin(nπb) by the recurrence x_n = 2cos(x)·x_{n−1} − x_{n−2}.
+  // cos(nθ), sin(nπw), sin(nπa), sin(nπb) by the recurrence (harmonic_step).
   double cos_n1 = 1.0, cos_n = c_t;
   double sw_n1 = 0.0, sw_n = s_w;
   double sa_n1 = 0.0, sa_n = s_a;
@@ -179,18 +187,10 @@ inline double ruling_pair_filtered(double u, double phi, double a, double b,
                                  ((fxn * fxn + fyn * fyn) - (ax * ax + ay * ay)));
     }
     t += amp * cos_n * box_a * box_b * k;
-    const double cos_next = 2.0 * c_t * cos_n - cos_n1;
-    cos_n1 = cos_n;
-    cos_n = cos_next;
-    const double sw_next = 2.0 * c_w * sw_n - sw_n1;
-    sw_n1 = sw_n;
-    sw_n = sw_next;
-    const double sa_next = 2.0 * c_a * sa_n - sa_n1;
-    sa_n1 = sa_n;
-    sa_n = sa_next;
-    const double sb_next = 2.0 * c_b * sb_n - sb_n1;
-    sb_n1 = sb_n;
-    sb_n = sb_next;
+    harmonic_step(c_t, cos_n1, cos_n);
+    harmonic_step(c_w, sw_n1, sw_n);
+    harmonic_step(c_a, sa_n1, sa_n);
+    harmonic_step(c_b, sb_n1, sb_n);
   }
   // Not clamped: the kept harmonics overshoot (Gibbs) where the dropped ones would have
   // cancelled; the image-space PSF that follows removes the overshoot with them. Clamping here

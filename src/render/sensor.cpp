@@ -130,22 +130,14 @@ std::uint32_t SensorChain::encode(std::span<const float> planes, int channels, d
     for (int x = 0; x < width_; ++x) {
       for (int c = 0; c < channels; ++c) {
         const float v = planes[static_cast<std::size_t>(c) * n + row + static_cast<std::size_t>(x)];
-        // ADC: round to the nearest of 4096 levels, clip at full scale (counted).
-        float level_f = v * scale + 0.5f;
-        level_f = level_f > 0.0f ? level_f : 0.0f;
-        const bool clip = level_f >= static_cast<float>(kAdcLevels);
-        clipped += clip ? 1u : 0u;
-        const int level = clip ? kAdcLevels - 1 : static_cast<int>(level_f);
+        const int level = adc_level(v, scale, clipped);
         const std::size_t k = static_cast<std::size_t>(x) * static_cast<std::size_t>(channels) +
                               static_cast<std::size_t>(c);
         float dn = enc[level];
         if (noise) {
           dn += sigma[level] * nz[k];
         }
-        // Round half up and clamp to 0..255 (the +256 keeps the truncation a floor).
-        int q = static_cast<int>(dn + 256.5f) - 256;
-        q = q < 0 ? 0 : (q > 255 ? 255 : q);
-        codes[k] = static_cast<std::uint8_t>(q);
+        codes[k] = code_of_dn(dn);
       }
     }
     if (channels == 1) {
@@ -153,16 +145,7 @@ std::uint32_t SensorChain::encode(std::span<const float> planes, int channels, d
     } else if (format == PixelFormat::kRgb24) {
       std::copy(codes, codes + row_values, out.begin() + static_cast<std::ptrdiff_t>(row * 3));
     } else if (format == PixelFormat::kYuyv) {
-      std::uint8_t* o = out.data() + row * 2;
-      for (int x = 0; x + 1 < width_; x += 2) {
-        const std::uint8_t* p = &codes[static_cast<std::size_t>(x) * 3];
-        const int r2 = p[0] + p[3], g2 = p[1] + p[4], b2 = p[2] + p[5];
-        o[0] = bt601_y(p[0], p[1], p[2]);
-        o[1] = bt601_u_pair(r2, g2, b2);
-        o[2] = bt601_y(p[3], p[4], p[5]);
-        o[3] = bt601_v_pair(r2, g2, b2);
-        o += 4;
-      }
+      yuyv_from_rgb(codes, width_, out.data() + row * 2);
     }
   }
   return clipped;

@@ -45,6 +45,16 @@ class SensorChain {
   const float* dn_of_level() const noexcept { return enc_.data(); }
   const float* sigma_of_level() const noexcept { return sigma_.data(); }
 
+  // The ADC: a linear value × scale (gain × (kAdcLevels − 1)) rounded to the nearest level and
+  // clipped at full scale; a clipped value adds one to `clipped`.
+  static int adc_level(float v, float scale, std::uint32_t& clipped) noexcept {
+    float level_f = v * scale + 0.5f;
+    level_f = level_f > 0.0f ? level_f : 0.0f;
+    const bool clip = level_f >= static_cast<float>(kAdcLevels);
+    clipped += clip ? 1u : 0u;
+    return clip ? kAdcLevels - 1 : static_cast<int>(level_f);
+  }
+
  private:
   SensorModel sensor_;
   int width_, height_;
@@ -67,6 +77,27 @@ inline std::uint8_t bt601_u_pair(int r2, int g2, int b2) noexcept {  // sums of 
 }
 inline std::uint8_t bt601_v_pair(int r2, int g2, int b2) noexcept {
   return static_cast<std::uint8_t>(((112 * r2 - 94 * g2 - 18 * b2 + 256) >> 9) + 128);
+}
+
+// An 8-bit code: DN rounded half up and clamped to 0..255 (the +256 keeps the truncation a
+// floor). Reentrant.
+inline std::uint8_t code_of_dn(float dn) noexcept {
+  int q = static_cast<int>(dn + 256.5f) - 256;
+  q = q < 0 ? 0 : (q > 255 ? 255 : q);
+  return static_cast<std::uint8_t>(q);
+}
+
+// A row of `width` (even) RGB24 pixels as YUYV: Y per pixel, U and V from each pair's sums.
+inline void yuyv_from_rgb(const std::uint8_t* rgb, int width, std::uint8_t* out) noexcept {
+  for (int x = 0; x + 1 < width; x += 2) {
+    const std::uint8_t* p = &rgb[static_cast<std::size_t>(x) * 3];
+    const int r2 = p[0] + p[3], g2 = p[1] + p[4], b2 = p[2] + p[5];
+    out[0] = bt601_y(p[0], p[1], p[2]);
+    out[1] = bt601_u_pair(r2, g2, b2);
+    out[2] = bt601_y(p[3], p[4], p[5]);
+    out[3] = bt601_v_pair(r2, g2, b2);
+    out += 4;
+  }
 }
 
 }  // namespace deckhand::render
