@@ -157,10 +157,7 @@ inline NestedMoireShader nested_moire_shader(const MoireShader& outer,
   MoireShader& s = n.inner;
   s = outer;
   s.g = n.f.geometry(outer.g);
-  s.half = 0.5 * m.board_size_m;
-  s.n2 = m.refractive_index * m.refractive_index;
-  s.n2m1 = s.n2 - 1.0;
-  s.gap = m.gap_m;
+  set_moire_cell(m, s);
   for (std::size_t i = 0; i < 5; ++i) {
     const MoireLight& l = m.lights[i];
     s.lights[i] = {l.position_m.x(),
@@ -173,7 +170,6 @@ inline NestedMoireShader nested_moire_shader(const MoireShader& outer,
                    0.0,
                    1.0f};
   }
-  set_moire_windows(m, s);
   s.occluders = {};  // the outer's classify handles them first
   s.light_rgb = light_rgb_for(m.light_colour);
   return n;

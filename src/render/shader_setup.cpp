@@ -44,10 +44,7 @@ MoireShader moire_shader_of(const MoireTarget& m, const MoireSceneOptions& o,
                             const TextureTile& texture) {
   MoireShader s;
   s.g = g;
-  s.half = 0.5 * m.board_size_m;
-  s.n2 = m.refractive_index * m.refractive_index;
-  s.n2m1 = s.n2 - 1.0;
-  s.gap = m.gap_m;
+  set_moire_cell(m, s);
   for (std::size_t i = 0; i < 5; ++i) {
     const MoireLight& l = m.lights[i];
     const LightAppearance& a = o.lights[i];
@@ -63,7 +60,6 @@ MoireShader moire_shader_of(const MoireTarget& m, const MoireSceneOptions& o,
     L.uy = off > 0 ? a.hotspot_offset_m.y() / off : 0.0;
     L.scale = static_cast<float>(a.brightness / (off > 0 ? tilts.mean(i) : 1.0));
   }
-  set_moire_windows(m, s);
   s.texture = &texture;
   s.backlight = kBacklight * o.backlight_gain;
   return s;

@@ -19,8 +19,13 @@ namespace deckhand::render {
 // R_TC row-major and p_TC of a camera pose in the target frame.
 FrameGeometry frame_geometry(const Pose& target_from_camera) noexcept;
 
-// The target's windows (the first four) into s.windows and s.window_count.
-inline void set_moire_windows(const MoireTarget& m, MoireShader& s) noexcept {
+// The cell of a moiré target: the board's half size, the refraction between the rulings (n²,
+// n² − 1, the gap) and the windows (the first four) into s.
+inline void set_moire_cell(const MoireTarget& m, MoireShader& s) noexcept {
+  s.half = 0.5 * m.board_size_m;
+  s.n2 = m.refractive_index * m.refractive_index;
+  s.n2m1 = s.n2 - 1.0;
+  s.gap = m.gap_m;
   s.window_count = 0;
   for (const MoireWindow& w : m.windows) {
     if (s.window_count == 4) {
@@ -51,8 +56,8 @@ class LightTilts {
   bool valid_ = false;
 };
 
-// MT-1's shader: board, refraction, lights (position, size, hotspot, brightness; the default
-// colour), windows, texture and backlight. Left at their defaults: occluders, the backlight's
+// MT-1's shader: its cell (set_moire_cell), lights (position, size, hotspot, brightness; the
+// default colour), texture and backlight. Left at their defaults: occluders, the backlight's
 // gradient, the optics and the lights' colour. `tilts`: updated for o (LightTilts::update).
 MoireShader moire_shader_of(const MoireTarget& m, const MoireSceneOptions& o,
                             const LightTilts& tilts, const FrameGeometry& g,
