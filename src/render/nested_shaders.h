@@ -18,6 +18,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "render/shader_setup.h"
 #include "render/shaders.h"
 #include "targets/target_file.h"
 
@@ -156,10 +157,7 @@ inline NestedMoireShader nested_moire_shader(const MoireShader& outer,
   MoireShader& s = n.inner;
   s = outer;
   s.g = n.f.geometry(outer.g);
-  s.half = 0.5 * m.board_size_m;
-  s.n2 = m.refractive_index * m.refractive_index;
-  s.n2m1 = s.n2 - 1.0;
-  s.gap = m.gap_m;
+  set_moire_cell(m, s);
   for (std::size_t i = 0; i < 5; ++i) {
     const MoireLight& l = m.lights[i];
     s.lights[i] = {l.position_m.x(),
@@ -171,20 +169,6 @@ inline NestedMoireShader nested_moire_shader(const MoireShader& outer,
                    0.0,
                    0.0,
                    1.0f};
-  }
-  s.window_count = 0;
-  for (const MoireWindow& w : m.windows) {
-    if (s.window_count == 4) {
-      break;
-    }
-    s.windows[static_cast<std::size_t>(s.window_count++)] = {w.min_m.x(),
-                                                             w.max_m.x(),
-                                                             w.min_m.y(),
-                                                             w.max_m.y(),
-                                                             w.axis == MoireAxis::kX ? 0 : 1,
-                                                             1.0 / w.wavelength_m,
-                                                             w.start_m,
-                                                             w.misalignment_m};
   }
   s.occluders = {};  // the outer's classify handles them first
   s.light_rgb = light_rgb_for(m.light_colour);
