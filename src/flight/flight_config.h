@@ -38,6 +38,7 @@ struct FlightConfig {
   double climb_speed_m_s = 0.3;
   double climb_height_m = 0.5;  // above the height where the target was lost
   double failsafe_max_s = 8.0;  // FAILSAFE → STANDBY (pilot) after this long
+  double land_max_s = 30.0;     // LAND → STANDBY (pilot) when no touchdown ends it this long
   // No IMU sample this long while engaged → STANDBY (pilot); engaging is refused meanwhile.
   double imu_lost_after_s = 0.25;
 };
@@ -79,6 +80,7 @@ inline FlightConfig read_flight_config(TableReader& t) {
   c.climb_speed_m_s = t.number_or("climb_speed_m_s", c.climb_speed_m_s, 0.01, 5.0);
   c.climb_height_m = t.number_or("climb_height_m", c.climb_height_m, 0.0, 10.0);
   c.failsafe_max_s = t.number_or("failsafe_max_s", c.failsafe_max_s, 0.1, 600.0);
+  c.land_max_s = t.number_or("land_max_s", c.land_max_s, 1.0, 600.0);
   c.imu_lost_after_s = t.number_or("imu_lost_after_s", c.imu_lost_after_s, 0.01, 5.0);
   t.finish();
   return c;

@@ -44,6 +44,9 @@ constexpr Transition kTransitions[] = {
     {M::kDescend, E::kDeckTakeover, M::kLand,
      "marker lost near the deck: landing on the range camera's deck plane"},
     {M::kLand, E::kTouchdown, M::kDisarmed, "touchdown"},
+    // A final descent that does not end is flown on an estimate that no longer knows where the
+    // deck is (blind, on a deck that moves): bounded, then the pilot has it.
+    {M::kLand, E::kLandTimeout, M::kStandby, "land time over: pilot has control"},
     {M::kTargetLost, E::kTargetLocked, M::kHover, "target reacquired"},
     {M::kTargetLost, E::kCoastTimeoutHold, M::kFailsafe, "coast time over: failsafe"},
     {M::kTargetLost, E::kCoastTimeoutPilot, M::kStandby, "coast time over: pilot has control"},
@@ -70,6 +73,7 @@ constexpr E kPriority[] = {
     E::kArmRequest,     E::kEngageRequest,   E::kTouchdown,         E::kDeckTakeover,
     E::kTargetLost,     E::kTargetLocked,    E::kCoastTimeoutHold,  E::kCoastTimeoutPilot,
     E::kAcquireTimeout, E::kFailsafeTimeout, E::kLandHeightReached, E::kLandRequest,
+    E::kLandTimeout,
 };
 static_assert(std::size(kPriority) == kFlightEventCount);
 
@@ -116,6 +120,7 @@ const char* to_string(FlightEvent e) noexcept {
     case E::kTouchdown: return "touchdown";
     case E::kDeckTakeover: return "deck_takeover";
     case E::kImuLost: return "imu_lost";
+    case E::kLandTimeout: return "land_timeout";
   }
   return "?";
 }
@@ -209,6 +214,8 @@ std::uint32_t FlightModeMachine::derive(const FlightInputs& in, const est::NavSt
     ev |= bit(E::kAcquireTimeout);
   if (in_mode_s >= config_.failsafe_max_s)
     ev |= bit(E::kFailsafeTimeout);
+  if (in_mode_s >= config_.land_max_s)
+    ev |= bit(E::kLandTimeout);
   if (in.land_request)
     ev |= bit(E::kLandRequest);
   if (nav.valid() && -nav.p_TB(2) <= config_.land_height_m)

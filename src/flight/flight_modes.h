@@ -53,8 +53,9 @@ enum class FlightEvent : std::uint8_t {
   kTouchdown,
   kDeckTakeover,  // vision lost close to the deck while the range camera's plane is fresh
   kImuLost,       // no IMU sample for imu_lost_after_s: no attitude, no rates, no prediction
+  kLandTimeout,   // LAND for land_max_s without touching down: the pilot gets it back
 };
-inline constexpr int kFlightEventCount = 16;
+inline constexpr int kFlightEventCount = 17;
 
 const char* to_string(FlightMode m) noexcept;
 const char* to_string(FlightEvent e) noexcept;

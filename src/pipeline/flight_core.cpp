@@ -10,6 +10,9 @@ using flight::FlightMode;
 namespace {
 constexpr double kPressBelowDeckM = 0.3;  // how far below the estimated deck LAND keeps going
 constexpr double kDescendPastLandHeightM = 0.03;
+// LAND's set-point leads the vehicle down by at most this long at land speed (or this far).
+constexpr double kLandLeadS = 1.0;
+constexpr double kLandLeadMinM = 0.15;
 }  // namespace
 
 FlightCore::FlightCore(const DaemonConfig& config, LogChannel* log)
@@ -101,6 +104,13 @@ control::Setpoint FlightCore::setpoint_for(FlightMode mode, std::int64_t now_ns)
         // set-point that stops at the estimated surface would hover on a wrong estimate instead
         // of pressing on (which is what the land detector recognises).
         descent_z_m_ = std::min(descent_z_m_ + f.land_speed_m_s * dt, kPressBelowDeckM);
+        // ... but, while the height is measured, never far below the vehicle: where it did not
+        // follow (a deck that heaved away under a blind descent), a set-point left a metre
+        // below would drive it down hard the moment the marker is seen again.
+        if (height_measured(state_.nav())) {
+          const double lead_m = std::max(kLandLeadMinM, f.land_speed_m_s * kLandLeadS);
+          descent_z_m_ = std::min(descent_z_m_, state_.nav().p_TB.z() + lead_m);
+        }
         sp.vz_m_s = f.land_speed_m_s;
       }
       break;
@@ -129,9 +139,15 @@ bool FlightCore::lull_ahead(std::int64_t now_ns, double height_m) const noexcept
   return deck_.predicted_max_tilt_rad(now_ns, descent_s) <= deck_config_.touchdown_max_tilt_rad;
 }
 
+bool FlightCore::height_measured(const est::NavState& nav) const noexcept {
+  return nav.status == est::NavStatus::kTracking ||
+         nav.since_deck_s() <= flight_config_.touchdown_time_s;
+}
+
 // The land detector: LAND ends when the vehicle has been still for touchdown_time_s, either
-// where the estimate puts the deck or — the estimate having coasted through the blind last
-// decimetres, on a deck that heaves — pressing on something the set-point says is further down.
+// where a measured estimate (vision or the deck plane) puts the deck or — the estimate having
+// coasted through the blind last decimetres, on a deck that heaves — pressing on something the
+// set-point says is further down.
 bool FlightCore::touched_down(const est::NavState& nav, std::int64_t now_ns) noexcept {
   const FlightConfig& f = flight_config_;
   if (modes_.mode() != FlightMode::kLand || !final_descent_ || !nav.valid()) {
@@ -139,7 +155,10 @@ bool FlightCore::touched_down(const est::NavState& nav, std::int64_t now_ns) noe
     return false;
   }
   const bool still = std::abs(nav.v_T.z()) <= f.touchdown_speed_m_s;
-  const bool low = -nav.p_TB.z() <= f.touchdown_height_m;
+  // Low where a measured height says so: a coasting estimate may put the deck where it is not
+  // (a heaving deck moves under an IMU-only estimate: the vehicle was disarmed 16 cm above one
+  // and fell), and then only contact counts.
+  const bool low = height_measured(nav) && -nav.p_TB.z() <= f.touchdown_height_m;
   // Pressing: the height loop this far under hover collective cannot hold a flying vehicle up,
   // even in ground effect, so one that is not going down is resting on something. Only
   // descent counts against it — a coasting estimate that drifts up while the thrust is that
@@ -185,6 +204,12 @@ CoreCommand FlightCore::step(std::int64_t now_ns, const flight::PilotFrame* pilo
       final_descent_ = false;
     }
     last_sticks_ = controller_.step(nav, setpoint_for(out.mode, now_ns));
+    if (out.mode == FlightMode::kLand && !height_measured(nav)) {
+      // No blind climb: an IMU-only estimate that has drifted below the deck asks the height
+      // loop for a climb the vehicle does not need (a campaign run flew away at full collective
+      // from a heaving deck). The last of the descent is held at most at hover collective.
+      last_sticks_.collective = std::min(last_sticks_.collective, hover_collective_);
+    }
     out.valid = true;
     out.sticks =
         Sticks{last_sticks_.collective, last_sticks_.roll, last_sticks_.pitch, last_sticks_.yaw};

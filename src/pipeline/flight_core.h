@@ -76,6 +76,9 @@ class FlightCore {
 
   bool lull_ahead(std::int64_t now_ns, double height_m) const noexcept;
   bool touched_down(const est::NavState& nav, std::int64_t now_ns) noexcept;
+  // The height comes from a measurement (vision within the EKF's coasting time, or the deck
+  // plane within touchdown_time_s), not from the IMU alone.
+  bool height_measured(const est::NavState& nav) const noexcept;
 
   FlightConfig flight_config_;
   DeckMotionConfig deck_config_;

@@ -38,6 +38,7 @@ const std::map<std::pair<M, E>, M>& expected() {
     m[{M::kDescend, E::kLandHeightReached}] = M::kLand;
     m[{M::kDescend, E::kDeckTakeover}] = M::kLand;
     m[{M::kLand, E::kTouchdown}] = M::kDisarmed;
+    m[{M::kLand, E::kLandTimeout}] = M::kStandby;
     m[{M::kTargetLost, E::kTargetLocked}] = M::kHover;
     m[{M::kTargetLost, E::kCoastTimeoutHold}] = M::kFailsafe;
     m[{M::kTargetLost, E::kCoastTimeoutPilot}] = M::kStandby;
