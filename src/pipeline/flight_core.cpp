@@ -11,7 +11,7 @@ namespace {
 constexpr double kPressBelowDeckM = 0.3;  // how far below the estimated deck LAND keeps going
 constexpr double kDescendPastLandHeightM = 0.03;
 // LAND's set-point leads the vehicle down by at most this long at land speed (or this far).
-constexpr double kLandLeadS = 1.0;
+constexpr double kLandLeadS = 1.5;
 constexpr double kLandLeadMinM = 0.15;
 }  // namespace
 
@@ -107,10 +107,12 @@ control::Setpoint FlightCore::setpoint_for(FlightMode mode, std::int64_t now_ns)
         // ... but, while the height is measured, never far below the vehicle: where it did not
         // follow (a deck that heaved away under a blind descent), a set-point left a metre
         // below would drive it down hard the moment the marker is seen again.
-        if (height_measured(state_.nav())) {
-          const double lead_m = std::max(kLandLeadMinM, f.land_speed_m_s * kLandLeadS);
-          descent_z_m_ = std::min(descent_z_m_, state_.nav().p_TB.z() + lead_m);
-        }
+        // Blind (the estimate coasting on the IMU), the set-point rides that lead below the
+        // estimate: a steady descent at land speed whatever the estimate's drift, down to the
+        // contact the land detector recognises.
+        const double lead_m = std::max(kLandLeadMinM, f.land_speed_m_s * kLandLeadS);
+        const double led_z = state_.nav().p_TB.z() + lead_m;
+        descent_z_m_ = height_measured(state_.nav()) ? std::min(descent_z_m_, led_z) : led_z;
         sp.vz_m_s = f.land_speed_m_s;
       }
       break;

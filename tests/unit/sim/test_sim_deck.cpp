@@ -5,8 +5,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 
+#include "sim/campaign.h"
 #include "sim/scenario_file.h"
 #include "sim/sim_loop.h"
 #include "sim/sim_metrics.h"
@@ -115,6 +117,44 @@ TEST(MovingDeck, LandsInAPredictedLull) {
   EXPECT_GT(disarmed_at, r.touchdown_t_s);
   EXPECT_LT(disarmed_at, r.touchdown_t_s + 1.0);
   EXPECT_EQ(r.counters.touchdowns, 1u) << "no bounce, no second touchdown";
+}
+
+// campaign-deck's runs 4 and 8 (seed 1): H-1 leaves the view at 0.39 m and the deck heaves
+// 0.2 m under the blind last decimetres. Before the land detector asked for a measured height
+// and LAND's set-point rode a fixed lead below the estimate, run 4 was disarmed 16 cm above the
+// deck and fell (1.8 m/s), and then flew away at full collective on an estimate that had
+// drifted below the deck; run 8 climbed to 5 m in LAND. Now: no touchdown faster than the
+// crash limit, no disarm in the air, no climb in LAND.
+TEST(MovingDeck, BlindLastDecimetresNeitherDropNorClimb) {
+  const Scenario sc = load_scenario_file(kDeckScenarios + "campaign-deck.toml");
+  for (const int run : {4, 8}) {
+    SimSettings s = run_settings(sc, 1, run, 0.0);
+    s.duration_s = 60.0;
+    const SimResult r = run_sim(s);
+    double max_height_in_land = 0.0, disarmed_height = -1.0;
+    bool in_land = false;
+    for (const SimRecord& q : r.records) {
+      in_land = in_land || q.mode == FlightMode::kLand;
+      if (in_land && q.mode == FlightMode::kLand) {
+        max_height_in_land = std::max(max_height_in_land, -q.p_level.z());
+      }
+      if (in_land && disarmed_height < 0.0 && q.mode == FlightMode::kDisarmed) {
+        disarmed_height = -q.p_level.z();
+      }
+    }
+    std::printf(
+        "campaign-deck run %d: touchdown %.2f m/s at %.1f s, highest in LAND %.2f m, "
+        "disarmed at %.3f m\n",
+        run, r.touchdown_speed_m_s, r.touchdown_t_s, max_height_in_land, disarmed_height);
+    ASSERT_TRUE(in_land) << "run " << run;
+    EXPECT_LT(max_height_in_land, s.daemon.flight.land_height_m + 0.1) << "run " << run;
+    if (r.touchdown_t_s >= 0.0) {
+      EXPECT_LT(r.touchdown_speed_m_s, 1.0) << "run " << run << ": a crash";
+    }
+    if (disarmed_height >= 0.0) {
+      EXPECT_LT(disarmed_height, 0.05) << "run " << run << ": disarmed in the air";
+    }
+  }
 }
 
 }  // namespace
