@@ -1,8 +1,9 @@
 #pragma once
 // The closed-loop simulator's camera path (issue 20): frames of the reference targets (and of
-// H-1N, whose inner H is ink on the outer's paint) as the full renderer (renderer.h) makes them, an order of magnitude cheaper, so that hundreds of
-// simulated landings fit in minutes. Replay, the vision tests and the benchmarks keep the full
-// renderer; docs/render.md ("The loop renderer") says what differs and what it was tested on.
+// H-1N, whose inner H is ink on the outer's paint) as the full renderer (renderer.h) makes them, an
+// order of magnitude cheaper, so that hundreds of simulated landings fit in minutes. Replay, the
+// vision tests and the benchmarks keep the full renderer; docs/render.md ("The loop renderer") says
+// what differs and what it was tested on.
 //
 // What it does instead of supersampling, a PSF pass and a per-pixel noise generator:
 //   - The image is cut into 16×16 tiles; each tile's corners are intersected with the target
