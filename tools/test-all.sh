@@ -51,14 +51,23 @@ format_check() {
 # test but slow/system (and only the programs those run: no tools, benchmarks or slow-only test
 # programs). tsan: the programs with threads (rings, mailboxes, pool, logger, daemon, recorder,
 # drivers' threads). aarch64: the armhf/i686 set below plus the daemon, recorder, links codecs,
-# MAVLink transports, control and flight suites. armhf and i686-atom: the deckhand binary, the
+# MAVLink transports, control and flight suites. i686-atom: the deckhand binary, the
 # architecture-sensitive suites (maths, renderer, moiré, H marker, nested targets' golden
 # frames, ToF deck plane, replay golden digests, the bundled sample's byte-identical CSV, static
-# linkage) — the whole suite of each is one DECKHAND_FULL=1 away.
+# linkage); armhf the part of those listed at armhf_tests — the whole suite of each is one
+# DECKHAND_FULL=1 away.
 tsan_tests=(test_core test_daemon test_daemon_pipeline test_daemon_cli test_recorder test_drv_ppm
             test_imu_driver test_serial test_camera test_dronecan test_companion test_mavlink_link)
 cross_tests=(test_core test_geometry test_render test_moire test_hmarker test_nested test_replay
              test_replay_render test_estimation test_rc test_tof)
+# armhf: the 32-bit ARM ABI on the golden digests (maths, moiré, H marker, replay, the bundled
+# sample's CSV); the renderer, nested targets, EKF and ToF run on aarch64 (ARM) and i686 (32-bit).
+armhf_tests=(test_core test_geometry test_moire test_hmarker test_replay test_rc)
+# Cases left out under qemu-user (20× slower there) that test no architecture-dependent number:
+# allocation hooks, file handling and frame-size plumbing of the renderer, the ToF accuracy
+# sweeps (the golden ToF frames stay). The release flavour runs them all.
+cross_gtest_filter='-Renderer.NoAllocationPerFrame:Renderer.FrameSizeFollowsTheCameraFormat:RenderJobFiles.*:TofAccuracy.*:IndependentDepth.*'
+
 cross_cli_tests=(replay_cli sample_replay deckhand_is_static deckhand_self_check deckhand_help
                  deckhand_check_config src_includes_no_drivers)
 aarch64_tests=("${cross_tests[@]}" test_daemon test_daemon_pipeline test_daemon_cli test_recorder
@@ -79,7 +88,8 @@ targets_of() {
     asan) needed_targets asan slow system ;;
     tsan) printf '%s\n' deckhand "${tsan_tests[@]}" ;;
     aarch64) printf '%s\n' deckhand "${aarch64_tests[@]}" ;;
-    armhf|i686-atom) printf '%s\n' deckhand "${cross_tests[@]}" ;;
+    armhf) printf '%s\n' deckhand "${armhf_tests[@]}" ;;
+    i686-atom) printf '%s\n' deckhand "${cross_tests[@]}" ;;
   esac
 }
 regex_of() { local IFS='|'; echo "^($*)\$"; }
@@ -121,11 +131,15 @@ test_preset() {
       else ctest --preset tsan -j "$jobs" -LE 'slow|system' -R "$(regex_of "${tsan_tests[@]}")"; fi ;;
     aarch64)  # under qemu-user
       if [ -n "${DECKHAND_FULL:-}" ]; then ctest --preset aarch64 -j "$jobs" -LE 'slow|system|host-only'
-      else ctest --preset aarch64 -j "$jobs" -LE 'slow|system|host-only' \
+      else GTEST_FILTER=$cross_gtest_filter ctest --preset aarch64 -j "$jobs" -LE 'slow|system|host-only' \
              -R "$(regex_of "${aarch64_tests[@]}" "${cross_cli_tests[@]}")"; fi ;;
-    *)
+    armhf)
       if [ -n "${DECKHAND_FULL:-}" ]; then ctest --preset "$p" -j "$jobs" -LE 'slow|system|host-only'
       else ctest --preset "$p" -j "$jobs" -LE 'slow|system|host-only' \
+             -R "$(regex_of "${armhf_tests[@]}" "${cross_cli_tests[@]}")"; fi ;;
+    *)
+      if [ -n "${DECKHAND_FULL:-}" ]; then ctest --preset "$p" -j "$jobs" -LE 'slow|system|host-only'
+      else GTEST_FILTER=$cross_gtest_filter ctest --preset "$p" -j "$jobs" -LE 'slow|system|host-only' \
              -R "$(regex_of "${cross_tests[@]}" "${cross_cli_tests[@]}")"; fi ;;
   esac
 }
