@@ -1,6 +1,8 @@
 // deckhand sim --scenario FILE [--out FILE] [--duration S] [--metrics-from S] [--plot DIR]
 // deckhand sim --scenario FILE --runs N [--jobs J] [--seed S] [--summary-json OUT]
 //              [--csv-dir DIR] [--plot DIR]       (a campaign: cmd_sim_campaign.cpp)
+// deckhand sim --scenario FILE --run K [--seed S] [--out FILE] [--plot DIR]
+//              (run K of that campaign alone: its draws, its flight, its CSV and plots)
 //
 // The closed loop (issue 9, docs/simulation.md): the daemon's flight core flies the simulated
 // quadrotor through the simulated trainer path, seeing the renderer's frames through the real
@@ -19,6 +21,7 @@
 #include "cli/sim_campaign.h"
 #include "core/number_text.h"
 #include "replay/plot.h"
+#include "sim/campaign.h"
 #include "sim/scenario_file.h"
 #include "sim/sim_metrics.h"
 
@@ -32,6 +35,7 @@ struct SimOptions {
   // A campaign (--runs): cmd_sim_campaign.cpp.
   int runs = 0;
   int jobs = 1;
+  std::optional<int> run;  // --run K: one run of the campaign
   std::optional<std::uint64_t> seed;
   std::string summary_json, csv_dir;
 };
@@ -45,6 +49,12 @@ int sim_check_campaign_options(const SimOptions& o) {
   if (o.runs == 0 && needs_runs != nullptr) {
     std::fprintf(stderr, "deckhand sim: %s needs --runs N (a campaign of N landings)\n",
                  needs_runs);
+    return kExitBadInput;
+  }
+  if (o.runs > 0 && o.run) {
+    std::fprintf(stderr,
+                 "deckhand sim: --run K flies one run of a campaign; give it without --runs "
+                 "(the same --seed flies the same run)\n");
     return kExitBadInput;
   }
   if (o.runs > 0 && !o.csv.empty()) {
@@ -110,11 +120,22 @@ int run_sim_command(const SimOptions& o) {
   if (o.seed) {
     sc.settings.seed = *o.seed;
   }
+  const std::uint64_t campaign_seed = sc.settings.seed;
+  if (o.run) {
+    // What the campaign flies as run K (its dispersion draws, ended shortly after landing);
+    // the campaign's seed is --seed, else the scenario's.
+    sc.settings = sim::run_settings(sc, sc.settings.seed, *o.run, o.duration_s);
+  }
   const sim::SimResult r = sim::run_sim(sc.settings);
   const sim::SimMetrics m =
       sim::compute_metrics(r, sc.metrics_from_s, sc.settings.daemon.flight.hover_height_m);
   std::printf("scenario               %s (%.1f s simulated)\n", sc.name.c_str(),
               sc.settings.duration_s);
+  if (o.run) {
+    std::printf("campaign run           %d of seed %llu (run seed %llu)\n", *o.run,
+                static_cast<unsigned long long>(campaign_seed),
+                static_cast<unsigned long long>(sim::run_seed(campaign_seed, *o.run)));
+  }
   std::fputs(sim::format_metrics(m, r, &sc.goals).c_str(), stdout);
   // The script reads the CSV, so --plot alone still writes one, beside the plots.
   std::string csv = o.csv;
@@ -168,6 +189,10 @@ const CommandRegistration sim_registration{
                       "Fly a campaign of N landings, each with the scenario's [dispersion] "
                       "drawn from the seed and the run's index")
           ->check(count_range(1, 100000));
+      sub->add_option("--run", o->run,
+                      "Fly run K of the campaign alone (the run index of runs.csv; same --seed): "
+                      "its dispersion draws, with --out and --plot")
+          ->check(count_range(0, 99999));
       sub->add_option("--jobs", o->jobs, "Campaign: fly J runs at a time (threads; default 1)")
           ->check(count_range(1, 256));
       sub->add_option("--seed", o->seed,

@@ -3,7 +3,8 @@
 # block, which is the machine's), runs.csv and every run's per-cycle CSV byte-identical between
 # the two; the JSON has the issue's fields. Bad combinations → exit 2 and one line, before any
 # run: --runs 0, --jobs without --runs, --csv with --runs, --summary-json into a missing
-# directory.
+# directory, --run with --runs. `--run 2 --seed 3 --out FILE` flies run 2 of that campaign alone:
+# its CSV is byte-identical to the campaign's run-0002.csv.
 # Arguments: -DDECKHAND=binary -DEMULATOR (may be empty) -DDIR=work dir -DSRC=source tree
 file(REMOVE_RECURSE ${DIR})
 file(MAKE_DIRECTORY ${DIR})
@@ -58,10 +59,24 @@ if(NOT n EQUAL want)
   message(FATAL_ERROR "runs.csv has ${n} lines, expected ${want}")
 endif()
 
+# One run of the campaign alone (a failed run re-flown with --out / --plot).
+execute_process(COMMAND ${EMULATOR} ${DECKHAND} sim --scenario ${scenario} --seed 3 --run 2
+                        --out ${DIR}/run2.csv
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT rc EQUAL 0 OR NOT out MATCHES "campaign run +2 of seed 3 \\(run seed [0-9]+\\)")
+  message(FATAL_ERROR "--run 2: exit ${rc}:\n${out}${err}")
+endif()
+file(SHA256 ${DIR}/run2.csv h_alone)
+file(SHA256 ${DIR}/csv1/run-0002.csv h_campaign)
+if(NOT h_alone STREQUAL h_campaign)
+  message(FATAL_ERROR "--run 2 flew a different flight from the campaign's run-0002.csv")
+endif()
+
 # Refused before any work, one line each.
 foreach(case "--runs 0|--runs" "--jobs 2|--jobs needs --runs"
              "--runs 2 --out ${DIR}/x.csv|--csv-dir"
-             "--runs 2 --summary-json ${DIR}/no_such_dir/s.json|--summary-json: .*no_such_dir")
+             "--runs 2 --summary-json ${DIR}/no_such_dir/s.json|--summary-json: .*no_such_dir"
+             "--runs 2 --run 1|--run K flies one run")
   string(REPLACE "|" ";" parts "${case}")
   list(GET parts 0 args)
   list(GET parts 1 want)
