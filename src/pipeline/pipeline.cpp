@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cstdio>
+#include <cstdlib>
 #include <ctime>
 #include <optional>
 #include <span>
@@ -63,10 +64,12 @@ std::string format_report(const PipelineReport& r) {
                 static_cast<unsigned long long>(r.poses_dropped));
   out += line;
   std::snprintf(line, sizeof line,
-                "vision: cross_check_resolved=%llu cross_check_failed=%llu history_dropped=%llu\n",
+                "vision: cross_check_resolved=%llu cross_check_failed=%llu history_dropped=%llu "
+                "attitude_hints=%llu\n",
                 static_cast<unsigned long long>(r.integrity.cross_check_resolved),
                 static_cast<unsigned long long>(r.integrity.cross_check_failed),
-                static_cast<unsigned long long>(r.integrity.history_dropped));
+                static_cast<unsigned long long>(r.integrity.history_dropped),
+                static_cast<unsigned long long>(r.attitude_hints));
   out += line;
   std::snprintf(line, sizeof line,
                 "imu: samples=%llu dropped=%llu accepted=%llu rejected=%llu gaps=%llu\n",
@@ -374,6 +377,7 @@ void Pipeline::capture_main() noexcept {
 void Pipeline::vision_main() noexcept {
   std::optional<AllocationScope> scope;
   ThreadFigures& fig = report_.vision;
+  const bool wants_hint = pose_estimator_->wants_attitude_hint();
   while (!stop_frontend_.load(std::memory_order_acquire)) {
     FrameRef frame;
     if (!frame_handoff_.take(frame)) {
@@ -382,6 +386,24 @@ void Pipeline::vision_main() noexcept {
       const FrameInfo& info = frame.info();
       const std::int64_t t_capture = info.t_capture_ns;
       PoseMessage& msg = vision_scratch();
+      if (wants_hint) {
+        (void)attitude_box_.refresh();
+        const ImuAttitudes& a = attitude_box_.latest();
+        int best = -1;
+        std::int64_t best_dt = 0;
+        for (int i = 0; i < a.count; ++i) {
+          const std::int64_t dt = std::abs(a.t_ns[static_cast<std::size_t>(i)] - t_capture);
+          if (best < 0 || dt < best_dt) {
+            best = i;
+            best_dt = dt;
+          }
+        }
+        if (best >= 0) {  // the estimator judges the sample's age against its own bound
+          pose_estimator_->set_attitude_hint(a.attitude[static_cast<std::size_t>(best)],
+                                             a.t_ns[static_cast<std::size_t>(best)]);
+          ++report_.attitude_hints;
+        }
+      }
       msg.measurement = pose_estimator_->process(frame.view(), info.sequence, t_capture);
       frame.reset();  // the buffer may go back to the camera now
       msg.t_pose_ns = monotonic_ns();
@@ -441,8 +463,26 @@ void Pipeline::forward_batches(Poll&& poll, Ring& ring, BatchCounters counters,
 }
 
 void Pipeline::imu_main() noexcept {
+  ImuAttitudes history;  // this thread's copy; each batch with an attitude publishes it
   forward_batches<est::ImuSample, ImuSource::kMaxBatch>(
-      [this](std::span<est::ImuSample> batch) { return imu_->poll(batch, kPollTimeoutMs); },
+      [this, &history](std::span<est::ImuSample> batch) {
+        const std::size_t n = imu_->poll(batch, kPollTimeoutMs);
+        bool any = false;
+        for (std::size_t i = 0; i < n; ++i) {
+          if (batch[i].has_attitude) {
+            const auto k = static_cast<std::size_t>(history.next);
+            history.t_ns[k] = batch[i].t_ns;
+            history.attitude[k] = batch[i].attitude;
+            history.next = (history.next + 1) % ImuAttitudes::kCount;
+            history.count = std::min(history.count + 1, ImuAttitudes::kCount);
+            any = true;
+          }
+        }
+        if (any) {
+          attitude_box_.publish(history);
+        }
+        return n;
+      },
       imu_ring_, {report_.imu, report_.imu_samples, report_.imu_dropped}, hb_imu_);
 }
 

@@ -4,7 +4,8 @@
 //
 //   dh-capture   FrameSource → FrameHandoff (the newest frame wins)
 //   dh-vision    PoseEstimator → SpscRing<PoseMessage,8>
-//   dh-imu       ImuSource → SpscRing<ImuSample,64>
+//   dh-imu       ImuSource → SpscRing<ImuSample,64>; the unit's own attitudes of the last
+//                80 ms → Mailbox<ImuAttitudes> → dh-vision (the estimator's attitude hint)
 //   dh-depth     (optional, set_depth) depth FrameSource → DeckTracker (region from the newest
 //                marker pose, Mailbox<MarkerFix> from dh-vision) → SpscRing<DeckPlaneSample,8>
 //   dh-can       (optional, set_range) RangeSource → SpscRing<RangeSample,16>; the daemon's
@@ -23,6 +24,7 @@
 //
 // Thread model: construct, start(), request_failsafe(), stop() and report() from one control
 // thread (main). The stage threads own everything else.
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <memory>
@@ -88,8 +90,9 @@ struct PipelineReport {
   std::uint64_t frames_dropped = 0;  // replaced by a newer one before vision took them
   std::uint64_t frames_processed = 0;
   std::uint64_t poses_ok = 0;
-  std::uint64_t poses_dropped = 0;  // vision ring full
-  IntegrityCounts integrity;        // the estimator's cross-check and history flags
+  std::uint64_t poses_dropped = 0;   // vision ring full
+  std::uint64_t attitude_hints = 0;  // frames handed the IMU's attitude at their capture
+  IntegrityCounts integrity;         // the estimator's cross-check and history flags
   std::uint64_t imu_samples = 0;
   std::uint64_t imu_dropped = 0;       // IMU ring full
   std::uint64_t depth_frames = 0;      // range-camera frames captured (set_depth)
@@ -218,6 +221,16 @@ class Pipeline {
     std::int64_t t_capture_ns = -1;  // -1: none yet
   };
   Mailbox<MarkerFix> marker_box_;
+  // dh-imu → dh-vision: the IMU unit's own attitudes (GX1 0x31, MIP Euler) of the last 80 ms at
+  // 200 Hz, for the attitude hint at a frame's capture time (PoseEstimator::set_attitude_hint).
+  struct ImuAttitudes {
+    static constexpr int kCount = 16;
+    std::array<std::int64_t, kCount> t_ns{};
+    std::array<EulerZyx, kCount> attitude{};
+    int count = 0;  // valid entries
+    int next = 0;   // where the next sample goes
+  };
+  Mailbox<ImuAttitudes> attitude_box_;
   SpscRing<est::DeckPlaneSample, 8> deck_ring_;
   SpscRing<est::RangeSample, 16> range_ring_;
   Mailbox<LinkHealth> health_box_;         // dh-estimator → dh-can

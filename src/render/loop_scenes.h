@@ -306,7 +306,11 @@ struct MoireScene {
       if (c <= 0.0) {
         continue;
       }
-      const Rgb v = s->light_at(i, x, y);
+      // The hotspot's tilt exists on the disc only: a blurred rim pixel outside it takes the
+      // rim's radiance (exp(κ·s) carried on past the rim made the bright side's halo brighter
+      // than the full renderer's blurred disc, 1.7× its centroid shift).
+      const double rim = d > l.r ? l.r / d : 1.0;
+      const Rgb v = s->light_at(i, l.cx + rim * qx, l.cy + rim * qy);
       inner.r += static_cast<float>(c) * v.r;
       inner.g += static_cast<float>(c) * v.g;
       inner.b += static_cast<float>(c) * v.b;

@@ -144,6 +144,7 @@ SimResult run_sim(const SimSettings& s) {
   device.mip_gyro_range_rad_s = s.mip_gyro_range_rad_s;
   ImuWire wire(device, s.imu_rate_hz);
   TimedQueue<est::ImuSample, 8> imu_in_flight;
+  est::ImuSample newest_attitude;  // the newest delivered sample with the unit's own attitude
   DeckMotion deck(s.deck);
   SimCamera renderer(s);
   out.full_renderer = renderer.full();
@@ -202,6 +203,9 @@ SimResult run_sim(const SimSettings& s) {
       }
     }
     while (const est::ImuSample* sample = imu_in_flight.due(now)) {
+      if (sample->has_attitude) {
+        newest_attitude = *sample;  // the daemon's dh-imu → dh-vision attitude hint
+      }
       core.add_imu(*sample);
       imu_in_flight.pop();
       ++out.counters.imu_samples;
@@ -224,6 +228,9 @@ SimResult run_sim(const SimSettings& s) {
           std::fill(frame.begin(), frame.end(), std::uint8_t{0});  // a covered lens
         } else {
           renderer.render(req, frame);
+        }
+        if (newest_attitude.has_attitude && vision->wants_attitude_hint()) {
+          vision->set_attitude_hint(newest_attitude.attitude, newest_attitude.t_ns);
         }
         const VisionMeasurement m =
             vision->process(make_view(frame, format, width, height), frame_no, now);

@@ -85,9 +85,15 @@ class PoseEstimator {
   virtual std::span<const std::string_view> stage_names() const = 0;
   // Short name for messages ("moire", "h-marker").
   virtual std::string_view name() const = 0;
-  // Optional attitude aid (SPEC §4: the IMU heading resolves the H's 180° ambiguity). Called
-  // before process() when an IMU is present; estimators that don't use it ignore it.
+  // Optional attitude aid: the IMU unit's own attitude (roll/pitch gravity-referenced) at t_ns.
+  // The daemon and the simulator call it before process() with the IMU sample nearest the
+  // frame's capture, for estimators whose wants_attitude_hint() is true; the others ignore it.
   virtual void set_attitude_hint(const EulerZyx& /*imu_attitude*/, std::int64_t /*t_ns*/) {}
+  // True when the loop should hand this estimator the IMU's attitude. The moiré estimator's
+  // coarse wraps use it (MoireSettings::imu_tilt_sigma_rad); the H estimator's yaw and
+  // small-marker uses (SPEC §4) are unit-tested but not yet validated in closed loop on a
+  // moving deck (campaign-deck), so the loop does not feed them yet (docs/ekf.md).
+  virtual bool wants_attitude_hint() const { return false; }
 };
 
 // Short text for a status (CSV column `status`).

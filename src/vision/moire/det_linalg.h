@@ -73,4 +73,14 @@ inline EulerZyx det_euler_from_rotation(const Mat3& R) {
   return e;
 }
 
+// R of ZYX Tait–Bryan angles (SPEC §1: R = Rz(yaw)·Ry(pitch)·Rx(roll)), bit-identical everywhere.
+inline Mat3 det_rotation_from_euler(const EulerZyx& e) {
+  const SinCos r = det_sincos(e.roll_rad), p = det_sincos(e.pitch_rad), y = det_sincos(e.yaw_rad);
+  Mat3 R;
+  R << y.cos * p.cos, y.cos * p.sin * r.sin - y.sin * r.cos, y.cos * p.sin * r.cos + y.sin * r.sin,
+      y.sin * p.cos, y.sin * p.sin * r.sin + y.cos * r.cos, y.sin * p.sin * r.cos - y.cos * r.sin,
+      -p.sin, p.cos * r.sin, p.cos * r.cos;
+  return R;
+}
+
 }  // namespace deckhand::moire

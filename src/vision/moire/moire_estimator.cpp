@@ -67,6 +67,15 @@ struct MoireEstimator::State {
   CameraPoseCT last_camera;
   std::array<double, 2> last_principal_phase{kNaN, kNaN};
   std::int64_t last_t_ns = 0;
+  // The IMU's attitude (set_attitude_hint): not history — another sensor, checked per frame.
+  bool have_hint = false;
+  EulerZyx hint;
+  std::int64_t hint_t_ns = 0;
+
+  // The coarse wraps' tilt prior (R_TC): the lights' tilt, or with a fresh IMU hint that
+  // agrees with it, their inverse-variance mean. False when the hint took no part.
+  bool tilt_prior(const CameraPoseCT& pnp_camera, const Mat6& cov_pnp, std::int64_t t_ns,
+                  Mat3* R_prior, double* var_imu) const;
 
   State(const CameraModel& cam, const SensorModel& sen, const MoireTarget& tgt,
         const CameraMount& mnt, const MoireSettings& set, std::array<const MoireWindow*, 4> w,
@@ -164,6 +173,16 @@ void MoireEstimator::reset() {
   s_->forget_history();
 }
 
+bool MoireEstimator::wants_attitude_hint() const {
+  return s_->settings.mode == MoireMode::kMoire && s_->settings.imu_tilt_sigma_rad > 0.0;
+}
+
+void MoireEstimator::set_attitude_hint(const EulerZyx& imu_attitude, std::int64_t t_ns) {
+  s_->hint = imu_attitude;
+  s_->hint_t_ns = t_ns;
+  s_->have_hint = true;
+}
+
 VisionMeasurement MoireEstimator::process(const ImageView& image, std::uint64_t frame,
                                           std::int64_t t_capture_ns) {
   State& s = *s_;
@@ -235,6 +254,45 @@ VisionMeasurement MoireEstimator::process(const ImageView& image, std::uint64_t 
             : kNaN;
   }
   return m;
+}
+
+bool MoireEstimator::State::tilt_prior(const CameraPoseCT& pnp_camera, const Mat6& cov_pnp,
+                                       std::int64_t t_ns, Mat3* R_prior,
+                                       double* var_imu_out) const {
+  if (!have_hint || !(settings.imu_tilt_sigma_rad > 0.0)) {
+    return false;
+  }
+  const double age_s = det_abs(static_cast<double>(t_ns - hint_t_ns) * 1e-9);
+  if (age_s > settings.imu_hint_max_age_s) {
+    return false;
+  }
+  const double turn = settings.motion.max_rotation_rad(age_s);
+  const double var_imu = settings.imu_tilt_sigma_rad * settings.imu_tilt_sigma_rad + turn * turn;
+  const Pose T_B =
+      compose(Pose{pnp_camera.R_TC(), pnp_camera.camera_in_target()}, camera_from_body);
+  EulerZyx e = det_euler_from_rotation(T_B.R);
+  const std::array<double, 2> lights{e.roll_rad, e.pitch_rad};
+  const std::array<double, 2> imu{hint.roll_rad, hint.pitch_rad};
+  std::array<double, 2> mean{};
+  for (std::size_t a = 0; a < 2; ++a) {
+    const double var_lights = cov_pnp[3 + a][3 + a];
+    if (!(var_lights > 0.0)) {
+      return false;
+    }
+    const double diff = det_wrap_pi(imu[a] - lights[a]);
+    // Beyond 4σ of the two (the lights' σ with the hotspots' bias) the hint is not this
+    // frame's (a tilted board, a wrong unit): the frame's own evidence wins. A hint inside the
+    // gate but still not the board's is caught by the cross-check against the lights alone.
+    if (diff * diff > 16.0 * (var_lights + var_imu)) {
+      return false;
+    }
+    mean[a] = lights[a] + diff * (var_lights / (var_lights + var_imu));
+  }
+  e.roll_rad = mean[0];
+  e.pitch_rad = mean[1];
+  *R_prior = mul3(det_rotation_from_euler(e), transpose3(camera_from_body.R));
+  *var_imu_out = var_imu;
+  return true;
 }
 
 VisionMeasurement MoireEstimator::State::solve(const ImageView& image, std::uint64_t frame,
@@ -452,7 +510,47 @@ VisionMeasurement MoireEstimator::State::solve(const ImageView& image, std::uint
       d.pnp.init == PnpInit::kHomography ? InitSource::kPlanarPnp : InitSource::kPaperEq1Eq17);
   stage_done(kStagePose);
 
+  // Lights-only PnP: the centroid noise measured from its own residual (pooled with the prior).
+  const SigmaModel& sm = set.sigma;
+  const double sigma0_n = sm.centroid_px / f;
+  // The body covariance of a lights fit at `pose` with `unknowns` free parameters; `bias_var`
+  // adds a centroid bias (normalised units²), `tilt_info` the information of a tilt prior on
+  // ξ's w_x, w_y (the tilt about T's axes). False when singular.
+  auto lights_cov = [&](const CameraPoseCT& pose, int unknowns, double bias_var, double tilt_info,
+                        Mat6* out) {
+    const LightInformation li = light_information(pts, pose);
+    const double var = pooled_variance(li.rss, li.rows - unknowns, sm.pnp_centroid_px / f,
+                                       sm.pnp_centroid_prior_dof) +
+                       bias_var;
+    Mat6 info = li.jtj, cov{};
+    for (auto& row : info) {
+      for (double& v : row) {
+        v /= var;
+      }
+    }
+    info[0][0] += tilt_info;
+    info[1][1] += tilt_info;
+    if (!invert6(info, &cov)) {
+      *out = Mat6{};
+      return false;
+    }
+    *out = body_covariance(cov, pose, s.camera_from_body);
+    for (auto& row : *out) {
+      for (double& v : row) {
+        v *= sm.pnp_scale * sm.pnp_scale;
+      }
+    }
+    return true;
+  };
+  (void)lights_cov(pnp_camera, 6, 0.0, 0.0, &d.cov_pnp);
+  // … with the hotspots' bias, for weighing the lights against the IMU's tilt.
+  const double hotspot_n = sm.pnp_hotspot_m / norm3(pnp_camera.camera_in_target());
+  Mat6 cov_lights_biased{};
+  (void)lights_cov(pnp_camera, 6, hotspot_n * hotspot_n, 0.0, &cov_lights_biased);
   CameraPoseCT cam = pnp_camera;
+  Mat3 R_prior = pnp_camera.R_TC();  // the coarse wraps' tilt prior (tilt_prior)
+  bool imu_prior = false;
+  double var_imu = 0.0;
   if (set.mode == MoireMode::kMoire) {
     // ---- sample and dft (timed together when the ambiguity needed them early) ----
     if (!windows_measured) {
@@ -497,16 +595,26 @@ VisionMeasurement MoireEstimator::State::solve(const ImageView& image, std::uint
       a.epsilon_rad = eps;
       return a;
     };
-    // Coarse first: its half fringe (about 7° of tilt) covers the lights' attitude error.
+    // Coarse first: its half fringe (about 7° of tilt) must cover the tilt prior's error — the
+    // lights' alone can exceed it at 1 m (2 mm hotspots: 8°), so a fresh IMU tilt joins them.
     std::array<AxisMeasurement, 2> coarse{axis_of(kCx, d.phases[kCx].phase_rad),
                                           axis_of(kCy, d.phases[kCy].phase_rad)};
-    for (const auto& c : coarse) {
-      if (c.valid && det_abs(c.epsilon_rad) > 0.75 * kDetPi) {
+    imu_prior = s.tilt_prior(pnp_camera, cov_lights_biased, t_capture_ns, &R_prior, &var_imu);
+    if (imu_prior) {
+      m.flags |= kMoireFlagTiltFromImu;
+    }
+    for (auto& c : coarse) {
+      double predicted = 0.0;
+      if (c.valid && imu_prior) {
+        predicted = predicted_offset(*c.points, c.optics, R_prior);
+        c.epsilon_rad += kTwoPi * nearest_wrap(predicted, c.epsilon_rad);
+      }
+      if (c.valid && det_abs(c.epsilon_rad - predicted) > 0.75 * kDetPi) {
         m.flags |= kMoireFlagCoarseWrapUncertain;
       }
     }
     std::array<double, 2> pp{};
-    const Mat3 Rc = solve_tilt(coarse, R0, &pp);
+    const Mat3 Rc = solve_tilt(coarse, R_prior, &pp);
     // Fine wraps from the coarse attitude (the paper's rule), checked against last frame.
     std::array<AxisMeasurement, 2> fine{axis_of(kFx, 0.0), axis_of(kFy, 0.0)};
     for (int a = 0; a < 2; ++a) {
@@ -519,7 +627,7 @@ VisionMeasurement MoireEstimator::State::solve(const ImageView& image, std::uint
       const double meas = d.phases[static_cast<std::size_t>(w)].phase_rad;
       // The resolution pass of the cross-check takes the wrap from the lights' attitude instead
       // (a coarse phase near ±π can wrap where the lights cannot be 7° off).
-      const Mat3& Rw = coarse[ka].valid && !fine_wrap_from_lights ? Rc : R0;
+      const Mat3& Rw = coarse[ka].valid && !fine_wrap_from_lights ? Rc : R_prior;
       int wrap = nearest_wrap(predicted_offset(*fm.points, fm.optics, Rw), meas);
       fm.epsilon_rad = meas + kTwoPi * wrap;
       const double last = s.last_principal_phase[ka];
@@ -637,27 +745,6 @@ VisionMeasurement MoireEstimator::State::solve(const ImageView& image, std::uint
   m.status = VisionStatus::kOk;
   m.flags |= kFlagAttitudeFromVision;
   // ---- 1σ and the cross-check ----
-  // Lights-only PnP: the centroid noise measured from its own residual (pooled with the prior).
-  const SigmaModel& sm = set.sigma;
-  const double sigma0_n = sm.centroid_px / f;
-  const Mat6 cov_pnp_xi = [&] {
-    const LightInformation li = light_information(pts, pnp_camera);
-    const double var =
-        pooled_variance(li.rss, li.rows - 6, sm.pnp_centroid_px / f, sm.pnp_centroid_prior_dof);
-    Mat6 info = li.jtj, cov{};
-    for (auto& row : info) {
-      for (double& v : row) {
-        v /= var;
-      }
-    }
-    return invert6(info, &cov) ? cov : Mat6{};
-  }();
-  d.cov_pnp = body_covariance(cov_pnp_xi, pnp_camera, s.camera_from_body);
-  for (auto& row : d.cov_pnp) {
-    for (double& v : row) {
-      v *= sm.pnp_scale * sm.pnp_scale;
-    }
-  }
   int fringe_axes = 0;
   for (const AttitudeSource src : d.source) {
     fringe_axes += set.mode == MoireMode::kMoire && src != AttitudeSource::kLights ? 1 : 0;
@@ -711,10 +798,38 @@ VisionMeasurement MoireEstimator::State::solve(const ImageView& image, std::uint
     }
   }
   if (fringe_axes > 0) {
-    const Pose pnp_body =
+    // The moiré pose against what the frame says without the fringes: the lights, and the
+    // IMU's tilt beside them when it took part in the wraps (the lights alone would hold the
+    // hotspots' tilt bias against the fringes).
+    Pose ref_body =
         compose(Pose{pnp_camera.R_TC(), pnp_camera.camera_in_target()}, s.camera_from_body);
+    Mat6 ref_cov = d.cov_pnp;
+    if (imu_prior) {
+      CameraPoseCT start;
+      start.R_CT = transpose3(R_prior);
+      start.t_CT = -mulv(start.R_CT, pnp_camera.camera_in_target());
+      const PnpResult r = refine_with_fixed_axis(pts, start);
+      Mat6 cov{};
+      if (r.ok && lights_cov(r.pose, 4, hotspot_n * hotspot_n, 1.0 / var_imu, &cov)) {
+        ref_cov = cov;
+        ref_body = compose(Pose{r.pose.R_TC(), r.pose.camera_in_target()}, s.camera_from_body);
+      }
+    }
     d.check =
-        cross_check(m.target_from_body, d.cov_moire, pnp_body, d.cov_pnp, set.cross_check_sigmas);
+        cross_check(m.target_from_body, d.cov_moire, ref_body, ref_cov, set.cross_check_sigmas);
+    if (imu_prior) {
+      // … and against the lights alone (their σ with the hotspots' bias): an IMU tilt that
+      // passed the gate but is not the board's must not carry the wraps where the lights say no.
+      const CrossCheck alone = cross_check(
+          m.target_from_body, d.cov_moire,
+          compose(Pose{pnp_camera.R_TC(), pnp_camera.camera_in_target()}, s.camera_from_body),
+          cov_lights_biased, set.cross_check_sigmas);
+      if (alone.worst_ratio > d.check.worst_ratio) {
+        d.check.worst_ratio = alone.worst_ratio;
+        d.check.worst_axis = alone.worst_axis;
+      }
+      d.check.agree = d.check.agree && alone.agree;
+    }
     m.extra[kColCrossCheck] = d.check.worst_ratio;
   }
   d.camera = cam;

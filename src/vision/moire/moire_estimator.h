@@ -55,6 +55,7 @@ enum MoireFlag : std::uint32_t {
   kMoireFlagCoarseWrapUncertain = 1u << 20,  // coarse phase near ±π of the lights' prediction
   kMoireFlagFullSearch = 1u << 21,           // tracking region failed; full frame searched again
   kMoireFlagAmbiguousLights = 1u << 22,      // four lights fit two poses; fringes/continuity chose
+  kMoireFlagTiltFromImu = 1u << 23,          // the coarse wraps' tilt prior included the IMU's
 };
 
 // Where each axis' tilt came from (extra columns att_x_src / att_y_src).
@@ -76,6 +77,10 @@ class MoireEstimator final : public PoseEstimator {
   std::span<const std::string_view> extra_column_names() const override;
   std::span<const std::string_view> stage_names() const override;
   std::string_view name() const override { return "moire"; }
+  // The IMU's own attitude (roll/pitch gravity-referenced; yaw unused) at t_ns: a second tilt
+  // prior for the coarse wraps beside the lights' (MoireSettings::imu_tilt_sigma_rad).
+  void set_attitude_hint(const EulerZyx& imu_attitude, std::int64_t t_ns) override;
+  bool wants_attitude_hint() const override;
 
   // Intermediate results of the last process() call, for tests and tools.
   struct Detail {

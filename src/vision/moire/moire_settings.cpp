@@ -51,6 +51,9 @@ MoireSettings read_moire_settings(TableReader& t) {
       t.number_or("max_light_residual_px", s.max_light_residual_px, 0.1, 100.0);
   read_motion_bounds(t, s.motion);
   s.cross_check_sigmas = t.number_or("cross_check_sigmas", s.cross_check_sigmas, 1.0, 1000.0);
+  s.imu_tilt_sigma_rad =
+      deg_to_rad(t.number_or("imu_tilt_sigma_deg", rad_to_deg(s.imu_tilt_sigma_rad), 0.0, 30.0));
+  s.imu_hint_max_age_s = t.number_or("imu_hint_max_age_s", s.imu_hint_max_age_s, 0.0, 1.0);
   s.sigma.centroid_px = t.number_or("sigma_centroid_px", s.sigma.centroid_px, 0.01, 20.0);
   s.sigma.phase_floor_rad = t.number_or("sigma_phase_floor_rad", s.sigma.phase_floor_rad, 0.0, 1.0);
   t.finish();

@@ -45,6 +45,11 @@ struct SigmaModel {
   double pnp_scale = 1.5;
   double pnp_centroid_px = 0.45;  // … and its own, firmer centroid prior
   double pnp_centroid_prior_dof = 8;
+  // 1σ of a light's centroid bias on the board (a hotspot off the disc's centre; issue 4's
+  // lights move it up to 2 mm): added, as bias/distance, to the lights' σ where the IMU's tilt
+  // stands beside them (the tilt gate and the cross-check's reference), since a bias does not
+  // show in the residual.
+  double pnp_hotspot_m = 0.001;
   // Per-axis factors on the final σ (x, y, z, roll, pitch, yaw), from the calibration sweep.
   // Calibration seed 7 (moire_accuracy --sigma --frames 50 --seed 7): each factor puts that
   // axis' worst band near a median |e|/σ of 0.5 and its 99.9th percentile inside 5σ; checked on
@@ -68,6 +73,12 @@ struct MoireSettings {
   double max_light_residual_px = 4.0;  // PnP RMS beyond this: mis-identified, frame lost
   MotionBounds motion;                 // validity of every piece of history (issue 18)
   double cross_check_sigmas = 4.0;     // moiré vs lights-only PnP beyond this: resolve or lose
+  // The IMU's own roll/pitch (set_attitude_hint) as a second tilt prior for the coarse wraps:
+  // its 1σ against the board — the unit's attitude solution in flight plus the board's tilt
+  // from level (0: not used). The hint's age adds motion.max_angular_rate × age; beyond
+  // imu_hint_max_age_s, or 3σ from the lights' own tilt, it is not used.
+  double imu_tilt_sigma_rad = deg_to_rad(2.0);
+  double imu_hint_max_age_s = 0.02;
   SigmaModel sigma;
 };
 

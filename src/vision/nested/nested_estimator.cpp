@@ -58,8 +58,17 @@ std::span<const std::string_view> NestedEstimator::stage_names() const {
 }
 
 void NestedEstimator::set_attitude_hint(const EulerZyx& imu_attitude, std::int64_t t_ns) {
-  outer_.spec.estimator->set_attitude_hint(imu_attitude, t_ns);
-  inner_.spec.estimator->set_attitude_hint(imu_attitude, t_ns);
+  if (outer_.spec.estimator->wants_attitude_hint()) {
+    outer_.spec.estimator->set_attitude_hint(imu_attitude, t_ns);
+  }
+  if (inner_.spec.estimator->wants_attitude_hint()) {
+    inner_.spec.estimator->set_attitude_hint(imu_attitude, t_ns);
+  }
+}
+
+bool NestedEstimator::wants_attitude_hint() const {
+  return outer_.spec.estimator->wants_attitude_hint() ||
+         inner_.spec.estimator->wants_attitude_hint();
 }
 
 void NestedEstimator::reset() {

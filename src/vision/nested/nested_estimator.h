@@ -78,6 +78,7 @@ class NestedEstimator final : public PoseEstimator {
   std::span<const std::string_view> stage_names() const override;
   std::string_view name() const override { return name_; }
   void set_attitude_hint(const EulerZyx& imu_attitude, std::int64_t t_ns) override;
+  bool wants_attitude_hint() const override;
 
   // Extra column indices of the nested columns (after the family's).
   std::size_t marker_column() const noexcept { return family_columns_; }

@@ -9,8 +9,10 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <atomic>
+#include <cstdlib>
 #include <ctime>
 #include <functional>
 #include <memory>
@@ -30,6 +32,7 @@
 #include "tests/integration/daemon/daemon_fixture.h"
 #include "tests/support/pty_pair.h"
 #include "tests/unit/tof/deck_dump.h"
+#include "vision/moire/moire_estimator.h"
 #include "wiring/sink_factory.h"
 #include "wiring/telemetry_udp.h"
 
@@ -446,6 +449,100 @@ class QuietableImu final : public pipeline::ImuSource {
   std::unique_ptr<pipeline::ImuSource> inner_;
   std::atomic<bool>& quiet_;
 };
+
+// An IMU with its own attitude solution (a GX1's 0x31, a MIP unit's Euler angles): level.
+class AttitudeImu final : public pipeline::ImuSource {
+ public:
+  explicit AttitudeImu(std::unique_ptr<pipeline::ImuSource> inner) : inner_(std::move(inner)) {}
+  std::size_t poll(std::span<est::ImuSample> out, int timeout_ms) noexcept override {
+    const std::size_t n = inner_->poll(out, timeout_ms);
+    for (std::size_t i = 0; i < n; ++i) {
+      out[i].has_attitude = true;
+      out[i].attitude = EulerZyx{0.0, 0.0, 0.4};
+    }
+    return n;
+  }
+  const char* name() const noexcept override { return "attitude"; }
+
+ private:
+  std::unique_ptr<pipeline::ImuSource> inner_;
+};
+
+// Records the hints dh-vision hands the estimator against each frame's capture time.
+class HintWatcher final : public PoseEstimator {
+ public:
+  explicit HintWatcher(std::unique_ptr<PoseEstimator> inner) : inner_(std::move(inner)) {}
+  VisionMeasurement process(const ImageView& image, std::uint64_t frame,
+                            std::int64_t t_capture_ns) override {
+    ++frames;
+    if (hint_t_ns != 0) {
+      ++hinted;
+      worst_gap_ns = std::max(worst_gap_ns, std::abs(hint_t_ns - t_capture_ns));
+      hint_t_ns = 0;
+    }
+    const VisionMeasurement m = inner_->process(image, frame, t_capture_ns);
+    used += (m.flags & moire::kMoireFlagTiltFromImu) != 0 ? 1 : 0;
+    return m;
+  }
+  void set_attitude_hint(const EulerZyx& a, std::int64_t t_ns) override {
+    hint_t_ns = t_ns;
+    inner_->set_attitude_hint(a, t_ns);
+  }
+  bool wants_attitude_hint() const override { return inner_->wants_attitude_hint(); }
+  void reset() override { inner_->reset(); }
+  std::span<const std::string_view> extra_column_names() const override {
+    return inner_->extra_column_names();
+  }
+  std::span<const std::string_view> stage_names() const override { return inner_->stage_names(); }
+  std::string_view name() const override { return inner_->name(); }
+
+  // Written by dh-vision, read after stop().
+  std::int64_t hint_t_ns = 0;
+  std::uint64_t frames = 0, hinted = 0, used = 0;
+  std::int64_t worst_gap_ns = 0;
+
+ private:
+  std::unique_ptr<PoseEstimator> inner_;
+};
+
+// dh-imu → dh-vision: each frame is handed the IMU unit's attitude sampled nearest its capture
+// (within the IMU's period, whatever vision's lag), the moiré estimator uses it for the coarse
+// wraps, and neither thread allocates.
+TEST(DaemonPipeline, ImuAttitudeReachesTheMoireEstimatorAtTheCaptureTime) {
+  ASSERT_TRUE(allocation_counter_active());
+  const std::string dump = test::hover_dump(kDir);
+  Rig rig(test::kDaemonCamera, test::kDaemonTarget, "hint.ppm.csv");
+  rig.wrap_imu = [](std::unique_ptr<pipeline::ImuSource> imu) {
+    return std::make_unique<AttitudeImu>(std::move(imu));
+  };
+  HintWatcher* watch = nullptr;
+  rig.wrap_estimator = [&watch](std::unique_ptr<PoseEstimator> inner) {
+    auto w = std::make_unique<HintWatcher>(std::move(inner));
+    watch = w.get();
+    return std::unique_ptr<PoseEstimator>(std::move(w));
+  };
+  auto built = rig.build(dump);
+  ASSERT_TRUE(built);
+  ASSERT_NE(watch, nullptr);
+  ASSERT_TRUE(watch->wants_attitude_hint());
+  pipeline::Pipeline& pipe = *built;
+  ASSERT_TRUE(play_to_end(pipe));
+  pipe.stop();
+  const pipeline::PipelineReport& r = pipe.report();
+  const std::string text = pipeline::format_report(r);
+  EXPECT_GT(watch->frames, 10u) << text;
+  // The first frames may come before the first IMU batch; after that every frame has a hint.
+  EXPECT_GE(watch->hinted + 3, watch->frames) << text;
+  EXPECT_EQ(r.attitude_hints, watch->hinted) << text;
+  EXPECT_NE(text.find("attitude_hints="), std::string::npos) << text;
+  // The replay IMU runs at ekf.imu_rate_hz: the nearest sample is within one period.
+  EXPECT_LE(watch->worst_gap_ns, static_cast<std::int64_t>(1e9 / rig.config.ekf.imu_rate_hz) + 1)
+      << text;
+  EXPECT_GT(watch->used, watch->hinted / 2) << "the level IMU agrees with the hover dump's board";
+  EXPECT_GT(r.poses_ok, r.frames_processed / 2) << text;
+  EXPECT_EQ(r.vision.allocations, 0u) << text;
+  EXPECT_EQ(r.imu.allocations, 0u) << text;
+}
 
 // The IMU dies while deckhand hovers: the flight machine hands the vehicle back to the pilot
 // (STANDBY, "IMU lost") within imu_lost_after_s, the PPM output stops carrying commands, every

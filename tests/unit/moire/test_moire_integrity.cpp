@@ -318,3 +318,118 @@ TEST(MoireIntegrity, CrossCheckResolvesAWrongWrapFromTheFrame) {
 
 }  // namespace
 }  // namespace deckhand::moire
+
+namespace deckhand::moire {
+namespace {
+
+// (e) The IMU's tilt (set_attitude_hint) beside the lights' for the coarse wraps. At 1 m with
+// hotspots of up to 4 mm the lights' tilt is up to 10° off — past the coarse grating's half
+// fringe (≈7°), where the lights alone can pick the wrong wrap and the pose is 10–30 cm and 14°
+// off with a σ of millimetres (campaign-mt1 seed 2, docs/simulation.md). With a hint 1° off the
+// truth every ok frame is right; a hint 8° off is right or lost; a hint 25° off (a tilted
+// board, a wrong unit), a stale one or imu_tilt_sigma_deg = 0 is not used: the frame gives what
+// it gives with no hint, bit for bit.
+TEST(MoireIntegrity, ImuTiltPicksTheCoarseWrapTheLightsCannot) {
+  Rig rig;
+  std::mt19937_64 rng(2024);
+  std::uniform_real_distribution<double> ut(-3.0, 3.0), uyaw(-180.0, 180.0), us(-1.0, 1.0),
+      uh(0.95, 1.05);
+  int ok_plain = 0, wrong_plain = 0, ok_hint = 0, wrong_hint = 0, hard = 0, used = 0, ok_off = 0,
+      n_off = 0;
+  double worst_lights_tilt_deg = 0;
+  constexpr int kFrames = 40;
+  for (int i = 0; i < kFrames; ++i) {
+    const double h = uh(rng), roll = ut(rng), pitch = ut(rng), yaw = uyaw(rng);
+    const Pose T_B = test::pose_from(0.08 * us(rng), 0.08 * us(rng), -h, roll, pitch, yaw);
+    render::RenderRequest r;
+    r.target_from_body = T_B;
+    r.seed = rng();
+    r.scene_seed = 7;
+    r.noise = true;
+    r.supersample = 2;
+    r.moire.lights = render::random_light_appearance(rng(), 4.0e-3, 0.2);
+    const std::int64_t t = 1'000'000'000 + i * 33'000'000LL;
+    rig.renderer.render_into(r, rig.frame);
+    auto wrong = [&](const VisionMeasurement& m) {
+      const test::PoseError e = test::pose_error(m.target_from_body, T_B);
+      return std::hypot(e.e[0], e.e[1]) > 0.02 || std::hypot(e.e[3], e.e[4]) > 1.0;  // m, °
+    };
+    rig.est.reset();
+    MoireEstimator fresh(rig.cam.model, rig.cam.sensor, rig.mt, CameraMount::spec_default(), {});
+    const VisionMeasurement plain = fresh.process(rig.view(), i, t);
+    if (plain.ok()) {
+      ++ok_plain;
+      wrong_plain += wrong(plain) ? 1 : 0;
+      const double lights_tilt =
+          std::hypot(plain.extra[kColPnpRoll] - roll, plain.extra[kColPnpPitch] - pitch);
+      worst_lights_tilt_deg = std::max(worst_lights_tilt_deg, lights_tilt);
+      hard += lights_tilt > 7.0 ? 1 : 0;
+    }
+    // The IMU 1° off in roll and pitch, sampled 2 ms after the exposure.
+    MoireEstimator hinted(rig.cam.model, rig.cam.sensor, rig.mt, CameraMount::spec_default(), {});
+    hinted.set_attitude_hint({deg_to_rad(roll + 1.0), deg_to_rad(pitch - 1.0), 0.3}, t + 2'000'000);
+    const VisionMeasurement m = hinted.process(rig.view(), i, t);
+    if (m.ok()) {
+      ++ok_hint;
+      used += (m.flags & kMoireFlagTiltFromImu) != 0 ? 1 : 0;
+      if (wrong(m)) {
+        ++wrong_hint;
+        const test::PoseError e = test::pose_error(m.target_from_body, T_B);
+        ADD_FAILURE() << "frame " << i << " ok with the hint and wrong: lateral "
+                      << std::hypot(e.e[0], e.e[1]) * 100 << " cm, flags " << std::hex << m.flags;
+      }
+    }
+    // A board 8° from level (or an IMU that far off), and imu_tilt_sigma_deg saying so (6°),
+    // where the lights alone are within 5° (what realistic hotspots give): right or lost,
+    // never wrong. (With the default 2° such a hint breaks its promise; where the lights are
+    // 10° off and the IMU 8°, nothing in the frame can tell the wraps apart.)
+    double lights_err = 1e9;
+    if (plain.ok()) {
+      lights_err = std::hypot(plain.extra[kColPnpRoll] - roll, plain.extra[kColPnpPitch] - pitch);
+    }
+    if (lights_err < 5.0) {
+      MoireSettings told;
+      told.imu_tilt_sigma_rad = deg_to_rad(6.0);
+      MoireEstimator off(rig.cam.model, rig.cam.sensor, rig.mt, CameraMount::spec_default(), told);
+      off.set_attitude_hint({deg_to_rad(roll + 8.0), deg_to_rad(pitch - 3.0), 0.0}, t);
+      const VisionMeasurement o = off.process(rig.view(), i, t);
+      EXPECT_FALSE(o.ok() && wrong(o)) << "frame " << i << ": a hint 8° off made a wrong ok pose"
+                                       << " (lights " << lights_err << "° off)";
+      ok_off += o.ok() ? 1 : 0;
+      ++n_off;
+    }
+    // Hints that must not be used: the frame's own result, bit for bit.
+    for (int k = 0; k < 3; ++k) {
+      MoireSettings set;
+      if (k == 2) {
+        set.imu_tilt_sigma_rad = 0.0;
+      }
+      MoireEstimator other(rig.cam.model, rig.cam.sensor, rig.mt, CameraMount::spec_default(), set);
+      if (k == 0) {
+        other.set_attitude_hint({deg_to_rad(roll + 25.0), deg_to_rad(pitch), 0.0}, t);
+      } else {
+        other.set_attitude_hint({deg_to_rad(roll), deg_to_rad(pitch), 0.0}, t - 50'000'000);
+      }
+      const VisionMeasurement o = other.process(rig.view(), i, t);
+      ASSERT_EQ(o.ok(), plain.ok()) << "frame " << i << " case " << k;
+      EXPECT_EQ(o.flags & kMoireFlagTiltFromImu, 0u) << "frame " << i << " case " << k;
+      if (o.ok()) {
+        EXPECT_EQ(o.target_from_body.p, plain.target_from_body.p) << "frame " << i << " case " << k;
+        EXPECT_EQ(o.target_from_body.R, plain.target_from_body.R) << "frame " << i << " case " << k;
+      }
+    }
+  }
+  std::printf(
+      "IMU tilt prior, %d frames at 1 m, hotspots ≤ 4 mm: lights' tilt error up to %.1f° (%d "
+      "frames > 7°); no hint %d ok, %d wrong; hint %d ok (%d used it), %d wrong; hint 8° off "
+      "%d of %d ok, none wrong\n",
+      kFrames, worst_lights_tilt_deg, hard, ok_plain, wrong_plain, ok_hint, used, wrong_hint,
+      ok_off, n_off);
+  EXPECT_GE(hard, 2) << "the set must hold frames whose lights alone are past the half fringe";
+  EXPECT_EQ(wrong_hint, 0);
+  EXPECT_GE(ok_hint, kFrames * 9 / 10);
+  EXPECT_GE(used, ok_hint * 9 / 10);
+}
+
+}  // namespace
+}  // namespace deckhand::moire

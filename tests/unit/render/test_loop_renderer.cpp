@@ -364,3 +364,51 @@ TEST(LoopRendererEstimators, NestedHInnerMarkerIsReadToTheDeck) {
 
 }  // namespace
 }  // namespace deckhand::render
+
+namespace deckhand::render {
+namespace {
+
+// MT-1's light hotspots (the campaigns' [dispersion] light_hotspot_m) move the lights' centroids
+// and so the lights-only PnP tilt: the loop renderer must not move them much more than the full
+// renderer does. Its rim pixels once carried the hotspot's exp(κ·s) tilt past the disc (1.7× the
+// full renderer's tilt error, and campaign-mt1 runs lost to the coarse wraps); now 1.35×, noise
+// free, at the campaign's 1 m and 2 mm, any yaw.
+TEST(LoopRendererEstimators, LightHotspotsTiltTheLightsAsTheFullRendererDoes) {
+  const CameraFile cam = moire::test::cam_moire();
+  const TargetFile tf = moire::test::mt1();
+  const MoireTarget& mt = moire::test::moire_of(tf);
+  LoopRenderer loop(cam, tf);
+  Renderer full(cam, tf);
+  moire::MoireEstimator est(cam.model, cam.sensor, mt, CameraMount::spec_default(),
+                            moire::MoireSettings{});
+  std::vector<std::uint8_t> a(loop.frame_bytes()), b(full.frame_bytes());
+  double sum_loop = 0, sum_full = 0;
+  for (int k = 0; k < 12; ++k) {
+    const double roll = 0.77, pitch = -0.7;
+    RenderRequest r = noise_free(Pose{
+        rotation_from_euler({deg_to_rad(roll), deg_to_rad(pitch), deg_to_rad(-177.7 + 29.0 * k)}),
+        Vec3(-0.085, 0.125, -1.047)});
+    r.moire.lights = random_light_appearance(1000 + static_cast<std::uint64_t>(k), 0.002, 0.2);
+    loop.render_into(r, a);
+    full.render_into(r, b);
+    double err[2] = {};
+    for (int w = 0; w < 2; ++w) {
+      est.reset();
+      const VisionMeasurement m =
+          est.process(make_view(w == 0 ? a : b, cam.model.pixel_format(), 640, 480), 0, 0);
+      ASSERT_TRUE(m.ok()) << "case " << k << (w == 0 ? " loop" : " full");
+      err[w] = std::hypot(m.extra[moire::kColPnpRoll] - roll, m.extra[moire::kColPnpPitch] - pitch);
+    }
+    EXPECT_LT(err[0], 1.5 * err[1] + 0.3)
+        << "case " << k << ": loop " << err[0] << "°, full " << err[1] << "°";
+    sum_loop += err[0];
+    sum_full += err[1];
+  }
+  std::printf("lights-only PnP tilt error with 2 mm hotspots at 1 m: loop %.2f°, full %.2f° mean\n",
+              sum_loop / 12, sum_full / 12);
+  EXPECT_LT(sum_loop, 1.45 * sum_full);
+  EXPECT_GT(sum_loop, 0.7 * sum_full);  // and not less: the campaigns must see the hotspots
+}
+
+}  // namespace
+}  // namespace deckhand::render
