@@ -62,7 +62,8 @@ cross_tests=(test_core test_geometry test_render test_moire test_hmarker test_ne
              test_replay_render test_estimation test_rc test_tof)
 # armhf: the 32-bit ARM ABI on the golden digests (maths, moiré, H marker, replay, the bundled
 # sample's CSV); the renderer, nested targets, EKF and ToF run on aarch64 (ARM) and i686 (32-bit).
-armhf_tests=(test_core test_geometry test_moire test_hmarker test_replay test_rc)
+# test_replay_render stays: it writes the dump replay_cli reads (their ctest fixture).
+armhf_tests=(test_core test_geometry test_moire test_hmarker test_replay test_replay_render test_rc)
 # Cases left out under qemu-user (20× slower there) that test no architecture-dependent number:
 # allocation hooks, file handling and frame-size plumbing of the renderer, the ToF accuracy
 # sweeps (the golden ToF frames stay). The release flavour runs them all.
