@@ -256,18 +256,18 @@ TEST(DaemonPipeline, DumpToPpmFileWithoutAllocationAndFailsafeOnStop) {
 // A vision stage slower than the camera: 120 ms a frame at 30 fps. Each turn takes the newest
 // frame; the ones it never took went back to the pool (counted dropped), so the frames it sees
 // climb by more than one at a time, none twice or out of order, and every frame is accounted for.
-class SlowEstimator final : public PoseEstimator {
+// A PoseEstimator around another, forwarding everything; tests override what they watch.
+class ForwardingEstimator : public PoseEstimator {
  public:
-  explicit SlowEstimator(std::unique_ptr<PoseEstimator> inner) : inner_(std::move(inner)) {}
+  explicit ForwardingEstimator(std::unique_ptr<PoseEstimator> inner) : inner_(std::move(inner)) {}
   VisionMeasurement process(const ImageView& image, std::uint64_t frame,
                             std::int64_t t_capture_ns) override {
-    if (seen_count < seen.size()) {
-      seen[seen_count++] = frame;
-    }
-    const timespec ts{0, 120'000'000};
-    ::nanosleep(&ts, nullptr);
     return inner_->process(image, frame, t_capture_ns);
   }
+  void set_attitude_hint(const EulerZyx& a, std::int64_t t_ns) override {
+    inner_->set_attitude_hint(a, t_ns);
+  }
+  bool wants_attitude_hint() const override { return inner_->wants_attitude_hint(); }
   void reset() override { inner_->reset(); }
   std::span<const std::string_view> extra_column_names() const override {
     return inner_->extra_column_names();
@@ -275,11 +275,25 @@ class SlowEstimator final : public PoseEstimator {
   std::span<const std::string_view> stage_names() const override { return inner_->stage_names(); }
   std::string_view name() const override { return inner_->name(); }
 
-  std::array<std::uint64_t, 128> seen{};  // written by dh-vision, read after stop()
-  std::size_t seen_count = 0;
-
  private:
   std::unique_ptr<PoseEstimator> inner_;
+};
+
+class SlowEstimator final : public ForwardingEstimator {
+ public:
+  using ForwardingEstimator::ForwardingEstimator;
+  VisionMeasurement process(const ImageView& image, std::uint64_t frame,
+                            std::int64_t t_capture_ns) override {
+    if (seen_count < seen.size()) {
+      seen[seen_count++] = frame;
+    }
+    const timespec ts{0, 120'000'000};
+    ::nanosleep(&ts, nullptr);
+    return ForwardingEstimator::process(image, frame, t_capture_ns);
+  }
+
+  std::array<std::uint64_t, 128> seen{};  // written by dh-vision, read after stop()
+  std::size_t seen_count = 0;
 };
 
 TEST(DaemonPipeline, SlowVisionTakesTheNewestFrameNotABacklog) {
@@ -469,9 +483,9 @@ class AttitudeImu final : public pipeline::ImuSource {
 };
 
 // Records the hints dh-vision hands the estimator against each frame's capture time.
-class HintWatcher final : public PoseEstimator {
+class HintWatcher final : public ForwardingEstimator {
  public:
-  explicit HintWatcher(std::unique_ptr<PoseEstimator> inner) : inner_(std::move(inner)) {}
+  using ForwardingEstimator::ForwardingEstimator;
   VisionMeasurement process(const ImageView& image, std::uint64_t frame,
                             std::int64_t t_capture_ns) override {
     ++frames;
@@ -480,29 +494,19 @@ class HintWatcher final : public PoseEstimator {
       worst_gap_ns = std::max(worst_gap_ns, std::abs(hint_t_ns - t_capture_ns));
       hint_t_ns = 0;
     }
-    const VisionMeasurement m = inner_->process(image, frame, t_capture_ns);
+    const VisionMeasurement m = ForwardingEstimator::process(image, frame, t_capture_ns);
     used += (m.flags & moire::kMoireFlagTiltFromImu) != 0 ? 1 : 0;
     return m;
   }
   void set_attitude_hint(const EulerZyx& a, std::int64_t t_ns) override {
     hint_t_ns = t_ns;
-    inner_->set_attitude_hint(a, t_ns);
+    ForwardingEstimator::set_attitude_hint(a, t_ns);
   }
-  bool wants_attitude_hint() const override { return inner_->wants_attitude_hint(); }
-  void reset() override { inner_->reset(); }
-  std::span<const std::string_view> extra_column_names() const override {
-    return inner_->extra_column_names();
-  }
-  std::span<const std::string_view> stage_names() const override { return inner_->stage_names(); }
-  std::string_view name() const override { return inner_->name(); }
 
   // Written by dh-vision, read after stop().
   std::int64_t hint_t_ns = 0;
   std::uint64_t frames = 0, hinted = 0, used = 0;
   std::int64_t worst_gap_ns = 0;
-
- private:
-  std::unique_ptr<PoseEstimator> inner_;
 };
 
 // dh-imu → dh-vision: each frame is handed the IMU unit's attitude sampled nearest its capture
