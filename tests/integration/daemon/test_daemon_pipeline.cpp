@@ -491,7 +491,9 @@ class HintWatcher final : public ForwardingEstimator {
     ++frames;
     if (hint_t_ns != 0) {
       ++hinted;
-      worst_gap_ns = std::max(worst_gap_ns, std::abs(hint_t_ns - t_capture_ns));
+      const std::int64_t gap = std::abs(hint_t_ns - t_capture_ns);
+      worst_gap_ns = std::max(worst_gap_ns, gap);
+      within_period += gap <= period_ns ? 1 : 0;
       hint_t_ns = 0;
     }
     const VisionMeasurement m = ForwardingEstimator::process(image, frame, t_capture_ns);
@@ -505,8 +507,9 @@ class HintWatcher final : public ForwardingEstimator {
 
   // Written by dh-vision, read after stop().
   std::int64_t hint_t_ns = 0;
-  std::uint64_t frames = 0, hinted = 0, used = 0;
+  std::uint64_t frames = 0, hinted = 0, used = 0, within_period = 0;
   std::int64_t worst_gap_ns = 0;
+  std::int64_t period_ns = 0;  // the IMU's period, set by the test
 };
 
 // dh-imu → dh-vision: each frame is handed the IMU unit's attitude sampled nearest its capture
@@ -529,6 +532,7 @@ TEST(DaemonPipeline, ImuAttitudeReachesTheMoireEstimatorAtTheCaptureTime) {
   ASSERT_TRUE(built);
   ASSERT_NE(watch, nullptr);
   ASSERT_TRUE(watch->wants_attitude_hint());
+  watch->period_ns = static_cast<std::int64_t>(1e9 / rig.config.ekf.imu_rate_hz) + 1;
   pipeline::Pipeline& pipe = *built;
   ASSERT_TRUE(play_to_end(pipe));
   pipe.stop();
@@ -539,8 +543,12 @@ TEST(DaemonPipeline, ImuAttitudeReachesTheMoireEstimatorAtTheCaptureTime) {
   EXPECT_GE(watch->hinted + 3, watch->frames) << text;
   EXPECT_EQ(r.attitude_hints, watch->hinted) << text;
   EXPECT_NE(text.find("attitude_hints="), std::string::npos) << text;
-  // The replay IMU runs at ekf.imu_rate_hz: the nearest sample is within one period.
-  EXPECT_LE(watch->worst_gap_ns, static_cast<std::int64_t>(1e9 / rig.config.ekf.imu_rate_hz) + 1)
+  // The replay IMU runs at ekf.imu_rate_hz: the nearest sample is within one period, except
+  // where dh-vision reaches a frame before dh-imu has published the sample after its capture
+  // (a loaded machine: CI saw 6.7 ms once at 200 Hz); the estimator then judges the older
+  // sample's age itself. Most frames must still get a sample within the period.
+  EXPECT_GE(watch->within_period * 4, watch->hinted * 3)
+      << "worst " << watch->worst_gap_ns << " ns\n"
       << text;
   EXPECT_GT(watch->used, watch->hinted / 2) << "the level IMU agrees with the hover dump's board";
   EXPECT_GT(r.poses_ok, r.frames_processed / 2) << text;
