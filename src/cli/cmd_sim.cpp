@@ -121,10 +121,11 @@ int run_sim_command(const SimOptions& o) {
     sc.settings.seed = *o.seed;
   }
   const std::uint64_t campaign_seed = sc.settings.seed;
+  sim::DispersionDraw draw;
   if (o.run) {
     // What the campaign flies as run K (its dispersion draws, ended shortly after landing);
     // the campaign's seed is --seed, else the scenario's.
-    sc.settings = sim::run_settings(sc, sc.settings.seed, *o.run, o.duration_s);
+    sc.settings = sim::run_settings(sc, sc.settings.seed, *o.run, o.duration_s, &draw);
   }
   const sim::SimResult r = sim::run_sim(sc.settings);
   const sim::SimMetrics m =
@@ -135,6 +136,27 @@ int run_sim_command(const SimOptions& o) {
     std::printf("campaign run           %d of seed %llu (run seed %llu)\n", *o.run,
                 static_cast<unsigned long long>(campaign_seed),
                 static_cast<unsigned long long>(sim::run_seed(campaign_seed, *o.run)));
+    // What the run drew (runs.csv's draw columns), to see why it went as it did.
+    const sim::DispersionDraw& d = draw;
+    std::printf(
+        "drawn_release          at (%.3f, %.3f, %.3f) m moving (%.3f, %.3f, %.3f) m/s, "
+        "yaw %.1f deg\n",
+        d.position_m.x(), d.position_m.y(), d.position_m.z(), d.velocity_m_s.x(),
+        d.velocity_m_s.y(), d.velocity_m_s.z(), d.yaw_deg);
+    std::printf("drawn_air              wind %.2f m/s from %.0f deg, gust sigma_u %.2f m/s\n",
+                d.wind_speed_m_s, d.wind_direction_deg, d.gust_sigma_u_m_s);
+    std::printf(
+        "drawn_imu              gyro bias (%.3f, %.3f, %.3f) deg/s, accel bias (%.3f, "
+        "%.3f, %.3f) m/s2\n",
+        d.gyro_bias_deg_s.x(), d.gyro_bias_deg_s.y(), d.gyro_bias_deg_s.z(), d.accel_bias_m_s2.x(),
+        d.accel_bias_m_s2.y(), d.accel_bias_m_s2.z());
+    std::printf("drawn_camera           latency %.4f s, exposure %.4f s, lighting x%.3f\n",
+                d.latency_s, d.exposure_s, d.lighting_gain);
+    std::printf(
+        "drawn_vehicle          mass %.3f kg, max thrust %.2f N; deck heave %.3f m, roll "
+        "%.2f deg, pitch %.2f deg\n",
+        d.mass_kg, d.max_thrust_n, d.deck_heave_amplitude_m, d.deck_roll_amplitude_deg,
+        d.deck_pitch_amplitude_deg);
   }
   std::fputs(sim::format_metrics(m, r, &sc.goals).c_str(), stdout);
   // The script reads the CSV, so --plot alone still writes one, beside the plots.

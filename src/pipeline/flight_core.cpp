@@ -13,12 +13,25 @@ constexpr double kDescendPastLandHeightM = 0.03;
 // LAND's set-point leads the vehicle down by at most this long at land speed (or this far).
 constexpr double kLandLeadS = 1.5;
 constexpr double kLandLeadMinM = 0.15;
+constexpr double kTrimTauS = 1.0;           // the hover-collective trim's low-pass
+constexpr double kSpecificForceTauS = 0.1;  // the accelerometer's stillness low-pass
+// Resting: the specific force within this fraction of g. A flying vehicle at the "pressing"
+// collective (touchdown_collective_drop under its trim, ~25 % less thrust) reads ~0.75 g.
+constexpr double kRestingForceFraction = 0.08;
+
+double lowpass_step(double y, double x, std::int64_t dt_ns, double tau_s) noexcept {
+  const double dt = std::clamp(static_cast<double>(dt_ns) * 1e-9, 0.0, tau_s);
+  return y + (x - y) * (dt / tau_s);
+}
 }  // namespace
 
 FlightCore::FlightCore(const DaemonConfig& config, LogChannel* log)
     : flight_config_(config.flight),
       deck_config_(config.deck_motion),
       hover_collective_(config.control.hover_collective),
+      gravity_m_s2_(config.ekf.gravity_m_s2),
+      trim_collective_(config.control.hover_collective),
+      specific_force_lp_m_s2_(config.ekf.gravity_m_s2),
       state_(config.ekf, log),
       deck_(config.deck_motion),
       modes_(config.flight, config.realtime.bench_mode, log),
@@ -31,6 +44,12 @@ FlightCore::FlightCore(const DaemonConfig& config, LogChannel* log)
 
 void FlightCore::add_imu(const est::ImuSample& s) noexcept {
   newest_imu_ns_ = std::max(newest_imu_ns_, s.t_ns);
+  if (std::isfinite(s.accel_m_s2.squaredNorm()) && s.t_ns > last_imu_lp_ns_) {
+    const std::int64_t dt = last_imu_lp_ns_ == 0 ? 0 : s.t_ns - last_imu_lp_ns_;
+    specific_force_lp_m_s2_ =
+        lowpass_step(specific_force_lp_m_s2_, s.accel_m_s2.norm(), dt, kSpecificForceTauS);
+    last_imu_lp_ns_ = s.t_ns;
+  }
   if (s.has_attitude) {
     deck_.add_attitude(s.t_ns, s.attitude);
   }
@@ -165,9 +184,15 @@ bool FlightCore::touched_down(const est::NavState& nav, std::int64_t now_ns) noe
   // even in ground effect, so one that is not going down is resting on something. Only
   // descent counts against it — a coasting estimate that drifts up while the thrust is that
   // low is the estimate's error, not a climb.
-  const bool pressing =
-      last_sticks_.collective <= hover_collective_ - f.touchdown_collective_drop &&
-      descent_z_m_ >= nav.p_TB.z() + f.touchdown_height_m && nav.v_T.z() <= f.touchdown_speed_m_s;
+  // Not going down: the estimate says so, or — a coasting estimate drifts with the
+  // accelerometer's bias once the vision has gone, and on the deck it may drift down faster
+  // than touchdown_speed — the accelerometer reads g, which a vehicle flying on that little
+  // thrust cannot.
+  const bool resting =
+      std::abs(specific_force_lp_m_s2_ - gravity_m_s2_) <= kRestingForceFraction * gravity_m_s2_;
+  const bool pressing = last_sticks_.collective <= trim_collective_ - f.touchdown_collective_drop &&
+                        descent_z_m_ >= nav.p_TB.z() + f.touchdown_height_m &&
+                        (nav.v_T.z() <= f.touchdown_speed_m_s || resting);
   if (!((still && low) || pressing)) {
     touchdown_since_ns_ = -1;
     return false;
@@ -206,12 +231,23 @@ CoreCommand FlightCore::step(std::int64_t now_ns, const flight::PilotFrame* pilo
       final_descent_ = false;
     }
     last_sticks_ = controller_.step(nav, setpoint_for(out.mode, now_ns));
-    if (out.mode == FlightMode::kLand && !height_measured(nav)) {
+    const bool measured = height_measured(nav);
+    if (out.mode == FlightMode::kLand && !measured) {
       // No blind climb: an IMU-only estimate that has drifted below the deck asks the height
       // loop for a climb the vehicle does not need (a campaign run flew away at full collective
-      // from a heaving deck). The last of the descent is held at most at hover collective.
-      last_sticks_.collective = std::min(last_sticks_.collective, hover_collective_);
+      // from a heaving deck). The last of the descent is held at most at the trim — this
+      // vehicle's own hover collective: capped at the configured one, a vehicle 10 % heavier
+      // than configured fell the blind last 0.3 m at 0.5 m/s (campaign-h1 runs 76 and 144).
+      last_sticks_.collective = std::min(last_sticks_.collective, trim_collective_);
+    } else if (measured && (out.mode == FlightMode::kHover || out.mode == FlightMode::kDescend)) {
+      // Learnt in the air only: in LAND the height loop presses on the deck.
+      const EulerZyx& att = nav.attitude;
+      const double level =
+          last_sticks_.collective * std::max(std::cos(att.roll_rad) * std::cos(att.pitch_rad), 0.5);
+      trim_collective_ = lowpass_step(trim_collective_, level,
+                                      last_trim_ns_ == 0 ? 0 : now_ns - last_trim_ns_, kTrimTauS);
     }
+    last_trim_ns_ = now_ns;
     out.valid = true;
     out.sticks =
         Sticks{last_sticks_.collective, last_sticks_.roll, last_sticks_.pitch, last_sticks_.yaw};

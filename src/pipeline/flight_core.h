@@ -83,6 +83,17 @@ class FlightCore {
   FlightConfig flight_config_;
   DeckMotionConfig deck_config_;
   double hover_collective_;
+  double gravity_m_s2_;
+  // The collective this vehicle hovers at (mass and thrust as they are, not as configured): a
+  // 1 s low-pass of the height loop's level-equivalent output in HOVER and DESCEND while a
+  // measurement holds the height. Caps LAND's blind last decimetres and sets the land detector's
+  // "pressing" line.
+  double trim_collective_;
+  // The accelerometer's specific force magnitude, low-passed (0.1 s): near g, the vehicle is
+  // not accelerating — resting, at the thrust the land detector calls "pressing".
+  double specific_force_lp_m_s2_;
+  std::int64_t last_imu_lp_ns_ = 0;
+  std::int64_t last_trim_ns_ = 0;
   est::StateEstimator state_;
   est::DeckObserver deck_;
   flight::FlightModeMachine modes_;

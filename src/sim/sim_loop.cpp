@@ -134,6 +134,9 @@ double tilt_from_deck(const Mat3& R_TB) {
 SimResult run_sim(const SimSettings& s) {
   validate(s);
   SimResult out;
+  // An H (and an H with a centred inner H) is the same after a half-turn.
+  out.yaw_symmetry =
+      s.target.is_h_marker() && (!s.target.inner || s.target.inner->offset_m.norm() == 0.0) ? 2 : 1;
   pipeline::FlightCore core(s.daemon, nullptr);
   Vehicle vehicle(s.vehicle, s.initial);
   ImuModel imu(s.imu, s.imu_rate_hz, s.seed);

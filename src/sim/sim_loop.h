@@ -127,6 +127,9 @@ struct SimResult {
   double touchdown_tilt_rad = 0.0;  // the vehicle's z axis from the deck's normal at touchdown
   double disarmed_s = -1.0;         // the land detector's DISARMED after flying (< 0: never)
   bool full_renderer = false;       // the frames came from the full renderer
+  // The target's yaw symmetry: 2 for an H (a half-turn is the same H), 1 otherwise. The
+  // metrics' yaw error is taken modulo 360° / this.
+  int yaw_symmetry = 1;
 };
 
 // Runs one scenario to its end. Throws std::invalid_argument for settings it cannot run.

@@ -71,7 +71,9 @@ SimMetrics compute_metrics(const SimResult& r, double from_s, double hover_heigh
     m.lateral_max_m = std::max(m.lateral_max_m, e);
     const double dz = rec.p_level.z() + hover_height_m;
     h2 += dz * dz;
-    const double dy = wrap_pi(rec.att_true.yaw_rad);
+    // Modulo the target's symmetry: over an H, a vehicle aligned at 180° is aligned.
+    const double sym = static_cast<double>(std::max(r.yaw_symmetry, 1));
+    const double dy = wrap_pi(rec.att_true.yaw_rad * sym) / sym;
     yaw2 += dy * dy;
     const double de = lateral(rec.p_est - (r.level_frame ? rec.p_level : rec.p_true));
     est2 += de * de;

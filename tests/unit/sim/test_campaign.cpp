@@ -1,6 +1,6 @@
 // Campaigns (issue 20): the Dryden gusts, the [dispersion] draws, percentiles, [goals] and the
-// summary's formats. The campaigns themselves (runs of the loop) are in campaign_cli.cmake and
-// test_campaign_scenarios.cpp.
+// summary's formats. The campaigns themselves (runs of the loop) are in campaign_cli.cmake;
+// single campaign runs that once failed are in test_sim_deck.cpp.
 #include <gtest/gtest.h>
 
 #include <cmath>

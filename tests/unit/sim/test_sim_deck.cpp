@@ -157,5 +157,43 @@ TEST(MovingDeck, BlindLastDecimetresNeitherDropNorClimb) {
   }
 }
 
+// campaign-h1 runs 76 and 144 (seed 1): a vehicle that hovers at ~0.55 collective (mass and
+// thrust drawn 4–10 % off the configured 0.5) loses the H at 0.3 m. LAND held the blind last
+// decimetres at most at the configured hover collective: the vehicle fell them at 0.54 m/s,
+// and then — the coasting estimate drifting down on the accelerometer's bias faster than
+// touchdown_speed — the land detector never saw it still, and the run ended in STANDBY on the
+// pad. Now: capped at the collective the vehicle was seen to hover at, and "pressing" also
+// when the accelerometer reads g; disarmed on the pad, within a second of touching down.
+TEST(LandDetector, AVehicleHeavierThanConfiguredLandsBlindAndDisarms) {
+  const Scenario sc = load_scenario_file(kDeckScenarios + "campaign-h1.toml");
+  for (const int run : {76, 144}) {
+    const SimResult r = run_sim(run_settings(sc, 1, run, 0.0));
+    double blind_descent = 0.0, disarmed_at = -1.0, disarmed_height = -1.0;
+    bool in_land = false;
+    for (const SimRecord& q : r.records) {
+      in_land = in_land || q.mode == FlightMode::kLand;
+      if (q.mode == FlightMode::kLand &&
+          q.nav_status != static_cast<std::uint8_t>(est::NavStatus::kTracking) &&
+          -q.p_true.z() > 0.03) {
+        blind_descent = std::max(blind_descent, q.v_true.z());
+      }
+      if (in_land && disarmed_at < 0.0 && q.mode == FlightMode::kDisarmed) {
+        disarmed_at = q.t_s;
+        disarmed_height = -q.p_true.z();
+      }
+    }
+    std::printf(
+        "campaign-h1 run %d: blind descent up to %.2f m/s, touchdown %.2f m/s at %.2f s, "
+        "disarmed at %.2f s %.3f m up\n",
+        run, blind_descent, r.touchdown_speed_m_s, r.touchdown_t_s, disarmed_at, disarmed_height);
+    ASSERT_TRUE(in_land) << "run " << run;
+    ASSERT_GE(r.touchdown_t_s, 0.0) << "run " << run;
+    EXPECT_LT(blind_descent, 0.3) << "run " << run;
+    ASSERT_GE(disarmed_at, 0.0) << "run " << run << ": never disarmed";
+    EXPECT_LT(disarmed_at, r.touchdown_t_s + 1.0) << "run " << run;
+    EXPECT_LT(disarmed_height, 0.02) << "run " << run << ": disarmed in the air";
+  }
+}
+
 }  // namespace
 }  // namespace deckhand::sim

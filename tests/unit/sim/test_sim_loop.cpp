@@ -100,5 +100,23 @@ TEST(SimMetrics, CsvHasOneRowPerCycleAndTheMetricsSeeTheHover) {
   EXPECT_NE(format_metrics(m, r).find("lateral_rms"), std::string::npos);
 }
 
+// Over an H a half-turn is the same target: a vehicle hovering at 179° to it is aligned (1°
+// off), over the moiré board it is 179° off.
+TEST(SimMetrics, YawErrorIsTakenModuloTheTargetsSymmetry) {
+  SimResult r;
+  for (int k = 0; k < 100; ++k) {
+    SimRecord q;
+    q.t_s = 0.01 * k;
+    q.p_level = Vec3(0.0, 0.0, -0.5);
+    q.att_true.yaw_rad = deg_to_rad(k % 2 == 0 ? 179.0 : -179.0);
+    q.mode = flight::FlightMode::kHover;
+    r.records.push_back(q);
+  }
+  r.yaw_symmetry = 2;
+  EXPECT_NEAR(rad_to_deg(compute_metrics(r, 0.0, 0.5).yaw_rms_rad), 1.0, 1e-9);
+  r.yaw_symmetry = 1;
+  EXPECT_NEAR(rad_to_deg(compute_metrics(r, 0.0, 0.5).yaw_rms_rad), 179.0, 1e-9);
+}
+
 }  // namespace
 }  // namespace deckhand::sim
