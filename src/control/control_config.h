@@ -49,6 +49,23 @@ struct ControlConfig {
   bool xy_drag_feedforward = false;
   double xy_drag_cutoff_hz = 2.0;   // its low-pass
   double xy_drag_limit_m_s2 = 2.0;  // the most it answers
+  // With no position to hold (FAILSAFE) but a velocity the estimator still vouches for (every
+  // horizontal σ under failsafe_velocity_sigma_m_s): the velocity is damped at this rate [1/s]
+  // (and the air's force fed forward with drag_feedforward) instead of flying level, which in
+  // a 4 m/s wind blew the vehicle out of the camera's view for good. Off (0: level) by
+  // default: with the default [ekf]'s noisy IMU the coasting velocity is 2–3σ wrong after a
+  // second (target-loss.toml), and damping it flies the vehicle away; with a calibrated MEMS
+  // unit (the campaign scenarios) it is within its σ.
+  double failsafe_velocity_gain_per_s = 0.0;
+  double failsafe_velocity_sigma_m_s = 0.15;
+  // Lean into the wind with the camera on the target (needs drag_feedforward): holding station
+  // in wind the vehicle tilts into it and its downward camera looks downwind, by h·tan(tilt) —
+  // at 2.5 m in a 4.6 m/s wind 0.38 m, past the edge of cam-pelican's narrow axis for an H
+  // there. The set-point moves upwind by h·a/g (a: the air's force, low-passed over
+  // view_lean_tau_s) so the camera's axis, not the body's, points at the target; it shrinks to
+  // nothing with the height.
+  bool view_lean = false;
+  double view_lean_tau_s = 2.0;
   // ... and (rate mode) lead from attitude error [rad] to body rate [rad/s].
   LeadGains attitude{8.0, 15.0, 60.0};
 
@@ -114,6 +131,12 @@ inline ControlConfig read_control_config(TableReader& t) {
     c.xy_drag_feedforward = xy->boolean_or("drag_feedforward", c.xy_drag_feedforward);
     c.xy_drag_cutoff_hz = xy->number_or("drag_cutoff_hz", c.xy_drag_cutoff_hz, 0.05, 50.0);
     c.xy_drag_limit_m_s2 = xy->number_or("drag_limit_m_s2", c.xy_drag_limit_m_s2, 0.0, 10.0);
+    c.view_lean = xy->boolean_or("view_lean", c.view_lean);
+    c.view_lean_tau_s = xy->number_or("view_lean_tau_s", c.view_lean_tau_s, 0.05, 60.0);
+    c.failsafe_velocity_gain_per_s =
+        xy->number_or("failsafe_velocity_gain_per_s", c.failsafe_velocity_gain_per_s, 0.0, 10.0);
+    c.failsafe_velocity_sigma_m_s =
+        xy->number_or("failsafe_velocity_sigma_m_s", c.failsafe_velocity_sigma_m_s, 0.001, 10.0);
     c.position = detail::read_lead(*xy, c.position, "gain_per_s2");
   }
   if (auto at = t.optional_table("attitude")) {

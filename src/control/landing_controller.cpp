@@ -76,6 +76,17 @@ StickCommand LandingController::step(const est::NavState& nav, const Setpoint& s
     lead_x_.reset(0.0);
     lead_y_.reset(0.0);
     diag_.accel_cmd_H(0) = diag_.accel_cmd_H(1) = 0.0;
+    if (sp.damp_velocity && c.failsafe_velocity_gain_per_s > 0.0) {
+      // No position, a velocity: stop where the vehicle is rather than go where the air takes
+      // it (the air's force cancelled as it comes, the rest of the velocity damped).
+      const Vec2 a_T = -c.failsafe_velocity_gain_per_s * nav.v_T.head<2>() + sp.accel_ff_T;
+      const double ax = cy * a_T.x() + sy * a_T.y();
+      const double ay = -sy * a_T.x() + cy * a_T.y();
+      diag_.accel_cmd_H(0) = ax;
+      diag_.accel_cmd_H(1) = ay;
+      pitch_ref = std::clamp(-ax / g_, -c.max_tilt_rad, c.max_tilt_rad);
+      roll_ref = std::clamp(ay / g_, -c.max_tilt_rad, c.max_tilt_rad);
+    }
   }
   diag_.pitch_ref_rad = pitch_ref;
   diag_.roll_ref_rad = roll_ref;

@@ -23,8 +23,11 @@ struct Setpoint {
   Vec3 p_T = Vec3(0.0, 0.0, -0.6);  // [m], target frame (z negative above the target)
   double yaw_rad = 0.0;
   double vz_m_s = 0.0;  // feed-forward vertical speed (descent > 0, z down)
-  // false: no usable position (failsafe "hold"): x/y loops off, level attitude commanded.
+  // false: no usable position (failsafe "hold"): x/y loops off, level attitude commanded ...
   bool hold_position = true;
+  // ... unless the velocity is still good: then it is damped (failsafe_velocity_gain_per_s),
+  // with accel_ff_T fed forward.
+  bool damp_velocity = false;
   // Horizontal acceleration fed forward [m/s², target axes] (the air's force, cancelled).
   Vec2 accel_ff_T = Vec2::Zero();
 };

@@ -18,6 +18,10 @@ constexpr double kSpecificForceTauS = 0.1;  // the accelerometer's stillness low
 // Resting: the specific force within this fraction of g. A flying vehicle at the "pressing"
 // collective (touchdown_collective_drop under its trim, ~25 % less thrust) reads ~0.75 g.
 constexpr double kRestingForceFraction = 0.08;
+// LAND's blind cap sinks this much collective a second below the trim, down to this far below
+// the land detector's "pressing" line.
+constexpr double kBlindCapSinkPerS = 0.02;
+constexpr double kBlindCapBelowPressing = 0.03;
 
 double lowpass_step(double y, double x, std::int64_t dt_ns, double tau_s) noexcept {
   const double dt = std::clamp(static_cast<double>(dt_ns) * 1e-9, 0.0, tau_s);
@@ -30,6 +34,7 @@ FlightCore::FlightCore(const DaemonConfig& config, LogChannel* log)
       deck_config_(config.deck_motion),
       hover_collective_(config.control.hover_collective),
       gravity_m_s2_(config.ekf.gravity_m_s2),
+      failsafe_velocity_sigma_m_s_(config.control.failsafe_velocity_sigma_m_s),
       trim_collective_(config.control.hover_collective),
       specific_force_lp_m_s2_(config.ekf.gravity_m_s2),
       state_(config.ekf, log),
@@ -38,6 +43,8 @@ FlightCore::FlightCore(const DaemonConfig& config, LogChannel* log)
       controller_(config.control),
       drag_(config.control.xy_drag_cutoff_hz, config.control.xy_drag_limit_m_s2),
       drag_feedforward_(config.control.xy_drag_feedforward),
+      view_lean_(config.control.view_lean && config.control.xy_drag_feedforward),
+      view_lean_tau_s_(config.control.view_lean_tau_s),
       bias_in_target_axes_(config.ekf.filter == FilterKind::kPerAxis),
       pilot_(config.pilot, config.ppm),
       last_sticks_(StickCommand::neutral(config.control.hover_collective)) {}
@@ -136,8 +143,11 @@ control::Setpoint FlightCore::setpoint_for(FlightMode mode, std::int64_t now_ns)
       }
       break;
     case FlightMode::kTargetLost: break;  // coast: the set-point stays where it was
-    case FlightMode::kFailsafe:
+    case FlightMode::kFailsafe: {
       sp.hold_position = false;
+      const est::NavState& nav = state_.nav();
+      sp.damp_velocity = nav.valid() && std::max(nav.sigma_v_m_s.x(), nav.sigma_v_m_s.y()) <=
+                                            failsafe_velocity_sigma_m_s_;
       // Reacquired, the approach starts from where the vehicle is, not from the centre.
       setpoint_xy_ = state_.nav().p_TB.head<2>();
       if (f.failsafe == FailsafeAction::kClimb) {
@@ -145,11 +155,23 @@ control::Setpoint FlightCore::setpoint_for(FlightMode mode, std::int64_t now_ns)
             std::max(descent_z_m_ - f.climb_speed_m_s * dt, -(f.hover_height_m + f.climb_height_m));
       }
       break;
+    }
     default: break;
   }
   sp.p_T = Vec3(setpoint_xy_.x(), setpoint_xy_.y(), descent_z_m_);
-  if (drag_feedforward_ && sp.hold_position) {
+  if (drag_feedforward_ && (sp.hold_position || sp.damp_velocity)) {
     sp.accel_ff_T = -drag_.estimate_T();
+  }
+  if (view_lean_) {
+    // The wind's lean, not the gusts': the set-point would follow every gust at h/g.
+    const double k = std::clamp(dt / view_lean_tau_s_, 0.0, 1.0);
+    lean_accel_T_ += k * (-drag_.estimate_T() - lean_accel_T_);
+    if (sp.hold_position) {
+      // Upwind by h·tan(tilt) ≈ h·a/g: the camera, tilted downwind with the body, then looks
+      // at the target. At the deck the lean is gone.
+      const double h = std::max(0.0, -state_.nav().p_TB.z());
+      sp.p_T.head<2>() += (h / gravity_m_s2_) * lean_accel_T_;
+    }
   }
   return sp;
 }
@@ -229,16 +251,31 @@ CoreCommand FlightCore::step(std::int64_t now_ns, const flight::PilotFrame* pilo
       descent_z_m_ = -flight_config_.hover_height_m;
       setpoint_xy_ = nav.p_TB.head<2>();
       final_descent_ = false;
+      lean_accel_T_ = -drag_.estimate_T();  // the air as it is now, not from calm
     }
     last_sticks_ = controller_.step(nav, setpoint_for(out.mode, now_ns));
     const bool measured = height_measured(nav);
+    if (out.mode != FlightMode::kLand || measured) {
+      blind_since_ns_ = -1;
+    }
     if (out.mode == FlightMode::kLand && !measured) {
       // No blind climb: an IMU-only estimate that has drifted below the deck asks the height
       // loop for a climb the vehicle does not need (a campaign run flew away at full collective
       // from a heaving deck). The last of the descent is held at most at the trim — this
       // vehicle's own hover collective: capped at the configured one, a vehicle 10 % heavier
       // than configured fell the blind last 0.3 m at 0.5 m/s (campaign-h1 runs 76 and 144).
-      last_sticks_.collective = std::min(last_sticks_.collective, trim_collective_);
+      // And the cap sinks while blind (kBlindCapSinkPerS), to pressing and no further: a trim
+      // learnt 1 % high, or ground effect under a heaving deck's blind descent, held a vehicle
+      // whose estimate had drifted (the deck's heave rate frozen into it) hovering, then
+      // climbing to 1.2 m in LAND (campaign-deck seed 1 run 8).
+      if (blind_since_ns_ < 0) {
+        blind_since_ns_ = now_ns;
+      }
+      const double blind_s = static_cast<double>(now_ns - blind_since_ns_) * 1e-9;
+      const double cap = std::max(
+          trim_collective_ - kBlindCapSinkPerS * blind_s,
+          trim_collective_ - flight_config_.touchdown_collective_drop - kBlindCapBelowPressing);
+      last_sticks_.collective = std::min(last_sticks_.collective, cap);
     } else if (measured && (out.mode == FlightMode::kHover || out.mode == FlightMode::kDescend)) {
       // Learnt in the air only: in LAND the height loop presses on the deck.
       const EulerZyx& att = nav.attitude;

@@ -84,6 +84,7 @@ class FlightCore {
   DeckMotionConfig deck_config_;
   double hover_collective_;
   double gravity_m_s2_;
+  double failsafe_velocity_sigma_m_s_;  // FAILSAFE damps the velocity while its σ is below
   // The collective this vehicle hovers at (mass and thrust as they are, not as configured): a
   // 1 s low-pass of the height loop's level-equivalent output in HOVER and DESCEND while a
   // measurement holds the height. Caps LAND's blind last decimetres and sets the land detector's
@@ -100,6 +101,9 @@ class FlightCore {
   control::LandingController controller_;
   control::DisturbanceObserver drag_;  // [control.xy] drag_feedforward
   bool drag_feedforward_ = false;
+  bool view_lean_ = false;  // [control.xy] view_lean
+  double view_lean_tau_s_ = 2.0;
+  Vec2 lean_accel_T_ = Vec2::Zero();  // the air's force, low-passed for the lean [m/s², T]
   bool bias_in_target_axes_ = false;  // the per-axis filter keeps its accel bias in T
   flight::PilotInterpreter pilot_;
   StickCommand last_sticks_;
@@ -114,6 +118,7 @@ class FlightCore {
   std::uint64_t vision_unlevelled_ = 0;
   bool final_descent_ = false;
   std::int64_t touchdown_since_ns_ = -1;
+  std::int64_t blind_since_ns_ = -1;  // LAND without a measured height since (-1: not blind)
   std::int64_t last_setpoint_ns_ = 0;
 };
 

@@ -217,6 +217,33 @@ TEST(Limits, NoPositionHoldsLevel) {
   EXPECT_EQ(ctl.diagnostics().accel_cmd_H(0), 0.0);
 }
 
+// FAILSAFE with a velocity the estimator still vouches for: the vehicle, drifting at 0.4 m/s,
+// is brought to rest (not to a position); with no velocity to trust it flies level.
+TEST(Limits, FailsafeDampsTheVelocityItStillKnows) {
+  ControlConfig c;
+  EXPECT_EQ(c.failsafe_velocity_gain_per_s, 0.0) << "off by default";
+  c.failsafe_velocity_gain_per_s = 1.0;
+  LandingController ctl(c);
+  VehicleModel m;
+  m.config = c;
+  m.p = Vec3(2.0, -1.0, -0.6);
+  m.v = Vec3(0.4, -0.2, 0.0);
+  ctl.reset(m.nav(0), StickCommand::neutral(c.hover_collective));
+  Setpoint sp = hover_at(Vec3::Zero());
+  sp.p_T(2) = -0.6;
+  sp.hold_position = false;
+  sp.damp_velocity = true;
+  const Vec3 start = m.p;
+  for (std::int64_t k = 0; k < 1600; ++k) {
+    m.step(ctl.step(m.nav(k * 5'000'000), sp), 0.005);
+  }
+  EXPECT_LT(m.v.head<2>().norm(), 0.02);
+  // Stopped within about v/k of where it started, not held at the set-point.
+  EXPECT_LT((m.p - start).head<2>().norm(), 0.6);
+  EXPECT_GT((m.p - start).head<2>().norm(), 0.2);
+  EXPECT_LT(std::hypot(m.roll, m.pitch), deg_to_rad(1.0));
+}
+
 TEST(Limits, StepDoesNotAllocate) {
   const ControlConfig c;
   LandingController ctl(c);

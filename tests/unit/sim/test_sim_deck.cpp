@@ -195,5 +195,30 @@ TEST(LandDetector, AVehicleHeavierThanConfiguredLandsBlindAndDisarms) {
   }
 }
 
+// campaign-deck run 1 of seed 3 (a seed the lean was not tried on first): 4.6 m/s of wind along
+// cam-pelican's narrow axis at 2.5 m. Holding station over the H the vehicle leans ~9° into the
+// wind and its camera looks 0.38 m downwind: the H left the view, and the TARGET_LOST /
+// FAILSAFE cycle that followed ended with the pilot. With [control.xy] view_lean the set-point
+// sits upwind by h·a/g, the camera's axis on the H: never lost, landed.
+TEST(Wind, TheCameraNotTheBodyIsHeldOverTheTarget) {
+  const Scenario sc = load_scenario_file(kDeckScenarios + "campaign-deck.toml");
+  SimSettings s = run_settings(sc, 3, 1, 0.0);
+  ASSERT_TRUE(s.daemon.control.view_lean);
+  ASSERT_GT(s.wind_T.head<2>().norm(), 4.0);
+  const SimResult leaning = run_sim(s);
+  const SimMetrics ml = compute_metrics(leaning, sc.metrics_from_s, s.daemon.flight.hover_height_m);
+  s.daemon.control.view_lean = false;
+  const SimResult upright = run_sim(s);
+  const SimMetrics mu = compute_metrics(upright, sc.metrics_from_s, s.daemon.flight.hover_height_m);
+  std::printf("seed 3 run 1: leaning lost at %.2f s, %s; upright lost at %.2f s, %s\n",
+              ml.first_lost_s, flight::to_string(ml.final_mode), mu.first_lost_s,
+              flight::to_string(mu.final_mode));
+  EXPECT_GE(mu.first_lost_s, 0.0) << "upright, the H leaves the view";
+  EXPECT_LT(ml.first_lost_s, 0.0) << "leaning, it does not";
+  EXPECT_EQ(ml.final_mode, FlightMode::kDisarmed);
+  ASSERT_GE(leaning.touchdown_t_s, 0.0);
+  EXPECT_LT(std::hypot(leaning.touchdown_p.x(), leaning.touchdown_p.y()), 0.10);
+}
+
 }  // namespace
 }  // namespace deckhand::sim
