@@ -32,7 +32,6 @@ double lowpass_step(double y, double x, std::int64_t dt_ns, double tau_s) noexce
 FlightCore::FlightCore(const DaemonConfig& config, LogChannel* log)
     : flight_config_(config.flight),
       deck_config_(config.deck_motion),
-      hover_collective_(config.control.hover_collective),
       gravity_m_s2_(config.ekf.gravity_m_s2),
       failsafe_velocity_sigma_m_s_(config.control.failsafe_velocity_sigma_m_s),
       trim_collective_(config.control.hover_collective),

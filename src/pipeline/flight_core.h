@@ -82,7 +82,6 @@ class FlightCore {
 
   FlightConfig flight_config_;
   DeckMotionConfig deck_config_;
-  double hover_collective_;
   double gravity_m_s2_;
   double failsafe_velocity_sigma_m_s_;  // FAILSAFE damps the velocity while its σ is below
   // The collective this vehicle hovers at (mass and thrust as they are, not as configured): a
