@@ -42,9 +42,10 @@ format_check() {
 # CI compile time (measured on planar_pnp.cpp, the heaviest file; docs/conventions.md):
 # full -g costs 60 % over -g1 at -O2, so every flavour is built with line tables only (-g1) or
 # none (cross); GCC's code does not depend on -g. ASan+UBSan at -O1 compiles in half the time
-# of -O2 (83 s → 41 s) and is what the ASan documentation recommends. Every flavour but release
-# (whose compile database clang-tidy reads file by file) compiles its libraries as unity
-# batches of 8 files; test programs are one unity file each everywhere (DECKHAND_UNITY_TESTS).
+# of -O2 (83 s → 41 s) and is what the ASan documentation recommends. Every flavour compiles its
+# libraries as unity batches of 8 files — release too: clang-tidy then lints each batch as one
+# translation unit (tools/run-clang-tidy.sh), 2.5× faster than file by file; test programs are
+# one unity file each everywhere (DECKHAND_UNITY_TESTS).
 # DECKHAND_FULL_DEBUGINFO=1 keeps the presets' own flags and no unity libraries.
 # What each flavour builds and tests in CI (2 cores, 90 minutes; DECKHAND_FULL=1 = everything
 # everywhere). release: all, incl. system tests in qemu and the slow accuracy tests. asan: every
@@ -107,10 +108,7 @@ build_preset() {
     esac
     [ -n "${opt:-}" ] && extra=("-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=$opt -DNDEBUG"
                                 "-DCMAKE_C_FLAGS_RELWITHDEBINFO=$opt -DNDEBUG")
-    case "$1" in
-      release|debug) ;;
-      *) extra+=(-DCMAKE_UNITY_BUILD=ON -DCMAKE_UNITY_BUILD_BATCH_SIZE=8) ;;
-    esac
+    [ "$1" = debug ] || extra+=(-DCMAKE_UNITY_BUILD=ON -DCMAKE_UNITY_BUILD_BATCH_SIZE=8)
   fi
   local targets
   cmake --preset "$1" "${extra[@]}" >/dev/null || return 1

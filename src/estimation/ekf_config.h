@@ -44,9 +44,18 @@ struct EkfConfig {
   double init_accel_bias_sigma_m_s2 = 0.3;
   double gravity_window_s = 0.5;  // accelerometer averaging for the initial tilt
 
-  // Vision: the estimator's own 1σ, floored and scaled.
+  // Vision: the estimator's own 1σ, floored and scaled. The floors are per kind of estimator
+  // (VisionSource). The H's (and any other's): its PnP couples position and tilt errors, which
+  // the filter fuses as independent updates, so its σ is floored at 2 mm / 0.2° — with 0.1 mm
+  // and 0.02° hover-h diverged (tilt NIS 4, 71 of 89 positions gated). The moiré's phases
+  // measure position and tilt directly, each to its σ (calibrated per axis and altitude band,
+  // test_moire_integrity); floored at 2 mm / 0.2° like the H, hover-moire's NIS read 0.32 / 0.08 /
+  // 0.17 (position / yaw / tilt, bands around 3 / 1 / 2): the filter weighed its best sensor as
+  // a poor one and held the hover to 0.51 cm where its own floors let it hold 0.14 cm.
   double vision_position_sigma_min_m = 0.002;
   double vision_attitude_sigma_min_rad = deg_to_rad(0.2);
+  double moire_position_sigma_min_m = 0.0001;
+  double moire_attitude_sigma_min_rad = deg_to_rad(0.02);
   double vision_noise_scale = 1.0;
   double vision_gate_probability = 0.999;
   double yaw_branch_max_sigma_rad = deg_to_rad(30.0);
@@ -122,6 +131,10 @@ inline EkfConfig read_ekf_config(TableReader& t) {
       t.number_or("vision_position_sigma_min_m", c.vision_position_sigma_min_m, 1e-5, 1.0);
   c.vision_attitude_sigma_min_rad = deg_to_rad(t.number_or(
       "vision_attitude_sigma_min_deg", rad_to_deg(c.vision_attitude_sigma_min_rad), 1e-3, 30.0));
+  c.moire_position_sigma_min_m =
+      t.number_or("moire_position_sigma_min_m", c.moire_position_sigma_min_m, 1e-6, 1.0);
+  c.moire_attitude_sigma_min_rad = deg_to_rad(t.number_or(
+      "moire_attitude_sigma_min_deg", rad_to_deg(c.moire_attitude_sigma_min_rad), 1e-4, 30.0));
   c.vision_noise_scale = t.number_or("vision_noise_scale", c.vision_noise_scale, 0.1, 100.0);
   c.vision_gate_probability =
       t.number_or("vision_gate_probability", c.vision_gate_probability, 0.5, 0.999999);

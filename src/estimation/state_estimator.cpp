@@ -125,13 +125,17 @@ bool StateEstimator::to_sample(const VisionMeasurement& m, VisionSample& out) co
   out.p_TB = m.target_from_body.p;
   out.R_TB = R;
   out.attitude = euler_from_rotation(R);
+  const bool moire = m.source == VisionSource::kMoire;
+  const double floor_p =
+      moire ? config_.moire_position_sigma_min_m : config_.vision_position_sigma_min_m;
+  const double floor_att =
+      moire ? config_.moire_attitude_sigma_min_rad : config_.vision_attitude_sigma_min_rad;
   for (int i = 0; i < 6; ++i) {
     const double var = m.covariance(i, i);
     if (!std::isfinite(var) || !(var > 0.0)) {
       return false;
     }
-    const double floor =
-        i < 3 ? config_.vision_position_sigma_min_m : config_.vision_attitude_sigma_min_rad;
+    const double floor = i < 3 ? floor_p : floor_att;
     const double sigma = std::max(std::sqrt(var) * config_.vision_noise_scale, floor);
     if (i < 3) {
       out.sigma_p_m(i) = sigma;

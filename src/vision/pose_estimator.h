@@ -23,6 +23,16 @@ enum class VisionStatus : std::uint8_t {
   kLost,  // no pose from this frame
 };
 
+// The kind of estimator that measured a pose. The EKF floors each kind's σ on its own terms
+// ([ekf] in docs/ekf.md): the moiré's phases measure tilt and position directly, to a tenth of a
+// millimetre with independent errors, the H's PnP couples them; a nested target's pose carries
+// the kind of the marker that measured it.
+enum class VisionSource : std::uint8_t {
+  kUnspecified,  // another estimator: the EKF's general floors
+  kMoire,
+  kHMarker,
+};
+
 // Bits saying what degraded or how the pose was obtained (CSV column `flags`, hex).
 enum VisionFlag : std::uint32_t {
   kFlagAttitudeFromVision = 1u << 0,  // roll/pitch are measured (else copied/levelled)
@@ -57,6 +67,7 @@ struct VisionMeasurement {
   std::int64_t t_capture_ns = 0;
   std::uint64_t frame = 0;
   VisionStatus status = VisionStatus::kLost;
+  VisionSource source = VisionSource::kUnspecified;
   std::uint32_t flags = 0;
   Pose target_from_body;  // p_TB [m], R_TB
   // 1σ² of x, y, z [m²] and roll, pitch, yaw [rad²] (the estimator's own quality figure, used

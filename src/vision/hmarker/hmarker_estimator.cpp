@@ -315,6 +315,7 @@ void HMarkerEstimator::resolve_yaw(VisionMeasurement& m, std::int64_t t_ns, bool
 VisionMeasurement HMarkerEstimator::process(const ImageView& image, std::uint64_t frame,
                                             std::int64_t t_capture_ns) {
   VisionMeasurement m;
+  m.source = VisionSource::kHMarker;
   m.frame = frame;
   m.t_capture_ns = t_capture_ns;
   m.extra.fill(kNaN);
@@ -359,6 +360,7 @@ VisionMeasurement HMarkerEstimator::process(const ImageView& image, std::uint64_
       // a seek, a bound broken). The frame wins: processed again as a first frame.
       const std::array<std::int64_t, 8> first_ns = m.stage_ns;
       m = VisionMeasurement{};
+      m.source = VisionSource::kHMarker;
       m.frame = frame;
       m.t_capture_ns = t_capture_ns;
       m.extra.fill(kNaN);

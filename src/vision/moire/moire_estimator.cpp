@@ -302,6 +302,7 @@ VisionMeasurement MoireEstimator::State::solve(const ImageView& image, std::uint
   Detail& d = s.detail;
   const MoireSettings& set = s.settings;
   VisionMeasurement m;
+  m.source = VisionSource::kMoire;
   m.frame = frame;
   m.t_capture_ns = t_capture_ns;
   m.extra.fill(kNaN);

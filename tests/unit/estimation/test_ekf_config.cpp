@@ -8,7 +8,8 @@ namespace {
 TEST(EkfConfig, ReadsKeysWithUnits) {
   TomlDocument doc = TomlDocument::parse(
       "filter = \"per_axis\"\nhistory_s = 0.3\ninit_tilt_sigma_deg = 10.0\n"
-      "max_gyro_deg_s = 1000.0\nreset_after_rejections = 4\n",
+      "max_gyro_deg_s = 1000.0\nreset_after_rejections = 4\n"
+      "moire_position_sigma_min_m = 0.0002\nmoire_attitude_sigma_min_deg = 0.05\n",
       "ekf.toml");
   TableReader r = doc.root();
   const EkfConfig c = read_ekf_config(r);
@@ -17,6 +18,9 @@ TEST(EkfConfig, ReadsKeysWithUnits) {
   EXPECT_NEAR(c.init_tilt_sigma_rad, deg_to_rad(10.0), 1e-15);
   EXPECT_NEAR(c.max_gyro_rad_s, deg_to_rad(1000.0), 1e-12);
   EXPECT_EQ(c.reset_after_rejections, 4);
+  EXPECT_DOUBLE_EQ(c.moire_position_sigma_min_m, 0.0002);
+  EXPECT_NEAR(c.moire_attitude_sigma_min_rad, deg_to_rad(0.05), 1e-15);
+  EXPECT_DOUBLE_EQ(c.vision_position_sigma_min_m, EkfConfig{}.vision_position_sigma_min_m);
   EXPECT_EQ(c.history_slots(), 62u);
 }
 

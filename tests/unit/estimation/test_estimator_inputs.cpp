@@ -109,6 +109,43 @@ TEST_F(EstimatorInputs, BrokenVisionIsRejected) {
   EXPECT_NE(log.find("rejected: invalid pose or covariance"), std::string::npos) << log;
 }
 
+// The EKF floors each estimator's σ on its own terms (ekf_config.h): the moiré's at 0.1 mm and
+// 0.02°, the H's and any other's at 2 mm and 0.2°; a σ above its floor is kept as it is.
+TEST(VisionFloors, EachKindOfEstimatorIsFlooredOnItsOwnTerms) {
+  EkfConfig c;
+  c.vision_position_sigma_min_m = 0.002;
+  c.vision_attitude_sigma_min_rad = deg_to_rad(0.2);
+  c.moire_position_sigma_min_m = 0.0001;
+  c.moire_attitude_sigma_min_rad = deg_to_rad(0.02);
+  const StateEstimator est(c);
+  VisionMeasurement m;
+  m.status = VisionStatus::kOk;
+  m.target_from_body.p = Vec3(0.01, -0.02, -0.5);
+  m.covariance = Eigen::Matrix<double, 6, 6>::Zero();
+  const double sp = 0.00003, sa = deg_to_rad(0.004);  // below every floor
+  for (int i = 0; i < 6; ++i) {
+    m.covariance(i, i) = i < 3 ? sp * sp : sa * sa;
+  }
+  m.covariance(0, 0) = 0.005 * 0.005;  // above every floor: kept
+  struct Case {
+    VisionSource source;
+    double floor_p, floor_att;
+  };
+  for (const Case k : {Case{VisionSource::kMoire, 0.0001, deg_to_rad(0.02)},
+                       Case{VisionSource::kHMarker, 0.002, deg_to_rad(0.2)},
+                       Case{VisionSource::kUnspecified, 0.002, deg_to_rad(0.2)}}) {
+    m.source = k.source;
+    VisionSample v;
+    ASSERT_TRUE(est.to_sample(m, v));
+    EXPECT_DOUBLE_EQ(v.sigma_p_m(0), 0.005);
+    EXPECT_DOUBLE_EQ(v.sigma_p_m(1), k.floor_p) << static_cast<int>(k.source);
+    EXPECT_DOUBLE_EQ(v.sigma_p_m(2), k.floor_p) << static_cast<int>(k.source);
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_DOUBLE_EQ(v.sigma_att_rad(i), k.floor_att) << static_cast<int>(k.source);
+    }
+  }
+}
+
 TEST_F(EstimatorInputs, BadRangeIsRejected) {
   RangeSample r;
   r.t_ns = last_imu_.t_ns;

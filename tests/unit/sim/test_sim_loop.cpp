@@ -6,6 +6,7 @@
 #include <cmath>
 #include <string>
 
+#include "estimation/nis.h"
 #include "sim/scenario_file.h"
 #include "sim/sim_loop.h"
 #include "sim/sim_metrics.h"
@@ -45,6 +46,30 @@ TEST(SimLoop, HoverOverMoireTargetCentresTheVehicle) {
   RecordProperty("lateral_rms_m", std::to_string(rms));
   EXPECT_LT(rms, 0.01) << "started 10 cm off";  // issue 9: < 1 cm
   EXPECT_NEAR(last.p_true.z(), -0.5, 0.05);
+}
+
+// The EKF weighs the moiré by the moiré's own σ (issue 18; ekf_config.h's per-estimator floors):
+// floored at the H's 2 mm / 0.2° instead, the hover's mean position NIS read 0.3 (the filter
+// told its best sensor was 10× worse than it is) and its estimate erred by 1.5 mm RMS.
+TEST(SimLoop, TheEkfWeighsTheMoireByItsOwnSigma) {
+  const SimResult r = run_sim(hover_moire(12.0));
+  const SimMetrics m = compute_metrics(r, 5.0, 0.5);
+  const est::NisChannel& p = m.nis.vision_position;
+  ASSERT_GT(p.count, 150u);
+  RecordProperty("nis_position", std::to_string(p.mean()));
+  RecordProperty("estimate_rms_m", std::to_string(m.estimate_rms_m));
+  EXPECT_GT(p.mean(), 1.0) << "the moiré's σ is floored far above itself";
+  EXPECT_LT(p.mean(), est::nis_band(p).hi) << "the moiré is trusted beyond its σ";
+  EXPECT_GT(m.nis.vision_tilt.mean(), 0.7);
+  EXPECT_LT(m.estimate_rms_m, 0.001);
+  // The same flight with the moiré floored like the H: the filter under-weighs it.
+  SimSettings h_floors = hover_moire(12.0);
+  h_floors.daemon.ekf.moire_position_sigma_min_m = h_floors.daemon.ekf.vision_position_sigma_min_m;
+  h_floors.daemon.ekf.moire_attitude_sigma_min_rad =
+      h_floors.daemon.ekf.vision_attitude_sigma_min_rad;
+  const SimMetrics f = compute_metrics(run_sim(h_floors), 5.0, 0.5);
+  EXPECT_LT(f.nis.vision_position.mean(), 0.6);
+  EXPECT_GT(f.estimate_rms_m, 2.0 * m.estimate_rms_m);
 }
 
 TEST(SimLoop, RerunIsBitIdentical) {
