@@ -53,10 +53,11 @@ format_check() {
 # programs). tsan: the programs with threads (rings, mailboxes, pool, logger, daemon, recorder,
 # drivers' threads). aarch64: the armhf/i686 set below plus the daemon, recorder, links codecs,
 # MAVLink transports, control and flight suites. i686-atom: the deckhand binary, the
-# architecture-sensitive suites (maths, renderer, moiré, H marker, nested targets' golden
-# frames, ToF deck plane, replay golden digests, the bundled sample's byte-identical CSV, static
-# linkage); armhf the part of those listed at armhf_tests — the whole suite of each is one
-# DECKHAND_FULL=1 away.
+# architecture-sensitive suites of what flies on the Atom (maths, moiré, H marker, nested
+# targets' golden frames, ToF deck plane, EKF, replay golden digests, the bundled sample's
+# byte-identical CSV, static linkage) — not the renderer (it does not fly; its golden frames run
+# on aarch64; 52 s of the i686 step); armhf the part of those listed at armhf_tests — the whole
+# suite of each is one DECKHAND_FULL=1 away.
 tsan_tests=(test_core test_daemon test_daemon_pipeline test_daemon_cli test_recorder test_drv_ppm
             test_imu_driver test_serial test_camera test_dronecan test_companion test_mavlink_link)
 cross_tests=(test_core test_geometry test_render test_moire test_hmarker test_nested test_replay
@@ -69,6 +70,9 @@ armhf_tests=(test_core test_geometry test_moire test_hmarker test_replay test_re
 # allocation hooks, file handling and frame-size plumbing of the renderer, the ToF accuracy
 # sweeps (the golden ToF frames stay). The release flavour runs them all.
 cross_gtest_filter='-Renderer.NoAllocationPerFrame:Renderer.FrameSizeFollowsTheCameraFormat:RenderJobFiles.*:TofAccuracy.*:IndependentDepth.*'
+
+i686_tests=()
+for t in "${cross_tests[@]}"; do [ "$t" = test_render ] || i686_tests+=("$t"); done
 
 cross_cli_tests=(replay_cli sample_replay deckhand_is_static deckhand_self_check deckhand_help
                  deckhand_check_config src_includes_no_drivers)
@@ -91,7 +95,7 @@ targets_of() {
     tsan) printf '%s\n' deckhand "${tsan_tests[@]}" ;;
     aarch64) printf '%s\n' deckhand "${aarch64_tests[@]}" ;;
     armhf) printf '%s\n' deckhand "${armhf_tests[@]}" ;;
-    i686-atom) printf '%s\n' deckhand "${cross_tests[@]}" ;;
+    i686-atom) printf '%s\n' deckhand "${i686_tests[@]}" ;;
   esac
 }
 regex_of() { local IFS='|'; echo "^($*)\$"; }
@@ -139,7 +143,7 @@ test_preset() {
     *)
       if [ -n "${DECKHAND_FULL:-}" ]; then ctest --preset "$p" -j "$jobs" -LE 'slow|system|host-only'
       else GTEST_FILTER=$cross_gtest_filter ctest --preset "$p" -j "$jobs" -LE 'slow|system|host-only' \
-             -R "$(regex_of "${cross_tests[@]}" "${cross_cli_tests[@]}")"; fi ;;
+             -R "$(regex_of "${i686_tests[@]}" "${cross_cli_tests[@]}")"; fi ;;
   esac
 }
 

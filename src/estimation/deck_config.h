@@ -18,7 +18,13 @@ struct DeckMotionConfig {
   double min_history_s = 10.0;  // no prediction (no landing on a moving deck) before this much
   int ar_order = 4;             // autoregressive order: 2 per sinusoidal component
   double touchdown_max_tilt_rad = deg_to_rad(3.0);  // the quiescent period's bound
-  double lull_margin_s = 1.0;       // the predicted lull must outlast the final descent this long
+  double lull_margin_s = 1.0;  // the predicted lull must outlast the final descent this long
+  // Waiting in LAND longer than this, the lull's bound grows from touchdown_max_tilt to twice it
+  // over as long again (0: it never grows). A deck that never calms to the bound — roll 4–5° in
+  // campaign-deck, the prediction's worst over the descent 3.2–4.5° for 30 s (seed 1 run 73) —
+  // is landed on in a calm predicted window instead of handed back to the pilot at
+  // flight.land_max_s; one that does calm within it is waited for as before.
+  double lull_patience_s = 12.0;
   double attitude_max_age_s = 0.3;  // IMU attitude this close to a frame's capture, or skip it
 
   std::size_t history_slots() const {
@@ -36,6 +42,7 @@ inline DeckMotionConfig read_deck_motion_config(TableReader& t) {
   c.touchdown_max_tilt_rad = deg_to_rad(
       t.number_or("touchdown_max_tilt_deg", rad_to_deg(c.touchdown_max_tilt_rad), 0.1, 30.0));
   c.lull_margin_s = t.number_or("lull_margin_s", c.lull_margin_s, 0.0, 10.0);
+  c.lull_patience_s = t.number_or("lull_patience_s", c.lull_patience_s, 0.0, 600.0);
   c.attitude_max_age_s = t.number_or("attitude_max_age_s", c.attitude_max_age_s, 0.005, 1.0);
   if (c.history_slots() > 3001) {
     t.fail("history_s", "sample_rate_hz × history_s must be at most 3000");

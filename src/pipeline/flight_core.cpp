@@ -178,7 +178,12 @@ control::Setpoint FlightCore::setpoint_for(FlightMode mode, std::int64_t now_ns)
 bool FlightCore::lull_ahead(std::int64_t now_ns, double height_m) const noexcept {
   const double descent_s =
       std::max(0.0, height_m) / flight_config_.land_speed_m_s + deck_config_.lull_margin_s;
-  return deck_.predicted_max_tilt_rad(now_ns, descent_s) <= deck_config_.touchdown_max_tilt_rad;
+  // The bound grows with the wait in LAND (DeckMotionConfig::lull_patience_s).
+  const double waited_s = 1e-9 * static_cast<double>(now_ns - modes_.mode_since_ns());
+  const double p = deck_config_.lull_patience_s;
+  const double growth = p > 0.0 ? std::clamp((waited_s - p) / p, 0.0, 1.0) : 0.0;
+  return deck_.predicted_max_tilt_rad(now_ns, descent_s) <=
+         deck_config_.touchdown_max_tilt_rad * (1.0 + growth);
 }
 
 bool FlightCore::height_measured(const est::NavState& nav) const noexcept {

@@ -117,7 +117,9 @@ std::string campaign_json(const CampaignInfo& info, const CampaignSummary& s) {
   o += "    \"load_1min\": " + (info.load_1min >= 0.0 ? shortest_sig(info.load_1min, 3) : "null") +
        ",\n";
   if (speed_goal != nullptr) {
-    o += "    " + json_goal(*speed_goal, s.sim_speed_x) + ",\n";
+    // Beside the figure, under a key of its own (one object must not name a key twice).
+    const std::string g = json_goal(*speed_goal, s.sim_speed_x);
+    o += "    \"sim_speed_x_goal\"" + g.substr(g.find(':')) + ",\n";
   }
   o += "    \"sim_speed_cpu_x\": " + shortest_sig(s.sim_speed_cpu_x, 4) + ",\n";
   o += "    \"sim_speed_x\": " + shortest_sig(s.sim_speed_x, 4) + "\n";

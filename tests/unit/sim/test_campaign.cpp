@@ -223,6 +223,12 @@ TEST(Campaign, SummaryCountsAndJsonSaysNullForNever) {
   ASSERT_NE(timing, std::string::npos);
   EXPECT_GT(json.find("sim_speed_x"), timing);
   EXPECT_GT(json.find("\"jobs\""), timing);
+  // The speed goal beside the figure, each key once (a repeated key is not JSON a reader keeps).
+  EXPECT_NE(json.find("\"sim_speed_x_goal\": {\"goal\": 20, \"bound\": \"min\""), std::string::npos)
+      << json;
+  const std::size_t figure = json.find("\"sim_speed_x\":");
+  ASSERT_NE(figure, std::string::npos) << json;
+  EXPECT_EQ(json.find("\"sim_speed_x\":", figure + 1), std::string::npos) << json;
   const std::string text = campaign_text(info, s);
   EXPECT_NE(text.find("(goal <= 3 cm: missed)"), std::string::npos) << text;
   EXPECT_NE(text.find("(goal >= 99 %: missed)"), std::string::npos) << text;

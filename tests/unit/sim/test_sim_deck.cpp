@@ -220,5 +220,39 @@ TEST(Wind, TheCameraNotTheBodyIsHeldOverTheTarget) {
   EXPECT_LT(std::hypot(leaning.touchdown_p.x(), leaning.touchdown_p.y()), 0.10);
 }
 
+// campaign-deck run 73 of seed 1: roll 4.2° and pitch 3.2° at 0.1–0.3 Hz. Over every final
+// descent of the 30 s in LAND the prediction's worst tilt read 3.2–4.5°, never the 3° bound,
+// and LAND handed the vehicle back to the pilot at land_max_s, 0.57 m over the deck (the wind
+// then took it; 4 of the 12 not-landed runs of the 200-run campaign ended so). With
+// [deck_motion] lull_patience_s the bound grows after 12 s in LAND, to 6° at 24 s: landed.
+TEST(MovingDeck, ADeckThatNeverCalmsToTheBoundIsLandedOnNotHandedBack) {
+  const Scenario sc = load_scenario_file(kDeckScenarios + "campaign-deck.toml");
+  SimSettings s = run_settings(sc, 1, 73, 0.0);
+  s.duration_s = 45.0;
+  ASSERT_GT(s.daemon.deck_motion.lull_patience_s, 0.0);
+  const SimResult patient = run_sim(s);
+  s.daemon.deck_motion.lull_patience_s = 0.0;
+  const SimResult strict = run_sim(s);
+  auto time_in_land = [](const SimResult& r) {
+    double first = -1.0, last = -1.0;
+    for (const SimRecord& q : r.records) {
+      if (q.mode == FlightMode::kLand) {
+        first = first < 0.0 ? q.t_s : first;
+        last = q.t_s;
+      }
+    }
+    return first < 0.0 ? 0.0 : last - first;
+  };
+  std::printf(
+      "seed 1 run 73: patient touchdown at %.2f s (%.1f s in LAND); strict %.2f s (%.1f s)\n",
+      patient.touchdown_t_s, time_in_land(patient), strict.touchdown_t_s, time_in_land(strict));
+  EXPECT_LT(strict.touchdown_t_s, 0.0) << "the strict bound found a lull after all";
+  EXPECT_GT(time_in_land(strict), 20.0);
+  ASSERT_GE(patient.touchdown_t_s, 0.0) << "never landed";
+  EXPECT_EQ(patient.records.back().mode, FlightMode::kDisarmed);
+  EXPECT_LT(std::hypot(patient.touchdown_p.x(), patient.touchdown_p.y()), 0.15);
+  EXPECT_LT(patient.touchdown_speed_m_s, 0.5);
+}
+
 }  // namespace
 }  // namespace deckhand::sim
