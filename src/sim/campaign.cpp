@@ -80,6 +80,7 @@ RunOutcome fly_run(const Scenario& sc, std::uint64_t campaign_seed, int index, d
   o.poses = r.counters.poses;
   o.final_mode = o.metrics.final_mode;
   o.failsafe = o.metrics.first_failsafe_s >= 0.0 || o.metrics.first_handback_s >= 0.0;
+  o.locked = o.metrics.first_hover_s >= 0.0;
   o.touched_down = r.touchdown_t_s >= 0.0;
   o.time_to_land_s = kNaN;
   if (o.touched_down) {
@@ -115,6 +116,9 @@ CampaignSummary summarise(const std::vector<RunOutcome>& runs) {
     m.cpu_s += o.cpu_s;
     if (!o.landed) {
       m.not_landed.push_back(o.index);
+      if (!o.locked) {
+        m.never_locked.push_back(o.index);
+      }
     }
     if (o.touched_down) {
       offset.push_back(o.touchdown_offset_m);

@@ -36,6 +36,7 @@ struct RunOutcome {
   bool landed = false;    // touched down, disarmed by the land detector, not a crash
   bool crashed = false;   // touched down faster than kCrashSpeedM_S or tilted beyond kCrashTiltDeg
   bool failsafe = false;  // went to FAILSAFE or handed back to the pilot on the way
+  bool locked = false;    // the target was locked (HOVER reached) at some point of the run
   Vec2 touchdown_xy_m = Vec2::Zero();  // in the deck frame, from the target's centre
   double touchdown_offset_m = 0.0;
   double touchdown_speed_m_s = 0.0;  // down, relative to the deck surface
@@ -60,6 +61,9 @@ struct CampaignSummary {
   int runs = 0, touched_down = 0, landed = 0, failsafes = 0, crashes = 0;
   Percentiles touchdown_offset_m, touchdown_speed_m_s, touchdown_tilt_deg, time_to_land_s;
   std::vector<int> not_landed;  // run indices
+  // The part of not_landed whose target never locked: the daemon never had the vehicle (a
+  // release with the target outside the camera's view ends so); the rest failed in flight.
+  std::vector<int> never_locked;
   double simulated_s = 0.0;
   // Timing (machine-dependent): wall-clock and summed thread CPU seconds, and simulated
   // seconds per wall-clock second per job, and per CPU second (what one idle core does).

@@ -67,6 +67,26 @@ std::string json_goal(const Goal& g, double value) {
          ", \"value\": " + shortest(value) + ", \"met\": " + (met ? "true" : "false") + "}";
 }
 
+std::string json_ints(const std::vector<int>& v) {
+  std::string o = "[";
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    o += (i > 0 ? ", " : "") + std::to_string(v[i]);
+  }
+  return o + "]";
+}
+
+// Run indices for the text summary: the first 20, then an ellipsis.
+std::string id_list(const std::vector<int>& v) {
+  std::string ids;
+  for (std::size_t i = 0; i < v.size() && i < 20; ++i) {
+    ids += (i > 0 ? " " : "") + std::to_string(v[i]);
+  }
+  if (v.size() > 20) {
+    ids += " …";
+  }
+  return ids;
+}
+
 std::string cell(double v) {
   return std::isfinite(v) ? shortest(v) : std::string();
 }
@@ -87,11 +107,8 @@ std::string campaign_json(const CampaignInfo& info, const CampaignSummary& s) {
   o += "  \"touchdown_speed_m_s\": " + json_percentiles(s.touchdown_speed_m_s) + ",\n";
   o += "  \"touchdown_tilt_deg\": " + json_percentiles(s.touchdown_tilt_deg) + ",\n";
   o += "  \"time_to_land_s\": " + json_percentiles(s.time_to_land_s) + ",\n";
-  o += "  \"not_landed\": [";
-  for (std::size_t i = 0; i < s.not_landed.size(); ++i) {
-    o += (i > 0 ? ", " : "") + std::to_string(s.not_landed[i]);
-  }
-  o += "],\n";
+  o += "  \"not_landed\": " + json_ints(s.not_landed) + ",\n";
+  o += "  \"never_locked\": " + json_ints(s.never_locked) + ",\n";
   o += "  \"simulated_s\": " + shortest_sig(s.simulated_s, 12) + ",\n";
   o += "  \"goals\": {";
   bool first = true;
@@ -163,14 +180,13 @@ std::string campaign_text(const CampaignInfo& info, const CampaignSummary& s) {
   pct("touchdown_tilt", s.touchdown_tilt_deg, 1.0, "deg", "touchdown_tilt_p95_deg");
   pct("time_to_land", s.time_to_land_s, 1.0, "s", "time_to_land_p95_s");
   if (!s.not_landed.empty()) {
-    std::string ids;
-    for (std::size_t i = 0; i < s.not_landed.size() && i < 20; ++i) {
-      ids += (i > 0 ? " " : "") + std::to_string(s.not_landed[i]);
-    }
-    if (s.not_landed.size() > 20) {
-      ids += " …";
-    }
-    o += "not_landed             " + ids + "\n";
+    o += "not_landed             " + id_list(s.not_landed) + "\n";
+    o += "never_locked           " + std::to_string(s.never_locked.size()) + " of them" +
+         (s.never_locked.empty()
+              ? std::string()
+              : " (" + id_list(s.never_locked) +
+                    "): the target never locked (out of view or never detected)") +
+         "\n";
   }
   o += "simulated              " + shortest_sig(s.simulated_s, 6) + " s on " +
        std::to_string(s.jobs) + " jobs in " + shortest_sig(s.wall_s, 4) + " s\n";

@@ -177,15 +177,15 @@ TEST(Campaign, SummaryCountsAndJsonSaysNullForNever) {
   for (int k = 0; k < 3; ++k) {
     runs[static_cast<std::size_t>(k)].index = k;
   }
-  runs[0].touched_down = runs[0].landed = true;
+  runs[0].touched_down = runs[0].landed = runs[0].locked = true;
   runs[0].touchdown_offset_m = 0.02;
   runs[0].touchdown_speed_m_s = 0.2;
   runs[0].time_to_land_s = 12.0;
-  runs[1].touched_down = runs[1].crashed = true;
+  runs[1].touched_down = runs[1].crashed = runs[1].locked = true;
   runs[1].touchdown_offset_m = 0.04;
   runs[1].touchdown_speed_m_s = 1.4;
   runs[1].time_to_land_s = std::nan("");
-  runs[2].failsafe = true;  // never touched down
+  runs[2].failsafe = true;  // never touched down, and never locked the target
   const CampaignSummary s = summarise(runs);
   EXPECT_EQ(s.runs, 3);
   EXPECT_EQ(s.landed, 1);
@@ -193,6 +193,7 @@ TEST(Campaign, SummaryCountsAndJsonSaysNullForNever) {
   EXPECT_EQ(s.failsafes, 1);
   EXPECT_EQ(s.touched_down, 2);
   EXPECT_EQ(s.not_landed, (std::vector<int>{1, 2}));
+  EXPECT_EQ(s.never_locked, (std::vector<int>{2}));  // the crash had locked: it failed in flight
   EXPECT_DOUBLE_EQ(s.touchdown_offset_m.max, 0.04);
   EXPECT_EQ(s.time_to_land_s.n, 1u);
 
@@ -208,7 +209,8 @@ TEST(Campaign, SummaryCountsAndJsonSaysNullForNever) {
   info.goals = &goals;
   const std::string json = campaign_json(info, s);
   EXPECT_NE(json.find("\"landed\": 1,"), std::string::npos) << json;
-  EXPECT_NE(json.find("\"not_landed\": [1, 2]"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"not_landed\": [1, 2],"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"never_locked\": [2],"), std::string::npos) << json;
   EXPECT_NE(json.find("\"touchdown_offset_p95_m\": {\"goal\": 0.03, \"bound\": \"max\", "
                       "\"value\": " +
                       shortest(s.touchdown_offset_m.p95) + ", \"met\": false}"),
@@ -232,6 +234,9 @@ TEST(Campaign, SummaryCountsAndJsonSaysNullForNever) {
   const std::string text = campaign_text(info, s);
   EXPECT_NE(text.find("(goal <= 3 cm: missed)"), std::string::npos) << text;
   EXPECT_NE(text.find("(goal >= 99 %: missed)"), std::string::npos) << text;
+  EXPECT_NE(text.find("never_locked           1 of them (2): the target never locked"),
+            std::string::npos)
+      << text;
 
   // Nothing touched down: the percentiles are null, the text says never.
   const CampaignSummary none = summarise({runs[2]});
