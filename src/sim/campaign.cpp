@@ -106,7 +106,7 @@ RunOutcome fly_run(const Scenario& sc, std::uint64_t campaign_seed, int index, d
 CampaignSummary summarise(const std::vector<RunOutcome>& runs) {
   CampaignSummary m;
   m.runs = static_cast<int>(runs.size());
-  std::vector<double> offset, speed, tilt, time;
+  std::vector<double> offset, speed, tilt, time, blind;
   for (const RunOutcome& o : runs) {
     m.touched_down += o.touched_down ? 1 : 0;
     m.landed += o.landed ? 1 : 0;
@@ -127,12 +127,16 @@ CampaignSummary summarise(const std::vector<RunOutcome>& runs) {
       if (std::isfinite(o.time_to_land_s)) {
         time.push_back(o.time_to_land_s);
       }
+      if (o.metrics.blind_s >= 0.0) {
+        blind.push_back(o.metrics.blind_s);
+      }
     }
   }
   m.touchdown_offset_m = Percentiles::of(std::move(offset));
   m.touchdown_speed_m_s = Percentiles::of(std::move(speed));
   m.touchdown_tilt_deg = Percentiles::of(std::move(tilt));
   m.time_to_land_s = Percentiles::of(std::move(time));
+  m.blind_s = Percentiles::of(std::move(blind));
   m.sim_speed_cpu_x = m.cpu_s > 0.0 ? m.simulated_s / m.cpu_s : 0.0;
   return m;
 }

@@ -60,6 +60,7 @@ struct Percentiles {
 struct CampaignSummary {
   int runs = 0, touched_down = 0, landed = 0, failsafes = 0, crashes = 0;
   Percentiles touchdown_offset_m, touchdown_speed_m_s, touchdown_tilt_deg, time_to_land_s;
+  Percentiles blind_s;          // the touchdowns' seconds from the last vision update (SimMetrics)
   std::vector<int> not_landed;  // run indices
   // The part of not_landed whose target never locked: the daemon never had the vehicle (a
   // release with the target outside the camera's view ends so); the rest failed in flight.

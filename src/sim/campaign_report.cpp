@@ -107,6 +107,7 @@ std::string campaign_json(const CampaignInfo& info, const CampaignSummary& s) {
   o += "  \"touchdown_speed_m_s\": " + json_percentiles(s.touchdown_speed_m_s) + ",\n";
   o += "  \"touchdown_tilt_deg\": " + json_percentiles(s.touchdown_tilt_deg) + ",\n";
   o += "  \"time_to_land_s\": " + json_percentiles(s.time_to_land_s) + ",\n";
+  o += "  \"blind_s\": " + json_percentiles(s.blind_s) + ",\n";
   o += "  \"not_landed\": " + json_ints(s.not_landed) + ",\n";
   o += "  \"never_locked\": " + json_ints(s.never_locked) + ",\n";
   o += "  \"simulated_s\": " + shortest_sig(s.simulated_s, 12) + ",\n";
@@ -179,6 +180,7 @@ std::string campaign_text(const CampaignInfo& info, const CampaignSummary& s) {
   pct("touchdown_speed", s.touchdown_speed_m_s, 1.0, "m/s", "touchdown_speed_p95_m_s");
   pct("touchdown_tilt", s.touchdown_tilt_deg, 1.0, "deg", "touchdown_tilt_p95_deg");
   pct("time_to_land", s.time_to_land_s, 1.0, "s", "time_to_land_p95_s");
+  pct("blind", s.blind_s, 1.0, "s from the last vision update", "blind_p95_s");
   if (!s.not_landed.empty()) {
     o += "not_landed             " + id_list(s.not_landed) + "\n";
     o += "never_locked           " + std::to_string(s.never_locked.size()) + " of them" +
@@ -205,7 +207,7 @@ std::string runs_csv_header() {
          "wind_direction_deg,gust_sigma_u_m_s,gyro_bias_x_deg_s,gyro_bias_y_deg_s,"
          "gyro_bias_z_deg_s,accel_bias_x_m_s2,accel_bias_y_m_s2,accel_bias_z_m_s2,latency_s,"
          "exposure_s,lighting_gain,deck_heave_m,deck_roll_deg,deck_pitch_deg,mass_kg,"
-         "max_thrust_n\n";
+         "max_thrust_n,locked,blind_s,blind_from_m\n";
 }
 
 std::string runs_csv_row(const RunOutcome& o) {
@@ -251,6 +253,10 @@ std::string runs_csv_row(const RunOutcome& o) {
                    d.deck_pitch_amplitude_deg,
                    d.mass_kg,
                    d.max_thrust_n}) {
+    r += "," + cell(v);
+  }
+  r += std::string(",") + (o.locked ? "1" : "0");
+  for (double v : {m.blind_s >= 0.0 ? m.blind_s : nan, m.blind_s >= 0.0 ? m.blind_from_m : nan}) {
     r += "," + cell(v);
   }
   return r + "\n";

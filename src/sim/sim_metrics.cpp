@@ -25,7 +25,15 @@ SimMetrics compute_metrics(const SimResult& r, double from_s, double hover_heigh
   std::size_t n = 0;
   m.first_event_s = r.first_event_s;
   bool flown = false, trainer_was_active = false;
+  std::uint32_t vision_updates = 0;
   for (const SimRecord& rec : r.records) {
+    if (rec.nis.vision_position.count != vision_updates) {
+      vision_updates = rec.nis.vision_position.count;
+      if (r.touchdown_t_s < 0.0 || rec.t_s <= r.touchdown_t_s) {
+        m.last_vision_s = rec.t_s;
+        m.blind_from_m = -rec.p_level.z();
+      }
+    }
     const bool lost =
         rec.mode == flight::FlightMode::kTargetLost || rec.mode == flight::FlightMode::kFailsafe;
     if (lost) {
@@ -88,6 +96,11 @@ SimMetrics compute_metrics(const SimResult& r, double from_s, double hover_heigh
   }
   if (!r.records.empty()) {
     m.final_mode = r.records.back().mode;
+  }
+  if (r.touchdown_t_s >= 0.0 && m.last_vision_s >= 0.0) {
+    m.blind_s = r.touchdown_t_s - m.last_vision_s;
+  } else {
+    m.blind_from_m = -1.0;
   }
   // ---- NIS (issue 18): the updates between the window's first record and the last.
   {
@@ -188,6 +201,15 @@ std::string format_metrics(const SimMetrics& m, const SimResult& r, const Goals*
         rad_to_deg(std::max(std::abs(r.touchdown_deck_att.roll_rad),
                             std::abs(r.touchdown_deck_att.pitch_rad))),
         1.0, "deg");
+    if (m.blind_s >= 0.0) {
+      std::snprintf(line, sizeof line,
+                    "blind                  %.3f s from %.3f m (the last vision update to "
+                    "touchdown)\n",
+                    m.blind_s, m.blind_from_m);
+      out += line;
+    } else {
+      out += "blind                  the whole descent (no vision update)\n";
+    }
   }
   std::snprintf(line, sizeof line, "frames                 %llu (poses %llu)\n",
                 static_cast<unsigned long long>(r.counters.frames),

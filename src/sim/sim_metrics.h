@@ -34,6 +34,13 @@ struct SimMetrics {
   double lost_lateral_max_m = 0.0;   // truth, while TARGET_LOST or FAILSAFE
   double trainer_released_s = -1.0;  // first cycle the transmitter went back to the pilot
   flight::FlightMode final_mode = flight::FlightMode::kDisarmed;
+  // The blind end of a landing: the last vision position update the estimator accepted before
+  // the first touchdown, the seconds from it to the touchdown and the truth's height over the
+  // deck centre then (< 0: no touchdown, or no vision before it). Over a moving deck the
+  // estimate coasts those seconds on the IMU with the deck's motion unmodelled.
+  double last_vision_s = -1.0;
+  double blind_s = -1.0;
+  double blind_from_m = -1.0;
   // NIS of the estimator's updates over [from_s, end] (issue 18, estimation/nis.h).
   est::NisCounters nis;
 };

@@ -30,7 +30,7 @@ endforeach()
 if(NOT head1 STREQUAL head2)
   message(FATAL_ERROR "the summary differs between --jobs 1 and 2:\n${head1}\n---\n${head2}")
 endif()
-foreach(field runs landed failsafes crashes not_landed never_locked touchdown_offset_m
+foreach(field runs landed failsafes crashes not_landed never_locked blind_s touchdown_offset_m
               touchdown_speed_m_s touchdown_tilt_deg time_to_land_s sim_speed_x)
   if(NOT json1 MATCHES "\"${field}\": ")
     message(FATAL_ERROR "summary JSON lacks ${field}:\n${json1}")

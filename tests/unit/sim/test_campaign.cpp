@@ -3,6 +3,7 @@
 // single campaign runs that once failed are in test_sim_deck.cpp.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -14,6 +15,7 @@
 #include "sim/gust_model.h"
 #include "sim/number_text.h"
 #include "sim/scenario_file.h"
+#include "sim/sim_metrics.h"
 
 namespace deckhand::sim {
 namespace {
@@ -245,6 +247,55 @@ TEST(Campaign, SummaryCountsAndJsonSaysNullForNever) {
                       "null, \"max\": null}"),
             std::string::npos);
   EXPECT_NE(campaign_text(info, none).find("never"), std::string::npos);
+}
+
+// The blind end of a landing (the deck campaign's offsets grow with it): timed from the last
+// vision update the estimator accepted before the touchdown, not from one after it, with the
+// truth's height then; a run without a touchdown has none; runs.csv carries it per run.
+TEST(Campaign, TheBlindEndOfALandingIsTimedFromTheLastVisionUpdate) {
+  SimResult r;
+  for (int k = 0; k <= 12; ++k) {
+    SimRecord q;
+    q.t_s = 0.5 * k;
+    q.p_level = Vec3(0.0, 0.0, -(1.0 - 0.15 * q.t_s));
+    // Vision updates up to t = 2 s, none while blind, one after the touchdown at 5 s.
+    q.nis.vision_position.count = static_cast<std::uint32_t>(std::min(k, 4) + (k == 12 ? 1 : 0));
+    r.records.push_back(q);
+  }
+  r.touchdown_t_s = 5.0;
+  const SimMetrics m = compute_metrics(r, 0.0, 1.0);
+  EXPECT_DOUBLE_EQ(m.last_vision_s, 2.0);
+  EXPECT_NEAR(m.blind_s, 3.0, 1e-12);
+  EXPECT_NEAR(m.blind_from_m, 0.7, 1e-12);
+  EXPECT_NE(format_metrics(m, r).find("blind                  3.000 s from 0.700 m"),
+            std::string::npos)
+      << format_metrics(m, r);
+  SimResult never = r;
+  never.touchdown_t_s = -1.0;
+  const SimMetrics n = compute_metrics(never, 0.0, 1.0);
+  EXPECT_LT(n.blind_s, 0.0);
+  EXPECT_LT(n.blind_from_m, 0.0);
+
+  std::vector<RunOutcome> runs(2);
+  runs[0].touched_down = runs[0].landed = runs[0].locked = true;
+  runs[0].metrics = m;
+  runs[1].metrics = n;  // no touchdown: not in the percentiles, empty cells
+  const CampaignSummary s = summarise(runs);
+  EXPECT_EQ(s.blind_s.n, 1u);
+  EXPECT_NEAR(s.blind_s.max, 3.0, 1e-12);
+  CampaignInfo info;
+  EXPECT_NE(campaign_json(info, s).find("\"blind_s\": {\"p50\": 3,"), std::string::npos)
+      << campaign_json(info, s);
+  const auto cells = [](const std::string& line) {
+    return std::count(line.begin(), line.end(), ',') + 1;
+  };
+  const std::string header = runs_csv_header();
+  EXPECT_EQ(header.substr(header.size() - 28), "locked,blind_s,blind_from_m\n") << header;
+  const std::string row0 = runs_csv_row(runs[0]), row1 = runs_csv_row(runs[1]);
+  EXPECT_EQ(cells(row0), cells(header));
+  EXPECT_EQ(cells(row1), cells(header));
+  EXPECT_EQ(row0.substr(row0.size() - 9), ",1,3,0.7\n") << row0;
+  EXPECT_EQ(row1.substr(row1.size() - 5), ",0,,\n") << row1;
 }
 
 TEST(Goals, UnknownGoalIsAnErrorNamingTheKey) {
