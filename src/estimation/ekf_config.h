@@ -36,6 +36,13 @@ struct EkfConfig {
   // (0 for a still target; a heaving, rolling deck moves under the vehicle, which the IMU does
   // not see: without it the filter trusts its prediction over the camera and gates the deck out).
   double target_accel_noise_m_s2_rthz = 0.0;
+  // The target's own velocity (a deck's heave and sway: zero-mean) as the filter carries it
+  // (error_state only): learnt from the corrections vision makes to the relative velocity and
+  // predicted to decay with this time constant, so that coasting the relative velocity gives
+  // back what the deck had instead of keeping it. 0 = off (the target's velocity at the moment
+  // of loss stays in the relative velocity, and the coasting height drifts by how much it has
+  // changed since).
+  double target_velocity_tau_s = 0.0;
 
   // Initial uncertainty.
   double init_velocity_sigma_m_s = 0.3;
@@ -118,6 +125,8 @@ inline EkfConfig read_ekf_config(TableReader& t) {
   c.gravity_m_s2 = t.number_or("gravity_m_s2", c.gravity_m_s2, 9.7, 9.9);
   c.target_accel_noise_m_s2_rthz =
       t.number_or("target_accel_noise_m_s2_rthz", c.target_accel_noise_m_s2_rthz, 0.0, 10.0);
+  c.target_velocity_tau_s =
+      t.number_or("target_velocity_tau_s", c.target_velocity_tau_s, 0.0, 60.0);
   c.init_velocity_sigma_m_s =
       t.number_or("init_velocity_sigma_m_s", c.init_velocity_sigma_m_s, 1e-3, 10.0);
   c.init_tilt_sigma_rad =
@@ -143,6 +152,9 @@ inline EkfConfig read_ekf_config(TableReader& t) {
   c.range_sigma_m = t.number_or("range_sigma_m", c.range_sigma_m, 1e-4, 1.0);
   c.range_min_m = t.number_or("range_min_m", c.range_min_m, 0.0, 100.0);
   c.range_max_m = t.number_or("range_max_m", c.range_max_m, 0.01, 100.0);
+  if (c.target_velocity_tau_s > 0.0 && c.filter == FilterKind::kPerAxis) {
+    t.fail("target_velocity_tau_s", "needs filter = \"error_state\" (per_axis does not carry it)");
+  }
   if (c.range_max_m <= c.range_min_m) {
     t.fail("range_max_m", "must be greater than range_min_m");
   }

@@ -11,6 +11,10 @@ namespace deckhand::est {
 
 namespace {
 
+// The target velocity's high-pass, in its decay time constants (a 1 s decay: 10 s, which keeps
+// 99 % of a 0.1 Hz deck's motion).
+constexpr double kTargetVelocityHighPassTaus = 10.0;
+
 void set_block(Mat<15, 15>& m, int r, int c, const Mat3& b) {
   for (int i = 0; i < 3; ++i) {
     for (int j = 0; j < 3; ++j) {
@@ -81,6 +85,20 @@ void ErrorStateEkf::propagate(State& s, const ImuSample& prev, const ImuSample& 
   s.p += s.v * dt + (0.5 * dt * dt) * a;
   s.v += a * dt;
   s.q = q1;
+  if (config_.target_velocity_tau_s > 0.0) {
+    // The target's vertical velocity (the deck's heave: in the level frame at the deck centre
+    // the deck's roll and pitch do not move it sideways) decays (a Gauss–Markov velocity: the
+    // best guess of a zero-mean motion one no longer sees), and what it loses the relative
+    // velocity gains. The sum is
+    // high-passed over kTargetVelocityHighPassTaus time constants: what is left is zero-mean,
+    // so no constant offset in it turns into a steady correction the accelerometer bias would
+    // take up.
+    const double dv = s.target_vz * (dt / config_.target_velocity_tau_s);
+    s.v(2) += dv;
+    s.p(2) += 0.5 * dt * dv;
+    s.target_vz -= dv;
+    s.target_vz *= 1.0 - dt / (kTargetVelocityHighPassTaus * config_.target_velocity_tau_s);
+  }
 
   // Error-state transition (first order, with the exact rotation of δθ).
   Mat<15, 15> F = Mat<15, 15>::Identity();
@@ -136,6 +154,10 @@ bool ErrorStateEkf::update(State& s, const Mat<M, kN>& h, const Vec<M>& innovati
 
   s.p += dx.segment<3>(kP);
   s.v += dx.segment<3>(kV);
+  if (config_.target_velocity_tau_s > 0.0) {
+    // What the IMU did not explain of the relative velocity, the target did.
+    s.target_vz -= dx(kV + 2);
+  }
   s.q = (s.q * Quat::from_rotation_vector(dx.segment<3>(kTheta))).normalized();
   s.gyro_bias += dx.segment<3>(kBg);
   s.accel_bias += dx.segment<3>(kBa);
@@ -217,6 +239,7 @@ void ErrorStateEkf::initialise(State& s, const VisionSample& m, bool keep_tilt_a
   s.q = Quat::from_rotation(rotation_from_euler(e));
   s.p = m.p_TB - v * dt_off;
   s.v = v;
+  s.target_vz = 0.0;
   s.P = P;
   s.initialised = true;
   s.t_last_vision_ns = m.t_ns;

@@ -31,6 +31,10 @@ class ErrorStateEkf {
     Quat q;  // R_TB
     Vec3 gyro_bias = Vec3::Zero();
     Vec3 accel_bias = Vec3::Zero();
+    // The target's own vertical velocity in T (EkfConfig::target_velocity_tau_s; zero when
+    // off): not a filter state (no covariance), the high-passed sum of what the measurements
+    // corrected in v's z.
+    double target_vz = 0.0;
     Mat<kN, kN> P = Mat<kN, kN>::Zero();
     // Low-passed specific force, for the initial tilt from gravity.
     Vec3 accel_lpf = Vec3::Zero();

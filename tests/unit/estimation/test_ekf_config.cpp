@@ -21,6 +21,7 @@ TEST(EkfConfig, ReadsKeysWithUnits) {
   EXPECT_DOUBLE_EQ(c.moire_position_sigma_min_m, 0.0002);
   EXPECT_NEAR(c.moire_attitude_sigma_min_rad, deg_to_rad(0.05), 1e-15);
   EXPECT_DOUBLE_EQ(c.vision_position_sigma_min_m, EkfConfig{}.vision_position_sigma_min_m);
+  EXPECT_DOUBLE_EQ(c.target_velocity_tau_s, 0.0);  // off unless the target moves
   EXPECT_EQ(c.history_slots(), 62u);
 }
 
@@ -46,6 +47,22 @@ TEST(EkfConfig, OutOfRangeAndInconsistentValuesAreErrors) {
     TomlDocument doc = TomlDocument::parse("range_min_m = 5.0\nrange_max_m = 2.0\n", "e.toml");
     TableReader r = doc.root();
     EXPECT_THROW(read_ekf_config(r), ConfigError);
+  }
+  {
+    TomlDocument doc = TomlDocument::parse("target_velocity_tau_s = 1.5\n", "e.toml");
+    TableReader r = doc.root();
+    EXPECT_DOUBLE_EQ(read_ekf_config(r).target_velocity_tau_s, 1.5);
+  }
+  for (const char* bad :
+       {"target_velocity_tau_s = -1\n", "filter = \"per_axis\"\ntarget_velocity_tau_s = 1.0\n"}) {
+    TomlDocument doc = TomlDocument::parse(bad, "e.toml");
+    TableReader r = doc.root();
+    try {
+      read_ekf_config(r);
+      FAIL() << "accepted " << bad;
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find("target_velocity_tau_s"), std::string::npos) << e.what();
+    }
   }
   {
     TomlDocument doc = TomlDocument::parse("filter = \"kalman\"\n", "e.toml");

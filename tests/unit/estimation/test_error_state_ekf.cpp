@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <utility>
 
@@ -206,22 +208,34 @@ TEST(ErrorStateEkf, RangeImprovesAltitude) {
   EXPECT_LT(z_with, 0.7 * z_without);
 }
 
+// A vehicle nearly still over a deck heaving `amplitude_m` at `freq_hz`, seen with 2 mm poses.
+sim::SimConfig heaving_deck(std::uint64_t seed, double duration_s, double amplitude_m,
+                            double freq_hz) {
+  sim::SimConfig s;
+  s.seed = seed;
+  s.duration_s = duration_s;
+  s.trajectory.amplitude_m = Vec3(0.02, 0.02, 0.01);
+  s.vision_sigma_p_m = 0.002;
+  s.deck_amplitude_m = Vec3(0.0, 0.0, amplitude_m);
+  s.deck_freq_rad_s = 2.0 * kPi * freq_hz;
+  return s;
+}
+
+EkfConfig quiet_imu_config() {
+  EkfConfig c = eskf_config();
+  c.gyro_noise_rad_s_rthz = 8.7e-5;  // an MPU-6000-class unit
+  c.accel_noise_m_s2_rthz = 0.004;
+  return c;
+}
+
 // A heaving deck (0.15 m at 0.12 Hz, ~0.09 m/s² peak) under a quiet IMU: the relative velocity
 // changes by what the IMU does not feel. Told nothing of it the filter trusts its prediction and
 // gates the camera out; with target_accel_noise_m_s2_rthz (the deck's own acceleration) it
 // follows the deck with its poses' own noise and gates almost none.
 TEST(ErrorStateEkf, MovingTargetNeedsItsAccelerationInTheProcessNoise) {
-  sim::SimConfig s;
-  s.seed = 21;
-  s.duration_s = 30.0;
-  s.trajectory.amplitude_m = Vec3(0.02, 0.02, 0.01);
-  s.vision_sigma_p_m = 0.002;
-  s.deck_amplitude_m = Vec3(0.0, 0.0, 0.15);
-  s.deck_freq_rad_s = 2.0 * kPi * 0.12;
+  const sim::SimConfig s = heaving_deck(21, 30.0, 0.15, 0.12);
   auto fly = [&](double target_accel) {
-    EkfConfig c = eskf_config();
-    c.gyro_noise_rad_s_rthz = 8.7e-5;  // an MPU-6000-class unit
-    c.accel_noise_m_s2_rthz = 0.004;
+    EkfConfig c = quiet_imu_config();
     c.target_accel_noise_m_s2_rthz = target_accel;
     StateEstimator est(c);
     const sim::RunStats r = sim::run(est, sim::simulate(s, c), 3.0);
@@ -238,6 +252,50 @@ TEST(ErrorStateEkf, MovingTargetNeedsItsAccelerationInTheProcessNoise) {
   EXPECT_LT(rejected_deck, 5u);
   EXPECT_LT(z_deck, 0.004);
   EXPECT_LT(z_deck, z_still);
+}
+
+// Vision lost over a heaving deck (0.19 m at 0.2 Hz, the camera gone as the deck moves at its
+// fastest, 0.24 m/s): the relative velocity keeps the deck's velocity of that moment, so the
+// coasting height drifts by how much the heave velocity has changed since — metres in seconds
+// (what kept campaign-deck's vehicles hovering blind over the deck). With
+// target_velocity_tau_s the filter has learnt the deck's velocity from vision's corrections and
+// gives it back as it decays: the coasting error stays near the heave's own amplitude. While
+// vision is there it tracks as well as without.
+TEST(ErrorStateEkf, CoastingOverAHeavingDeckGivesBackTheDecksVelocity) {
+  const sim::SimConfig s = heaving_deck(23, 16.0, 0.19, 0.2);
+  const double t_loss = 12.5;  // ω·t = 5π: the deck at its fastest
+  auto fly = [&](double tau) {
+    EkfConfig c = quiet_imu_config();
+    c.target_accel_noise_m_s2_rthz = 0.1;
+    c.target_velocity_tau_s = tau;
+    std::vector<Event> events = sim::simulate(s, c);
+    std::erase_if(events, [&](const Event& e) {
+      return e.kind == Event::Kind::kVision && e.truth.t_ns >= sim::to_ns(t_loss);
+    });
+    StateEstimator est(c);
+    double coast_max = 0.0, track2 = 0.0;
+    int track_n = 0;
+    sim::run(est, events, 3.0, [&](const NavState& n, const sim::Truth& x) {
+      const double ez = n.p_TB(2) - x.p(2);
+      if (x.t_ns >= sim::to_ns(t_loss)) {
+        coast_max = std::max(coast_max, std::abs(ez));
+      } else if (x.t_ns >= sim::to_ns(3.0)) {
+        track2 += ez * ez;
+        ++track_n;
+      }
+    });
+    return std::pair{coast_max, std::sqrt(track2 / std::max(track_n, 1))};
+  };
+  const auto [coast_off, track_off] = fly(0.0);
+  const auto [coast_on, track_on] = fly(1.0);
+  std::printf(
+      "heaving deck, 3.5 s coasting: height error up to %.3f m (off), %.3f m (tau 1 s); "
+      "tracking z RMSE %.2f / %.2f mm\n",
+      coast_off, coast_on, track_off * 1e3, track_on * 1e3);
+  EXPECT_GT(coast_off, 0.5);  // the drift this is about
+  EXPECT_LT(coast_on, 0.35);  // the heave's amplitude and the decay's transient
+  EXPECT_LT(coast_on, 0.5 * coast_off);
+  EXPECT_LT(track_on, 1.5 * track_off + 0.0005);
 }
 
 TEST(ErrorStateEkf, NoAllocationPerStep) {

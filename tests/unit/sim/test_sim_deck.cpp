@@ -157,6 +157,41 @@ TEST(MovingDeck, BlindLastDecimetresNeitherDropNorClimb) {
   }
 }
 
+// campaign-deck's runs 4 and 8 (seed 1) again, for where they land: blind from 0.39 m, the
+// filter's relative velocity kept the deck's heave velocity of the moment of loss, the height
+// estimate fell 0.2–0.3 m/s faster than the truth to a metre below the deck, and the vehicle,
+// believing it descended, hovered over the heaving deck for 5–7 s, drifting 10–18 cm. With
+// target_velocity_tau_s (the file's 1 s) the heave velocity is learnt from vision and given back
+// as it decays: down within 3.5 s of the last pose, within 6 cm of the centre.
+TEST(MovingDeck, CoastingGivesBackTheDecksHeaveVelocity) {
+  const Scenario sc = load_scenario_file(kDeckScenarios + "campaign-deck.toml");
+  ASSERT_GT(sc.settings.daemon.ekf.target_velocity_tau_s, 0.0);
+  for (const int run : {4, 8}) {
+    SimSettings s = run_settings(sc, 1, run, 0.0);
+    s.duration_s = 45.0;
+    const SimResult with = run_sim(s);
+    s.daemon.ekf.target_velocity_tau_s = 0.0;
+    const SimResult without = run_sim(s);
+    const SimMetrics mw = compute_metrics(with, sc.metrics_from_s, s.daemon.flight.hover_height_m);
+    const SimMetrics mo =
+        compute_metrics(without, sc.metrics_from_s, s.daemon.flight.hover_height_m);
+    const auto offset = [](const SimResult& r) {
+      return std::hypot(r.touchdown_p.x(), r.touchdown_p.y());
+    };
+    std::printf(
+        "campaign-deck run %d: blind %.2f s from %.2f m, %.1f cm off (tau 1 s); blind %.2f s, "
+        "%.1f cm off (off)\n",
+        run, mw.blind_s, mw.blind_from_m, 100.0 * offset(with), mo.blind_s,
+        100.0 * offset(without));
+    ASSERT_GE(with.touchdown_t_s, 0.0) << "run " << run;
+    ASSERT_GE(without.touchdown_t_s, 0.0) << "run " << run;
+    EXPECT_GT(mo.blind_s, 4.5) << "run " << run << ": the drift this is about";
+    EXPECT_LT(mw.blind_s, 3.5) << "run " << run;
+    EXPECT_LT(offset(with), 0.06) << "run " << run;
+    EXPECT_LT(with.touchdown_speed_m_s, 0.3) << "run " << run;
+  }
+}
+
 // campaign-h1 runs 76 and 144 (seed 1): a vehicle that hovers at ~0.55 collective (mass and
 // thrust drawn 4–10 % off the configured 0.5) loses the H at 0.3 m. LAND held the blind last
 // decimetres at most at the configured hover collective: the vehicle fell them at 0.54 m/s,
