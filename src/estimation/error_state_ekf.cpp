@@ -89,10 +89,9 @@ void ErrorStateEkf::propagate(State& s, const ImuSample& prev, const ImuSample& 
     // The target's vertical velocity (the deck's heave: in the level frame at the deck centre
     // the deck's roll and pitch do not move it sideways) decays (a Gauss–Markov velocity: the
     // best guess of a zero-mean motion one no longer sees), and what it loses the relative
-    // velocity gains. The sum is
-    // high-passed over kTargetVelocityHighPassTaus time constants: what is left is zero-mean,
-    // so no constant offset in it turns into a steady correction the accelerometer bias would
-    // take up.
+    // velocity gains. The sum is high-passed over kTargetVelocityHighPassTaus time constants:
+    // what is left is zero-mean, so no constant offset in it turns into a steady correction the
+    // accelerometer bias would take up.
     const double dv = s.target_vz * (dt / config_.target_velocity_tau_s);
     s.v(2) += dv;
     s.p(2) += 0.5 * dt * dv;

@@ -19,6 +19,7 @@
 #include "core/log.h"
 #include "drivers/mavlink/make_link.h"
 #include "geometry/camera_file.h"
+#include "geometry/pose.h"
 #include "pipeline/pipeline.h"
 #include "replay/estimator_factory.h"
 #include "targets/target_file.h"
@@ -149,6 +150,13 @@ int run_sitl(const SitlOptions& o, SitlResult* result) {
   bool dropped = false;
   const char* failure = nullptr;
   double land_started_s = -1.0;
+  // The autopilot's own attitude (ATTITUDE) against the SITL's truth during LAND: ArduPilot
+  // turns a BODY_FRD sighting into NED with its attitude, so its tilt error times the height is
+  // a touchdown error deckhand's vision cannot see.
+  double att_n = 0.0;
+  Vec2 att_sum = Vec2::Zero();
+  Vec2 att_sq = Vec2::Zero();
+  double next_track_m = 1e9;  // the truth's offset from the target, printed every 0.5 m of LAND
   for (;;) {
     sitl_nap_ms(20);
     const std::int64_t now = monotonic_ns();
@@ -166,8 +174,22 @@ int run_sitl(const SitlOptions& o, SitlResult* result) {
     }
     if (have_origin && s.sim_count != sim_seen) {
       sim_seen = s.sim_count;
+      if (shown == companion::MissionPhase::kLand && s.attitude.time_boot_ms != 0) {
+        const Vec2 d(wrap_pi(s.attitude.roll - s.sim.roll),
+                     wrap_pi(s.attitude.pitch - s.sim.pitch));
+        att_n += 1.0;
+        att_sum += d;
+        att_sq += d.cwiseProduct(d);
+      }
       const companion::TruthState truth = companion::truth_from_sim_state(s.sim, origin);
       truth_track.append({s.sim_rx_ns, truth.p_N, euler_from_rotation(truth.R_NB)});
+      const double h = height_above(truth, cs.target);
+      if (shown == companion::MissionPhase::kLand && h < next_track_m) {
+        next_track_m = std::floor(h / 0.5) * 0.5;
+        const Vec3 off = truth.p_N - cs.target.p_N;
+        std::printf("%7.2f sitl: descent at %.2f m: north %+.3f east %+.3f m from the target\n",
+                    t_s, h, off(0), off(1));
+      }
     }
     const companion::MissionPhase phase = mission.step(
         s, now, [&](const companion::OutgoingCommand& c) { (void)link.offer_command(c); });
@@ -254,6 +276,14 @@ int run_sitl(const SitlOptions& o, SitlResult* result) {
   std::printf("latency: capture->pose p50 %.1f ms p99 %.1f ms (wall clock)\n",
               static_cast<double>(r.capture_to_pose.quantile_ns(0.5)) * 1e-6,
               static_cast<double>(r.capture_to_pose.quantile_ns(0.99)) * 1e-6);
+  if (att_n > 1.0) {
+    const Vec2 mean = att_sum / att_n;
+    const Vec2 sd = (att_sq / att_n - mean.cwiseProduct(mean)).cwiseMax(0.0).cwiseSqrt();
+    std::printf(
+        "autopilot attitude vs truth in LAND: roll %+.3f deg (sd %.3f), pitch %+.3f deg (sd %.3f) "
+        "over %.0f samples\n",
+        rad_to_deg(mean(0)), rad_to_deg(sd(0)), rad_to_deg(mean(1)), rad_to_deg(sd(1)), att_n);
+  }
   const companion::SightingSummary d = companion::summarize_sightings(
       frame_truth, pose_log, truth_track, cs.target.p_N, o.plnd_lag_s, -1.0);
   std::printf(

@@ -404,13 +404,16 @@ VisionMeasurement HMarkerEstimator::process(const ImageView& image, std::uint64_
   // (Frame-scale detections only: a small marker's tilt is barely observable by nature and its
   // covariance says so; the EKF weighs it — docs/hmarker.md, "Small markers".)
   // The limits hold to sigma_gate_lengths H lengths of range and grow beyond as a full view's σ
-  // does, (range / size)^1.5 (each edge sample's angular noise grows with range/size and there
-  // are size/range fewer of them): the gate is on the geometry of what was seen (4 of 8 lines),
-  // not on how far or how small the H is.
-  const double gate_scale = std::pow(
-      std::max(1.0, pose_CT.t_CT.norm() / (settings_.sigma_gate_lengths * model_.length_m)), 1.5);
+  // does: the tilt's as (range / size)^1.5 (each edge sample's angular noise grows with
+  // range/size and there are size/range fewer of them), the lateral one by a further range /
+  // size (a full view's lateral σ is mostly the range times the tilt's: the camera's position
+  // swings with its attitude about the well-seen centre). The gate is on the geometry of what
+  // was seen (4 of 8 lines), not on how far or how small the H is.
+  const double range_ratio =
+      std::max(1.0, pose_CT.t_CT.norm() / (settings_.sigma_gate_lengths * model_.length_m));
+  const double gate_scale = std::pow(range_ratio, 1.5);
   if (settings_.mode == HMarkerMode::kLines && detector_->last().zoom == 1.0 &&
-      (s_lat > gate_scale * settings_.max_sigma_lateral_m ||
+      (s_lat > gate_scale * range_ratio * settings_.max_sigma_lateral_m ||
        s_tilt > gate_scale * settings_.max_sigma_tilt_rad)) {
     m.extra[kExWeak] = 1;
     ++stats_.weak;

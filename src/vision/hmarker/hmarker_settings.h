@@ -53,8 +53,9 @@
 //   sigma_floor_px = 0.05          # edge residual scale, at least
 //   max_sigma_lateral_m = 0.01     # an H fix with a larger own lateral σ is lost (weak)
 //   max_sigma_tilt_deg = 0.5       # ... or roll/pitch σ
-//   sigma_gate_lengths = 6.67      # both limits hold to this range in H lengths (2 m for H-1)
-//                                  # and grow with it beyond (a fix's σ grows with range/size)
+//   sigma_gate_lengths = 6.67      # both limits hold to this range r0 in H lengths (2 m for
+//                                  # H-1) and grow beyond it as a fix's σ does: tilt ×
+//                                  # (r/r0)^1.5, lateral × (r/r0)^2.5
 //   vertex_sigma_scale = 1.5       # multiplies the vertex-only PnP's σ (the cross-check)
 //
 // Value type; reentrant.

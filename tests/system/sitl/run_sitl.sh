@@ -48,6 +48,13 @@ if [[ $rc -ne 0 ]]; then
   echo "run_sitl: SITL log tail:"; tail -20 sitl.log
   exit 1
 fi
+# The diagnostics that tell the sensor's share of the touchdown from the autopilot's
+# (docs/autopilot.md, "Where the centimetres come from").
+for line in "vision vs truth at capture:" "autopilot attitude vs truth in LAND:" "sitl: descent at"; do
+  if ! grep -q "$line" deckhand.log; then
+    echo "run_sitl: no '$line' line printed"; exit 1
+  fi
+done
 touchdown=$(sed -n 's/^touchdown_m=//p' deckhand.log | tail -1)
 if [[ -z $touchdown ]]; then
   echo "run_sitl: no touchdown figure printed"; exit 1

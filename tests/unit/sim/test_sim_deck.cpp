@@ -192,6 +192,28 @@ TEST(MovingDeck, CoastingGivesBackTheDecksHeaveVelocity) {
   }
 }
 
+// campaign-deck run 101 (seed 1): centred over the deck at the 2.5 m hover, cam-pelican saw
+// the whole H-1 frame after frame and the estimator refused it as "weak": its lateral σ of
+// 1.45 cm (mostly the range times a tilt σ of 0.28°) against a limit of 1.44 cm that grew with
+// range as the tilt's does. The EKF coasted, the mode went TARGET_LOST and FAILSAFE and never
+// came back. The lateral limit now grows by a further range / size beyond sigma_gate_lengths
+// (docs/hmarker-integrity.md): the run lands.
+TEST(MovingDeck, AWholeHAtTheHoverHeightIsNotRefusedOnItsOwnSigma) {
+  const Scenario sc = load_scenario_file(kDeckScenarios + "campaign-deck.toml");
+  SimSettings s = run_settings(sc, 1, 101, 0.0);
+  s.duration_s = 40.0;
+  const SimResult r = run_sim(s);
+  const SimMetrics m = compute_metrics(r, sc.metrics_from_s, s.daemon.flight.hover_height_m);
+  const double offset = std::hypot(r.touchdown_p.x(), r.touchdown_p.y());
+  std::printf("campaign-deck run 101: failsafe %s, touchdown %.2f s, %.1f cm off, %.2f m/s\n",
+              m.first_failsafe_s >= 0.0 ? "yes" : "never", r.touchdown_t_s, 100.0 * offset,
+              r.touchdown_speed_m_s);
+  EXPECT_LT(m.first_failsafe_s, 0.0) << "FAILSAFE at " << m.first_failsafe_s << " s";
+  ASSERT_GE(r.touchdown_t_s, 0.0) << "never touched down";
+  EXPECT_LT(offset, 0.10);
+  EXPECT_LT(r.touchdown_speed_m_s, 0.3);
+}
+
 // campaign-h1 runs 76 and 144 (seed 1): a vehicle that hovers at ~0.55 collective (mass and
 // thrust drawn 4–10 % off the configured 0.5) loses the H at 0.3 m. LAND held the blind last
 // decimetres at most at the configured hover collective: the vehicle fell them at 0.54 m/s,
