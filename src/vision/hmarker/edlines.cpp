@@ -55,6 +55,40 @@ FittedLine fit(const LineSums& s) {
   return f;
 }
 
+// One row of the 3×3 Sobel over the smoothed plane: gx, gy, |gx|+|gy| (×1/16, zeroed below thr)
+// and the edge direction. A function of its own so that the distinct planes' rows are
+// __restrict parameters: GCC then vectorises the loop (as a loop body it needs more run-time
+// alias checks than it will emit and stays scalar).
+void sobel_row(const std::uint16_t* __restrict a, const std::uint16_t* __restrict b,
+               const std::uint16_t* __restrict c, std::int16_t* __restrict ox,
+               std::int16_t* __restrict oy, std::uint16_t* __restrict om,
+               std::uint8_t* __restrict od, int x0, int x1, int thr) {
+  for (int x = x0; x < x1; ++x) {
+    const int gx = (a[x + 1] + 2 * b[x + 1] + c[x + 1]) - (a[x - 1] + 2 * b[x - 1] + c[x - 1]);
+    const int gy = (c[x - 1] + 2 * c[x] + c[x + 1]) - (a[x - 1] + 2 * a[x] + a[x + 1]);
+    ox[x] = static_cast<std::int16_t>(gx);
+    oy[x] = static_cast<std::int16_t>(gy);
+    const int agx = std::abs(gx), agy = std::abs(gy);
+    const int m = (agx + agy) >> 4;
+    om[x] = static_cast<std::uint16_t>(m >= thr ? m : 0);
+    od[x] = agx >= agy ? kVerticalEdge : kHorizontalEdge;
+  }
+}
+
+// One row of the anchor test (a gradient peak across the edge by at least a_thr) as a 0/1 mask,
+// branch-free so that GCC vectorises it (the planes' rows are __restrict, as in sobel_row).
+void anchor_row(const std::uint16_t* __restrict up, const std::uint16_t* __restrict m,
+                const std::uint16_t* __restrict dn, const std::uint8_t* __restrict d,
+                std::uint8_t* __restrict out, int x0, int x1, int a_thr) {
+  for (int x = x0; x < x1; ++x) {
+    const int g = m[x], above = up[x], below = dn[x], left = m[x - 1], right = m[x + 1];
+    const bool across_y = d[x] == kHorizontalEdge;  // every load unconditional: a select
+    const int n1 = across_y ? above : left;
+    const int n2 = across_y ? below : right;
+    out[x] = static_cast<std::uint8_t>((g != 0) & (g - n1 >= a_thr) & (g - n2 >= a_thr));
+  }
+}
+
 }  // namespace
 
 EdLinesDetector::EdLinesDetector(int width, int height, const EdLinesParams& params)
@@ -71,6 +105,7 @@ EdLinesDetector::EdLinesDetector(int width, int height, const EdLinesParams& par
       anchors_(static_cast<std::size_t>(width) * height / 4 + 16),
       sorted_anchors_(static_cast<std::size_t>(width) * height / 4 + 16),
       bucket_(4096 + 1, 0),
+      anchor_mask_(static_cast<std::size_t>(width), 0),
       chain_(params.max_chain_pixels),
       walk_buf_(static_cast<std::size_t>(width) * height / 2 + 16) {
   const int n_max =
@@ -165,23 +200,8 @@ void EdLinesDetector::smooth_and_gradient(const ImageView& grey, PixelRect roi) 
   }
   const int thr = params_.gradient_threshold;
   for (int y = y0 + 3; y < y1 - 3; ++y) {
-    const std::uint16_t* a = smooth_.row(y - 1);
-    const std::uint16_t* b = smooth_.row(y);
-    const std::uint16_t* c = smooth_.row(y + 1);
-    std::int16_t* ox = gx_.row(y);
-    std::int16_t* oy = gy_.row(y);
-    std::uint16_t* om = mag_.row(y);
-    std::uint8_t* od = dir_.row(y);
-    for (int x = x0 + 3; x < x1 - 3; ++x) {
-      const int gx = (a[x + 1] + 2 * b[x + 1] + c[x + 1]) - (a[x - 1] + 2 * b[x - 1] + c[x - 1]);
-      const int gy = (c[x - 1] + 2 * c[x] + c[x + 1]) - (a[x - 1] + 2 * a[x] + a[x + 1]);
-      ox[x] = static_cast<std::int16_t>(gx);
-      oy[x] = static_cast<std::int16_t>(gy);
-      const int agx = std::abs(gx), agy = std::abs(gy);
-      const int m = (agx + agy) >> 4;
-      om[x] = static_cast<std::uint16_t>(m >= thr ? m : 0);
-      od[x] = agx >= agy ? kVerticalEdge : kHorizontalEdge;
-    }
+    sobel_row(smooth_.row(y - 1), smooth_.row(y), smooth_.row(y + 1), gx_.row(y), gy_.row(y),
+              mag_.row(y), dir_.row(y), x0 + 3, x1 - 3, thr);
   }
 }
 
@@ -195,7 +215,35 @@ void EdLinesDetector::find_anchors(PixelRect roi) {
     const std::uint16_t* m = mag_.row(y);
     const std::uint16_t* dn = mag_.row(y + 1);
     const std::uint8_t* d = dir_.row(y);
-    for (int x = roi.x0 + 4; x < roi.x1 - 4; x += step) {
+    const auto add = [&](int x) {
+      if (anchors_.push_back({static_cast<std::int16_t>(x), static_cast<std::int16_t>(y)})) {
+        ++bucket_[static_cast<std::size_t>(std::min<int>(m[x], 4096))];
+      }
+    };
+    const int xa = roi.x0 + 4, xb = roi.x1 - 4;
+    if (step == 1) {
+      // The row's test vectorised into a mask, then the mask scanned 8 bytes at a time (most
+      // of a frame has no gradient): the same anchors in the same raster order.
+      std::uint8_t* mask = anchor_mask_.data();
+      anchor_row(up, m, dn, d, mask, xa, xb, a_thr);
+      int x = xa;
+      while (x < xb) {
+        if (x + 8 <= xb) {
+          std::uint64_t w = 0;
+          std::memcpy(&w, mask + x, sizeof w);
+          if (w == 0) {
+            x += 8;
+            continue;
+          }
+        }
+        if (mask[x] != 0) {
+          add(x);
+        }
+        ++x;
+      }
+      continue;
+    }
+    for (int x = xa; x < xb; x += step) {
       const int g = m[x];
       if (g == 0) {
         continue;
@@ -206,9 +254,8 @@ void EdLinesDetector::find_anchors(PixelRect roi) {
       } else {
         anchor = g - m[x - 1] >= a_thr && g - m[x + 1] >= a_thr;
       }
-      if (anchor &&
-          anchors_.push_back({static_cast<std::int16_t>(x), static_cast<std::int16_t>(y)})) {
-        ++bucket_[static_cast<std::size_t>(std::min(g, 4096))];
+      if (anchor) {
+        add(x);
       }
     }
   }

@@ -125,9 +125,10 @@ class EdLinesDetector {
   Plane<std::uint8_t> edge_;
   BoundedVector<Pixel> anchors_;
   BoundedVector<Pixel> sorted_anchors_;
-  std::vector<std::uint32_t> bucket_;  // counting sort of anchors by magnitude
-  BoundedVector<Pixel> chain_;         // pixels of all chains of the frame
-  BoundedVector<Pixel> walk_buf_;      // first half of a chain, before reversal
+  std::vector<std::uint32_t> bucket_;      // counting sort of anchors by magnitude
+  std::vector<std::uint8_t> anchor_mask_;  // one row's anchor test (find_anchors)
+  BoundedVector<Pixel> chain_;             // pixels of all chains of the frame
+  BoundedVector<Pixel> walk_buf_;          // first half of a chain, before reversal
   PixelRect roi_;
   EdLinesStats stats_;
 };
