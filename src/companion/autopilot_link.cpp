@@ -219,6 +219,8 @@ void AutopilotLink::on_frame(const tm::Frame& f, std::int64_t rx_ns) noexcept {
           truth_.sim = m;
           truth_.t_rx_ns = rx_ns;
           truth_.t_remote_ns = clock_.valid() ? clock_.to_remote(rx_ns) : 0;
+          truth_.fix_NE = truth_smoother_.add(m, truth_.t_remote_ns);
+          status_.sim_fix_NE = truth_.fix_NE;
           status_.sim = m;
           status_.have_sim = true;
           status_.sim_rx_ns = rx_ns;

@@ -27,6 +27,7 @@
 #include <span>
 
 #include "companion/byte_link.h"
+#include "companion/truth_smoother.h"
 #include "core/log.h"
 #include "core/mailbox.h"
 #include "core/spsc_ring.h"
@@ -100,6 +101,7 @@ struct AutopilotStatus {
   telemetry::SimState sim;
   std::int64_t sim_rx_ns = 0;  // when it arrived (CLOCK_MONOTONIC)
   std::uint64_t sim_count = 0;
+  Vec2 sim_fix_NE = Vec2::Zero();  // below its 1e-7° quantum (companion/truth_smoother.h) [m]
   // The clock sync (telemetry/clock_sync.h).
   bool clock_valid = false;
   double clock_rate = 1.0;
@@ -117,6 +119,7 @@ struct TruthSample {
   std::int64_t t_rx_ns = 0;      // CLOCK_MONOTONIC
   std::int64_t t_remote_ns = 0;  // the same instant on the autopilot's clock (0: no sync yet)
   std::uint64_t count = 0;
+  Vec2 fix_NE = Vec2::Zero();  // add to its quantised north/east (companion/truth_smoother.h)
 };
 
 class AutopilotLink {
@@ -176,6 +179,7 @@ class AutopilotLink {
   telemetry::MavlinkEncoder encoder_;
   telemetry::MavlinkParser parser_;
   telemetry::ClockSync clock_;
+  TruthSmoother truth_smoother_;
   telemetry::LandingTargetSettings lt_settings_;
 
   SpscRing<Sighting, kSightingRing> sightings_;

@@ -39,9 +39,11 @@ Vec3 ned_from_geodetic(const GeoOrigin& o, std::int32_t lat_e7, std::int32_t lon
   return {dlat * r_meridian, dlon * r_normal * std::cos(lat0), -(alt_m - o.alt_m)};
 }
 
-TruthState truth_from_sim_state(const telemetry::SimState& s, const GeoOrigin& origin) {
+TruthState truth_from_sim_state(const telemetry::SimState& s, const GeoOrigin& origin,
+                                const Vec2& fix_NE) {
   TruthState t;
   t.p_N = ned_from_geodetic(origin, s.lat_int, s.lon_int, s.alt);
+  t.p_N.head<2>() += fix_NE;
   t.R_NB = rotation_from_euler(
       {static_cast<double>(s.roll), static_cast<double>(s.pitch), static_cast<double>(s.yaw)});
   t.v_N = Vec3(s.vn, s.ve, s.vd);

@@ -26,7 +26,9 @@ struct TruthState {
   Vec3 v_N = Vec3::Zero();
   Vec3 omega_B = Vec3::Zero();  // [rad/s]
 };
-TruthState truth_from_sim_state(const telemetry::SimState& s, const GeoOrigin& origin);
+// `fix_NE` [m] is added to its north/east: the sub-quantum correction of TruthSmoother.
+TruthState truth_from_sim_state(const telemetry::SimState& s, const GeoOrigin& origin,
+                                const Vec2& fix_NE = Vec2::Zero());
 
 // Where the landing target stands: its centre on the ground (NED from the origin) and the
 // heading of its x axis.

@@ -72,7 +72,7 @@ pipeline::SourcePoll TruthFrameSource::next(FrameRef& out, int timeout_ms) noexc
       }
       if (t.t_remote_ns > 0 && t.t_remote_ns >= next_due_remote_) {
         next_due_remote_ = std::max(next_due_remote_ + period, t.t_remote_ns);
-        const TruthState truth = truth_from_sim_state(t.sim, origin_);
+        const TruthState truth = truth_from_sim_state(t.sim, origin_, t.fix_NE);
         const Pose mid = target_from_body(truth, s_.target);
         const double height = -(truth.p_N(2) - s_.target.p_N(2));
         bool covered = false;

@@ -1,5 +1,7 @@
 #include "config/daemon_config.h"
 
+#include <algorithm>
+
 namespace deckhand {
 
 const char* thread_role_name(ThreadRole role) noexcept {
@@ -186,8 +188,16 @@ DaemonConfig read_daemon_config(TableReader& root) {
                            : std::string("[imu] protocol = \"mavlink\" needs [autopilot] "
                                          "enabled = true (the link it reads)")));
   }
+  apply_companion_mode(c);
   root.finish();
   return c;
+}
+
+void apply_companion_mode(DaemonConfig& c) noexcept {
+  if (c.autopilot.enabled) {
+    c.ekf.init_velocity_sigma_m_s =
+        std::max(c.ekf.init_velocity_sigma_m_s, c.autopilot.ekf_init_velocity_sigma_m_s);
+  }
 }
 
 DaemonConfig load_daemon_config(const std::string& path) {

@@ -101,5 +101,9 @@ DaemonConfig default_daemon_config();
 // set is declared in one place.
 DaemonConfig load_daemon_config(const std::string& path);
 DaemonConfig read_daemon_config(TableReader& root);
+// Companion mode's consequences for the rest of the config (read_daemon_config applies it; so
+// does whoever turns [autopilot] on afterwards): the EKF's initial velocity σ at least
+// [autopilot] ekf_init_velocity_sigma_m_s.
+void apply_companion_mode(DaemonConfig& c) noexcept;
 
 }  // namespace deckhand

@@ -117,6 +117,11 @@ struct AutopilotConfig {
   double timesync_rate_hz = 2.0;     // TIMESYNC requests
   double max_sighting_age_s = 0.5;   // a frame older than this when its pose is ready: not sent
   double reconnect_s = 1.0;          // retry a lost transport after this long
+  // The EKF's initial velocity 1σ in companion mode (at least; [ekf] init_velocity_sigma_m_s
+  // is for a pilot's hover at engage): the autopilot flies the camera into view at its own
+  // navigation speed (ArduCopter WPNAV_SPEED 5 m/s) — from zero at 0.3 m/s, an ArduCopter
+  // SITL approach at ~1 m/s had every pose of its first second refused by the gate.
+  double ekf_init_velocity_sigma_m_s = 3.0;
 };
 
 inline AutopilotConfig read_autopilot_config(TableReader& t) {
@@ -143,6 +148,8 @@ inline AutopilotConfig read_autopilot_config(TableReader& t) {
   c.timesync_rate_hz = t.number_or("timesync_rate_hz", c.timesync_rate_hz, 0.1, 50.0);
   c.max_sighting_age_s = t.number_or("max_sighting_age_s", c.max_sighting_age_s, 0.01, 1.0);
   c.reconnect_s = t.number_or("reconnect_s", c.reconnect_s, 0.05, 60.0);
+  c.ekf_init_velocity_sigma_m_s =
+      t.number_or("ekf_init_velocity_sigma_m_s", c.ekf_init_velocity_sigma_m_s, 0.01, 50.0);
   t.finish();
   return c;
 }

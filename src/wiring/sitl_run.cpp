@@ -82,6 +82,7 @@ int run_sitl(const SitlOptions& o, SitlResult* result) {
   config.autopilot = ap;
   config.imu.protocol = imu::ImuProtocol::kMavlink;
   config.ekf.imu_rate_hz = ap.imu_rate_hz;
+  apply_companion_mode(config);
 
   LogDrainOptions lopt;
   lopt.max_level = config.log.level;
@@ -181,7 +182,8 @@ int run_sitl(const SitlOptions& o, SitlResult* result) {
         att_sum += d;
         att_sq += d.cwiseProduct(d);
       }
-      const companion::TruthState truth = companion::truth_from_sim_state(s.sim, origin);
+      const companion::TruthState truth =
+          companion::truth_from_sim_state(s.sim, origin, s.sim_fix_NE);
       truth_track.append({s.sim_rx_ns, truth.p_N, euler_from_rotation(truth.R_NB)});
       const double h = height_above(truth, cs.target);
       if (shown == companion::MissionPhase::kLand && h < next_track_m) {
@@ -205,7 +207,8 @@ int run_sitl(const SitlOptions& o, SitlResult* result) {
     std::fflush(stdout);
     if (have_origin && s.have_sim && o.drop_link_below_m > 0 && !dropped &&
         phase == companion::MissionPhase::kLand) {
-      const companion::TruthState truth = companion::truth_from_sim_state(s.sim, origin);
+      const companion::TruthState truth =
+          companion::truth_from_sim_state(s.sim, origin, s.sim_fix_NE);
       if (height_above(truth, cs.target) < o.drop_link_below_m && truth.v_N(2) > 0.1) {
         dropped = true;
         std::printf("%7.2f sitl: fault: link dropped for %g s at %.2f m\n", t_s, o.drop_link_s,
@@ -217,7 +220,8 @@ int run_sitl(const SitlOptions& o, SitlResult* result) {
       const std::int64_t remote = now + s.clock_offset_ns;  // rate: only the spacing matters
       if (remote >= next_truth_remote) {
         next_truth_remote = remote + static_cast<std::int64_t>(1e9 / o.fps / s.clock_rate);
-        const companion::TruthState truth = companion::truth_from_sim_state(s.sim, origin);
+        const companion::TruthState truth =
+            companion::truth_from_sim_state(s.sim, origin, s.sim_fix_NE);
         companion::Sighting sg;
         sg.t_capture_ns = s.sim_rx_ns;  // the truth's own instant
         sg.t_B = truth.R_NB.transpose() * (cs.target.p_N - truth.p_N);
@@ -309,7 +313,7 @@ int run_sitl(const SitlOptions& o, SitlResult* result) {
                 failure);
     return 1;
   }
-  const companion::TruthState truth = companion::truth_from_sim_state(s.sim, origin);
+  const companion::TruthState truth = companion::truth_from_sim_state(s.sim, origin, s.sim_fix_NE);
   const Vec2 miss = truth.p_N.head<2>() - cs.target.p_N.head<2>();
   const double wall = static_cast<double>(monotonic_ns() - start) * 1e-9;
   std::printf(

@@ -18,6 +18,7 @@
 #include "companion/autopilot_link.h"
 #include "companion/geodetic.h"
 #include "companion/mission.h"
+#include "companion/truth_smoother.h"
 #include "config/daemon_config.h"
 #include "core/alloc_counter.h"
 #include "core/clock.h"
@@ -70,6 +71,15 @@ TEST(AutopilotConfig, LinksAndErrors) {
   EXPECT_TRUE(c.autopilot.enabled);
   EXPECT_EQ(c.autopilot.landing_target, LandingTargetForm::kPx4);
   EXPECT_EQ(c.imu.protocol, imu::ImuProtocol::kMavlink);
+  // Companion mode starts the EKF with the autopilot's speeds in mind; a pilot's hover does not.
+  EXPECT_DOUBLE_EQ(c.ekf.init_velocity_sigma_m_s, 3.0);
+  EXPECT_DOUBLE_EQ(default_daemon_config().ekf.init_velocity_sigma_m_s, 0.3);
+  const TomlDocument doc4 = TomlDocument::parse(
+      "[autopilot]\nenabled = true\nekf_init_velocity_sigma_m_s = 1.5\n[imu]\nprotocol = "
+      "\"mavlink\"\n[ekf]\ninit_velocity_sigma_m_s = 2.0\n",
+      "d.toml");
+  TableReader root4 = doc4.root();
+  EXPECT_DOUBLE_EQ(read_daemon_config(root4).ekf.init_velocity_sigma_m_s, 2.0);  // the larger
 }
 
 TEST(Geodetic, NorthEastDownFromTheOrigin) {
@@ -103,6 +113,74 @@ TEST(Geodetic, TruthAsTheBodyPoseInTheTargetFrame) {
   const Pose q = target_from_body(t, target);
   EXPECT_NEAR(q.p(1), -0.9983, 1e-3);
   EXPECT_NEAR(euler_from_rotation(q.R).yaw_rad, 0.0, 1e-6);
+}
+
+// SIM_STATE's 1e-7° positions, truncated toward zero as ArduPilot's (int32_t) does (1.1 cm north,
+// 0.9 cm east here): the truth a SITL camera renders from, recovered from the exact velocity.
+tm::SimState truncated_sim_state(const GeoOrigin& o, const Vec2& quantum, const Vec2& p,
+                                 const Vec2& v) {
+  tm::SimState s;
+  const double lat = o.lat_e7 + p(0) / quantum(0), lon = o.lon_e7 + p(1) / quantum(1);
+  s.lat_int = static_cast<std::int32_t>(lat);  // toward zero
+  s.lon_int = static_cast<std::int32_t>(lon);
+  s.vn = static_cast<float>(v(0));
+  s.ve = static_cast<float>(v(1));
+  return s;
+}
+
+TEST(TruthSmoother, RecoversTheTruthBelowTheQuantum) {
+  const GeoOrigin o{-353632610, 1491652300, 584.0};
+  const Vec2 quantum = ned_from_geodetic(o, o.lat_e7 + 1, o.lon_e7 + 1, 584.0).head<2>().cwiseAbs();
+  const Vec2 P(3.2, -2.4);
+  const double w = 2.0 * kPi * 0.5;
+  // From rest to rest over 3.2 m north and 2.4 m west, a hover that sways by millimetres, a slow
+  // drift west (a descent).
+  auto truth = [&](double t, Vec2& p, Vec2& v) {
+    if (t < 8.0) {
+      p = P * 0.5 * (1.0 - std::cos(kPi * t / 8.0));
+      v = P * (kPi / 16.0) * std::sin(kPi * t / 8.0);
+    } else if (t < 18.0) {
+      const double tau = t - 8.0;
+      p = P + 0.002 * Vec2(std::sin(w * tau), std::cos(w * tau) - 1.0);
+      v = 0.002 * w * Vec2(std::cos(w * tau), -std::sin(w * tau));
+    } else {
+      const Vec2 p18 = P + 0.002 * Vec2(std::sin(w * 10.0), std::cos(w * 10.0) - 1.0);
+      v = Vec2(0.0, -0.01);
+      p = p18 + v * (t - 18.0);
+    }
+  };
+  TruthSmoother sm;
+  double worst_raw = 0.0, worst_smooth = 0.0;
+  const std::int64_t t0 = 1'000'000'000;
+  for (int k = 0; k <= 50 * 25; ++k) {
+    const double t = k * 0.02;
+    Vec2 p, v;
+    truth(t, p, v);
+    const tm::SimState s = truncated_sim_state(o, quantum, p, v);
+    const Vec2 fix = sm.add(s, t0 + static_cast<std::int64_t>(std::llround(t * 1e9)));
+    const Vec2 raw = ned_from_geodetic(o, s.lat_int, s.lon_int, 0.0).head<2>();
+    // Within the cell, or half a quantum beyond it just after a crossing.
+    ASSERT_LE(fix.cwiseAbs().maxCoeff(), 1.5 * quantum.maxCoeff() + 1e-12);
+    if (t >= 8.0) {  // after the approach has crossed a few hundred cells
+      worst_raw = std::max(worst_raw, (raw - p).cwiseAbs().maxCoeff());
+      worst_smooth = std::max(worst_smooth, (raw + fix - p).cwiseAbs().maxCoeff());
+    }
+  }
+  EXPECT_GT(worst_raw, 0.008);  // the truncated truth is off by up to a quantum
+  // The smoothed one by a fraction of it (in motion well within a millimetre; a 10 s hover in one
+  // cell draws it toward that cell's centre).
+  EXPECT_LT(worst_smooth, 0.0025);
+  // At rest from the start, or with no clock yet: the cell's centre, half a quantum at most.
+  TruthSmoother still;
+  const Vec2 p(0.1234, -0.0567);
+  for (int k = 0; k < 100; ++k) {
+    const tm::SimState s = truncated_sim_state(o, quantum, p, Vec2::Zero());
+    const Vec2 fix = still.add(s, k == 0 ? 0 : t0 + k * 20'000'000LL);
+    const Vec2 raw = ned_from_geodetic(o, s.lat_int, s.lon_int, 0.0).head<2>();
+    EXPECT_LE((raw + fix - p).cwiseAbs().maxCoeff(), 0.5 * quantum.maxCoeff() + 1e-9);
+    EXPECT_NEAR(fix(0), -0.5 * quantum(0), 1e-9);  // south of a southern latitude's truncation
+    EXPECT_NEAR(fix(1), 0.5 * quantum(1), 1e-9);   // east of an eastern longitude's
+  }
 }
 
 AutopilotStatus ready_status() {
